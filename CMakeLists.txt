@@ -1,0 +1,58 @@
+# fbtrace: mental ray's multi-buffer output system on a small Embree ray tracer.
+cmake_minimum_required(VERSION 3.25)
+project(fbtrace VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FBTRACE_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(FBTRACE_TESTS "Build the test suite" ON)
+
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO 2.4 target names /usr/include/opencv4, which only libopencv-dev
+# provides and which no OpenImageIO header we use needs: drop it instead of installing OpenCV.
+foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+    get_target_property(_dirs OpenImageIO::OpenImageIO ${_prop})
+    if(_dirs)
+        list(FILTER _dirs EXCLUDE REGEX "opencv")
+        set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${_prop} "${_dirs}")
+    endif()
+endforeach()
+find_package(glm REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(Threads REQUIRED)
+if(FBTRACE_TESTS)
+    find_package(GTest REQUIRED)
+endif()
+
+# Executables land directly in the build folder: build/fbtrace, build/fbinfo, ...
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+add_library(fbtrace_warnings INTERFACE)
+target_compile_options(fbtrace_warnings INTERFACE
+    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+        -Woverloaded-virtual -Wcast-align -Wnull-dereference -Wimplicit-fallthrough>
+    $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra -Wpedantic>)
+if(FBTRACE_WERROR)
+    target_compile_options(fbtrace_warnings INTERFACE -Werror)
+endif()
+
+add_subdirectory(framebuffers)
+add_subdirectory(output)
+add_subdirectory(renderer)
+add_subdirectory(tools)
+if(FBTRACE_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()

@@ -1,0 +1,57 @@
+// FrameBufferSet: the resolved per-pixel buffers of a render, one plane per (buffer, mode).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "framebuffers/plan.h"
+
+namespace fbtrace::fb {
+
+/// One resolved buffer. Canonical storage is float32, or uint32 for labels; components are
+/// interleaved; row 0 is the bottom row.
+struct Plane {
+    BufferId buffer = BufferId::kRgba;
+    Interp mode = Interp::kInterpolate;
+    int components = 0;
+    bool integer = false;
+    Precision precision = Precision::k8;
+    std::vector<float> f;           // !integer
+    std::vector<std::uint32_t> u;   // integer
+
+    std::size_t index(int width, int x, int y) const {
+        return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                static_cast<std::size_t>(x)) *
+               static_cast<std::size_t>(components);
+    }
+};
+
+/// Every planned plane of a frame, allocated from the plan and nothing more.
+class FrameBufferSet {
+public:
+    FrameBufferSet() = default;
+    FrameBufferSet(const Plan& plan, int width, int height);
+
+    int width() const { return width_; }
+    int height() const { return height_; }
+
+    /// The plane of `b` resolved in `mode`, or nullptr if the plan has none.
+    Plane* find(BufferId b, Interp mode);
+    const Plane* find(BufferId b, Interp mode) const;
+    /// The plane of `b` in `mode` if planned, else in the other mode, else nullptr.
+    const Plane* find_any(BufferId b, Interp preferred) const;
+
+    std::vector<Plane>& planes() { return planes_; }
+    const std::vector<Plane>& planes() const { return planes_; }
+
+    /// Bytes held by all planes (memory tests and benchmarks).
+    std::size_t bytes() const;
+
+private:
+    int width_ = 0;
+    int height_ = 0;
+    std::vector<Plane> planes_;
+};
+
+}  // namespace fbtrace::fb

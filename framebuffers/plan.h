@@ -1,0 +1,100 @@
+// Plan: which frame buffers a render computes, in which +/- modes and at which precision.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "framebuffers/data_type.h"
+
+namespace fbtrace::fb {
+
+/// `-` (no interpolation) or `+` (interpolation) of SPEC.md §1.
+enum class Interp : std::uint8_t { kLast = 0, kInterpolate = 1 };
+
+/// What a user frame buffer holds per sample (SCENE.md, string option "fbN content").
+enum class UserContent : std::uint8_t {
+    kMaterial,  // the material's "fbN" parameter (the default)
+    kAlbedo,
+    kDiffuse,
+    kSpecular,
+    kShadow,
+    kP,
+    kUv,
+    kNg,
+    kInstance,
+    kPrimitive,
+    kTime,
+    kSamples,
+};
+std::optional<UserContent> find_user_content(std::string_view name);
+std::string_view name_of(UserContent c);
+
+/// A `frame buffer N "[+-]type"` declaration of the options block with its content.
+struct UserBufferDecl {
+    bool declared = false;
+    DataTypeId type = DataTypeId::kRgbaFp;
+    Interp mode = Interp::kInterpolate;
+    UserContent content = UserContent::kMaterial;
+};
+using UserBufferDecls = std::array<UserBufferDecl, kUserBufferCount>;
+
+/// Pixel filters of the options block (SPEC.md §4).
+enum class FilterKind : std::uint8_t { kBox, kTriangle, kGauss, kMitchell, kLanczos };
+std::optional<FilterKind> find_filter(std::string_view name);
+std::string_view name_of(FilterKind k);
+/// Default full width of a filter when the scene gives none.
+float default_filter_width(FilterKind k);
+
+struct FilterDesc {
+    FilterKind kind = FilterKind::kBox;
+    float width = 1.0f;
+    float height = 1.0f;
+};
+
+/// The plan of one buffer.
+struct BufferPlan {
+    std::array<bool, 2> modes{};  // indexed by Interp: which resolves are wanted
+    Precision precision = Precision::k8;
+    int components = 0;
+    bool integer = false;  // labels: uint32 end to end
+    bool planned() const { return modes[0] || modes[1]; }
+};
+
+/// What the renderer must compute per sample for a plan.
+struct SampleChannels {
+    bool color = true;   // lit RGB (alpha is always known)
+    bool z = false;
+    bool n = false;
+    bool m = false;
+    bool tag = false;
+    std::array<bool, kUserBufferCount> user{};
+};
+
+/// Which buffers exist and how they resolve. RGBA always exists.
+struct Plan {
+    std::array<BufferPlan, kBufferCount> buffers{};
+    UserBufferDecls user{};
+    FilterDesc filter;
+    /// False when no output reads lit colour: rgba then holds black with correct alpha.
+    bool lighting = true;
+
+    const BufferPlan& operator[](BufferId b) const { return buffers[index_of(b)]; }
+    BufferPlan& operator[](BufferId b) { return buffers[index_of(b)]; }
+    bool planned(BufferId b) const { return (*this)[b].planned(); }
+
+    /// Marks buffer `b` as wanted in `mode` at (at least) precision `p`.
+    void request(BufferId b, Interp mode, Precision p);
+
+    SampleChannels channels() const;
+};
+
+/// Components and integer-ness of a buffer: fixed for the main ones, from the declared type
+/// for user buffers.
+int buffer_components(BufferId b, const UserBufferDecls& user);
+bool buffer_is_integer(BufferId b, const UserBufferDecls& user);
+std::string_view buffer_name(BufferId b);
+
+}  // namespace fbtrace::fb

@@ -1,0 +1,65 @@
+// The format registry: one table names every file format fbtrace writes (DESIGN.md).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "framebuffers/typed_image.h"
+#include "output/byte_sink.h"
+
+namespace fbtrace::output {
+
+/// Options of a file output statement that some formats honour.
+struct WriteOptions {
+    std::optional<int> quality;  // jpg
+    std::string compress;        // exr
+};
+
+/// Writes `image` (already converted to one of the format's types) to `sink`.
+/// Returns false with a message in `sink.fail()` on any problem.
+using WriteFn = bool (*)(const fb::TypedImage& image, const WriteOptions& options,
+                         ByteSink& sink);
+
+/// Reads a whole file's bytes. On failure returns nullopt and sets `error` to
+/// "path: offset N: what is wrong".
+using ReadFn = std::optional<fb::TypedImage> (*)(std::span<const std::uint8_t> bytes,
+                                                 const std::string& path, std::string& error);
+
+/// Cheap test of a file's first bytes: does this format's reader recognise it?
+using SniffFn = bool (*)(std::span<const std::uint8_t> head);
+
+/// One registry row.
+struct FormatDesc {
+    std::string_view keyword;      // exactly as mental ray spells it
+    std::vector<std::string_view> extensions;
+    std::vector<fb::DataTypeId> types;  // accepted types, the default first
+    std::string_view compression;  // as in the seed's table: "RLE", "--", "JPEG", ...
+    std::string_view description;
+    int max_dimension;             // largest width or height the header can hold
+    WriteFn write;
+    ReadFn read;                   // nullptr if fbtrace cannot read the format
+    SniffFn sniff;                 // nullptr if the format cannot be recognised by content
+};
+
+/// Every registered format, in the order of the seed's table.
+std::span<const FormatDesc> formats();
+/// The row for a keyword (case-sensitive, as mental ray), or nullptr.
+const FormatDesc* find_format(std::string_view keyword);
+/// The default type of a format (the first accepted one).
+fb::DataTypeId default_type(const FormatDesc& f);
+/// True if `f` accepts `t`.
+bool accepts(const FormatDesc& f, fb::DataTypeId t);
+/// "rgba, rgba_16, rgba_fp": the accepted types, for messages.
+std::string accepted_list(const FormatDesc& f);
+
+/// The format that can read a file: by content first, then by extension; nullptr if none.
+const FormatDesc* detect_format(std::span<const std::uint8_t> head, const std::string& path);
+
+/// The table as `fbtrace --list-formats` prints it.
+std::string format_table();
+
+}  // namespace fbtrace::output

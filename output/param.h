@@ -1,0 +1,37 @@
+// Shader parameter values as the scene language writes them: ( "name" value…, … ).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "framebuffers/diagnostics.h"
+
+namespace fbtrace::output {
+
+struct Param;
+
+/// One value inside a parameter list.
+struct ParamValue {
+    enum class Kind { kNumber, kBool, kString, kShaderRef, kInterfaceRef, kArray, kStruct };
+    Kind kind = Kind::kNumber;
+    double number = 0;
+    bool boolean = false;
+    std::string text;                 // string, or the referenced shader / interface name
+    std::vector<ParamValue> elements; // array elements
+    std::vector<Param> fields;        // struct fields
+};
+
+/// "name" followed by its values: `"color" 1 1 1` is one Param with three numbers.
+struct Param {
+    std::string name;
+    std::vector<ParamValue> values;
+    SourceLoc loc;
+};
+
+/// The first parameter called `name`, or nullptr.
+const Param* find_param(const std::vector<Param>& params, std::string_view name);
+/// The parameter's values as numbers if all are numbers (booleans count as 0/1).
+std::optional<std::vector<double>> numbers_of(const Param& p);
+
+}  // namespace fbtrace::output

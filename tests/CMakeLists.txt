@@ -1,0 +1,39 @@
+# Tests: one GoogleTest binary per module; ctest labels unit, format, e2e.
+include(GoogleTest)
+
+# fbtrace_test(NAME LIBS LABEL SOURCES...): one test binary, its tests discovered by ctest.
+function(fbtrace_test name libs label)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE ${libs} GTest::gtest GTest::gtest_main fbtrace_warnings)
+    target_compile_definitions(${name} PRIVATE
+        FBTRACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        FBTRACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+        WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB FB_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/framebuffers/*_test.cpp)
+file(GLOB OUT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/output/*_test.cpp)
+file(GLOB REN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/*_test.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/renderer/mi/*_test.cpp)
+file(GLOB E2E_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
+
+add_library(fbtrace_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+target_link_libraries(fbtrace_test_support PUBLIC fbtrace_output GTest::gtest PRIVATE fbtrace_warnings)
+target_compile_definitions(fbtrace_test_support PUBLIC
+    FBTRACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FBTRACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+if(FB_TESTS)
+    fbtrace_test(fbtrace_framebuffers_tests "fbtrace_framebuffers;fbtrace_test_support" unit ${FB_TESTS})
+endif()
+if(OUT_TESTS)
+    fbtrace_test(fbtrace_output_tests "fbtrace_output;fbtrace_test_support" format ${OUT_TESTS})
+endif()
+if(REN_TESTS)
+    fbtrace_test(fbtrace_renderer_tests "fbtrace_renderer;fbtrace_test_support" unit ${REN_TESTS})
+endif()
+if(E2E_TESTS)
+    fbtrace_test(fbtrace_e2e_tests "fbtrace_renderer;fbtrace_test_support" e2e ${E2E_TESTS})
+    add_dependencies(fbtrace_e2e_tests fbtrace)
+endif()
