@@ -1,0 +1,89 @@
+// Resolve: mental ray's sample-to-pixel rules (SPEC.md §1) — last sample, filtered average,
+// lowest and average depth, non-null averages, maximum label, coverage and its coupling,
+// and padding of unsampled pixels.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "framebuffers/frame_buffer_set.h"
+#include "framebuffers/pixel_filter.h"
+#include "framebuffers/sample_block.h"
+
+namespace fbtrace::fb {
+
+/// A rectangle of image pixels [x0, x1) × [y0, y1).
+struct PixelRect {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    int width() const { return x1 - x0; }
+    int height() const { return y1 - y0; }
+    bool contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
+    bool empty() const { return x1 <= x0 || y1 <= y0; }
+};
+
+/// Grows `r` by `n` pixels on every side, clipped to [0, w) × [0, h).
+PixelRect expand(const PixelRect& r, int n, int w, int h);
+
+/// The corners of the sample-lattice cell an unsampled pixel lies in (image pixels, the
+/// corners are sampled pixels); used to bridge `+` buffers.
+struct LatticeCell {
+    std::int32_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+/// Which samples each pixel of a region holds: the final samples of a pixel are
+/// block[begin, begin + count), in the sampler's deterministic order ("last" = the highest).
+struct PixelGrid {
+    PixelRect rect;
+    std::vector<std::uint32_t> begin;
+    std::vector<std::uint32_t> count;
+    std::vector<LatticeCell> cell;  // meaningful where count == 0
+
+    void reset(const PixelRect& r);
+    std::size_t index(int x, int y) const {
+        return static_cast<std::size_t>(y - rect.y0) * static_cast<std::size_t>(rect.width()) +
+               static_cast<std::size_t>(x - rect.x0);
+    }
+};
+
+/// Per-thread scratch of the resolver, reused between tiles.
+struct ResolveScratch {
+    FrameBufferSet zone;  // resolved values of the padding zone
+    PixelRect zone_rect;
+    std::vector<std::uint8_t> sampled;
+    struct LabelCount {
+        std::uint32_t label;
+        std::uint32_t count;
+        double depth_sum;
+    };
+    std::vector<LabelCount> labels;
+};
+
+/// Applies a plan's rules. Stateless apart from the filter table; one per render.
+class Resolver {
+public:
+    explicit Resolver(const Plan& plan);
+
+    /// Pixels a tile needs beyond its border for filtering: samples are taken there too.
+    int filter_halo() const { return filter_.halo(); }
+
+    /// Resolves the pixels of `tile` into `out`. `grid` must cover tile ⊕ (pad + halo) (clipped
+    /// to the image) with final samples; `pad` is how far an unsampled pixel of the tile may be
+    /// from the sampled pixels it copies or bridges from (0 when every pixel is sampled).
+    void resolve(const PixelGrid& grid, const SampleBlock& block, const PixelRect& tile,
+                 int pad, FrameBufferSet& out, ResolveScratch& scratch) const;
+
+private:
+    struct Target {
+        FrameBufferSet* set;
+        int origin_x, origin_y;
+    };
+    void resolve_sampled(const PixelGrid& grid, const SampleBlock& block, int x, int y,
+                         const Target& target, ResolveScratch& scratch) const;
+    void pad_pixel(const ResolveScratch& scratch, int x, int y, const LatticeCell& cell,
+                   FrameBufferSet& out) const;
+
+    const Plan& plan_;
+    PixelFilter filter_;
+};
+
+}  // namespace fbtrace::fb

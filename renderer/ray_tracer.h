@@ -1,0 +1,54 @@
+// RayTracer: the Embree scene of a World (one BLAS per object, instances for placement,
+// motion as two time steps) and the packet kernel that turns camera samples into records.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include "framebuffers/diagnostics.h"
+#include "framebuffers/plan.h"
+#include "framebuffers/sample_block.h"
+#include "renderer/camera_model.h"
+#include "renderer/world.h"
+
+namespace fbtrace::render {
+
+/// One camera sample to trace: where, when, and the block slot its record goes to.
+struct SampleRequest {
+    float x, y, time;
+    std::uint32_t slot;
+};
+
+/// Rays traced, for the benchmark's rays per second.
+struct TraceCounters {
+    std::uint64_t primary = 0;
+    std::uint64_t shadow = 0;
+};
+
+class RayTracer {
+public:
+    /// Builds the Embree scene for `world`, computing per sample what `plan` needs.
+    /// Returns nullptr with an error in `diags` if Embree fails.
+    static std::unique_ptr<RayTracer> create(const World& world, const fb::Plan& plan,
+                                             Diagnostics& diags);
+    ~RayTracer();
+    RayTracer(const RayTracer&) = delete;
+    RayTracer& operator=(const RayTracer&) = delete;
+
+    /// Traces `requests[0, n)` in packets, shades the hits and fills every configured column
+    /// of their slots in `block`. Thread-safe; `counters` is the caller's.
+    void trace(const SampleRequest* requests, std::size_t n, const CameraModel& camera,
+               fb::SampleBlock& block, TraceCounters& counters) const;
+
+    /// Triangles in the scene (all objects, each counted once per object).
+    std::size_t triangle_count() const;
+
+    struct Impl;
+
+private:
+    explicit RayTracer(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fbtrace::render
