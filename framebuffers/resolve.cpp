@@ -131,6 +131,11 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
     const int tx = x - target.origin_x;
     const int ty = y - target.origin_y;
 
+    if (count == 1 && filter_.is_pixel_box()) {
+        resolve_single(block, begin, set.planes(), set.width(), tx, ty);
+        return;
+    }
+
     Majority major;
     const bool coverage = plan_.planned(BufferId::kCoverage);
     if (coverage) major = find_majority(block, begin, count, scratch.labels);
@@ -228,7 +233,9 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
                         ++k;
                     }
                     const double len = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-                    if (k > 0 && len >= 1e-6 * k) {
+                    if (k == 1) {  // a lone normal is already unit: keep its bits
+                        std::copy(last_any, last_any + 3, r);
+                    } else if (k > 0 && len >= 1e-6 * k) {
                         for (int c = 0; c < 3; ++c) r[c] = static_cast<float>(s[c] / len);
                     } else if (last_any) {  // cancelled: the last non-null normal (ours)
                         std::copy(last_any, last_any + 3, r);
@@ -295,6 +302,37 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
                 } else {
                     const float* v = block.user(b, last);
                     std::copy(v, v + plane.components, &plane.f[o]);
+                }
+                break;
+            }
+        }
+    }
+}
+
+// One sample and a box no wider than the pixel: every rule of SPEC.md §1 gives the sample.
+void Resolver::resolve_single(const SampleBlock& block, std::uint32_t i, std::vector<Plane>& planes,
+                              int width, int tx, int ty) const {
+    for (Plane& plane : planes) {
+        const std::size_t o = plane.index(width, tx, ty);
+        switch (plane.buffer) {
+            case BufferId::kRgba: std::copy(block.rgba(i), block.rgba(i) + 4, &plane.f[o]); break;
+            case BufferId::kZ: plane.f[o] = block.z(i); break;
+            case BufferId::kN: std::copy(block.n(i), block.n(i) + 3, &plane.f[o]); break;
+            case BufferId::kM: std::copy(block.m(i), block.m(i) + 3, &plane.f[o]); break;
+            case BufferId::kTag: plane.u[o] = block.tag(i); break;
+            case BufferId::kCoverage: plane.f[o] = block.tag(i) != 0 ? 1.0f : 0.0f; break;
+            default: {
+                const int b = user_index(plane.buffer);
+                if (plan_.user[b].content == UserContent::kSamples) {
+                    if (plane.integer) {
+                        plane.u[o] = 1;
+                    } else {
+                        for (int c = 0; c < plane.components; ++c) plane.f[o + c] = c == 0 ? 1.0f : 0.0f;
+                    }
+                } else if (plane.integer) {
+                    plane.u[o] = block.user_u(b, i);
+                } else {
+                    std::copy(block.user(b, i), block.user(b, i) + plane.components, &plane.f[o]);
                 }
                 break;
             }

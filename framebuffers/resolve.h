@@ -79,6 +79,8 @@ private:
     };
     void resolve_sampled(const PixelGrid& grid, const SampleBlock& block, int x, int y,
                          const Target& target, ResolveScratch& scratch) const;
+    void resolve_single(const SampleBlock& block, std::uint32_t sample, std::vector<Plane>& planes,
+                        int width, int tx, int ty) const;
     void pad_pixel(const ResolveScratch& scratch, int x, int y, const LatticeCell& cell,
                    FrameBufferSet& out) const;
 

@@ -2,8 +2,11 @@
 #include "renderer/ray_tracer.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -66,6 +69,9 @@ struct RayTracer::Impl {
     fb::SampleChannels ch;
     fb::UserBufferDecls user;
     bool lighting = false;      // lit colour or a lighting-dependent user buffer
+    bool need_surface = false;  // position, view and offsets (lighting, P content)
+    bool need_material = false; // the hit's material (lighting, material contents)
+    bool need_shading_normal = false;
     bool shadows = true;
     std::array<fb::UserContent, fb::kUserBufferCount> content{};
     std::vector<InstanceData> instances;
@@ -87,6 +93,12 @@ struct RayTracer::Impl {
     bool build(Diagnostics& diags);
     void trace_packet(const SampleRequest* req, int n, const CameraModel& camera,
                       fb::SampleBlock& block, TraceCounters& counters) const;
+    // Materials, lights, colour and user buffers of a traced packet.
+    void shade_packet(const SampleRequest* req, int n, const RTCRayHit16& rh, const float* hit,
+                      const float* gx, const float* gy, const float* gz, const float* sx,
+                      const float* sy, const float* sz, fb::SampleBlock& block,
+                      TraceCounters& counters) const;
+    std::vector<int> active_user_;  // planned user buffers
 };
 
 bool RayTracer::Impl::build(Diagnostics& diags) {
@@ -203,13 +215,11 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
     const float tnear = camera.clip_near();
     const float tfar = camera.clip_far();
     for (int i = 0; i < kPacket; ++i) {
-        if (i >= n) {
-            valid[i] = 0;
-            continue;
-        }
-        valid[i] = -1;
+        // Lanes past n repeat the last request, inactive, so every lane holds a sane ray.
+        const SampleRequest& r = req[i < n ? i : n - 1];
+        valid[i] = i < n ? -1 : 0;
         glm::vec3 o, d;
-        camera.ray(req[i].x, req[i].y, o, d);
+        camera.ray(r.x, r.y, o, d);
         rh.ray.org_x[i] = o.x;
         rh.ray.org_y[i] = o.y;
         rh.ray.org_z[i] = o.z;
@@ -218,7 +228,7 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
         rh.ray.dir_z[i] = d.z;
         rh.ray.tnear[i] = tnear;
         rh.ray.tfar[i] = tfar;
-        rh.ray.time[i] = req[i].time;
+        rh.ray.time[i] = r.time;
         rh.ray.mask[i] = kMaskCamera;
         rh.ray.id[i] = static_cast<unsigned>(i);
         rh.ray.flags[i] = 0;
@@ -231,9 +241,92 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
     rtcIntersect16(valid, top, &ctx, &rh);
     counters.primary += static_cast<std::uint64_t>(n);
 
-    // Per-lane surface data needed after the shadow rays.
+    // Stage 1, per lane: world-space geometric and (interpolated) shading normals, unnormalised.
+    alignas(64) float hit[kPacket];
+    alignas(64) float gx[kPacket], gy[kPacket], gz[kPacket];
+    alignas(64) float sx[kPacket], sy[kPacket], sz[kPacket];
+    const InstanceData* inst_of[kPacket];
+    for (int i = 0; i < kPacket; ++i) {
+        const unsigned id = rh.hit.instID[0][i];
+        const bool h = i < n && id != RTC_INVALID_GEOMETRY_ID;
+        hit[i] = h ? 1.0f : 0.0f;
+        inst_of[i] = h ? &instances[id] : nullptr;
+        if (!h) {
+            gx[i] = gy[i] = gz[i] = sx[i] = sy[i] = sz[i] = 0.0f;
+            continue;
+        }
+        const InstanceData& inst = instances[id];
+        glm::mat3 moving;
+        if (inst.moving) {
+            const float t = rh.ray.time[i];
+            moving = inst.normal_from_object[0] * (1.0f - t) + inst.normal_from_object[1] * t;
+        }
+        const glm::mat3& nm = inst.moving ? moving : inst.normal_from_object[0];
+        const glm::vec3 g = nm * glm::vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+        gx[i] = g.x, gy[i] = g.y, gz[i] = g.z;
+        glm::vec3 sn = g;
+        if (need_shading_normal && !inst.mesh->normals.empty()) {
+            const glm::uvec3 tri = inst.mesh->triangles[rh.hit.primID[i]];
+            sn = nm * bary(inst.mesh->normals, tri, rh.hit.u[i], rh.hit.v[i]);
+        }
+        sx[i] = sn.x, sy[i] = sn.y, sz[i] = sn.z;
+    }
+    // Stage 2, branch-free over the packet: face the ray and normalise. A shading normal that
+    // is null or not finite falls back to the geometric one; it is turned to Ng's side.
+    for (int i = 0; i < kPacket; ++i) {
+        const float d = gx[i] * rh.ray.dir_x[i] + gy[i] * rh.ray.dir_y[i] + gz[i] * rh.ray.dir_z[i];
+        const float g2 = gx[i] * gx[i] + gy[i] * gy[i] + gz[i] * gz[i];
+        const float gi = (d > 0.0f ? -1.0f : 1.0f) / std::sqrt(g2 > 0.0f ? g2 : 1.0f);
+        gx[i] *= gi, gy[i] *= gi, gz[i] *= gi;
+        const float s2 = sx[i] * sx[i] + sy[i] * sy[i] + sz[i] * sz[i];
+        const bool use = s2 > 0.0f && s2 < INFINITY;
+        const float si = 1.0f / std::sqrt(use ? s2 : 1.0f);
+        float nx = use ? sx[i] * si : gx[i], ny = use ? sy[i] * si : gy[i], nz = use ? sz[i] * si : gz[i];
+        const float flip = nx * gx[i] + ny * gy[i] + nz * gz[i] < 0.0f ? -1.0f : 1.0f;
+        sx[i] = nx * flip, sy[i] = ny * flip, sz[i] = nz * flip;
+    }
+
+    // Stage 3: the columns every plan may ask for.
+    for (int i = 0; i < n; ++i) {
+        const std::uint32_t slot = req[i].slot;
+        block.x(slot) = req[i].x;
+        block.y(slot) = req[i].y;
+        float* rgba = block.rgba(slot);
+        rgba[0] = rgba[1] = rgba[2] = 0.0f;
+        rgba[3] = hit[i];
+        if (ch.z) block.z(slot) = hit[i] != 0.0f ? rh.ray.tfar[i] : 0.0f;
+        if (ch.n) {
+            float* out = block.n(slot);
+            out[0] = sx[i], out[1] = sy[i], out[2] = sz[i];
+        }
+        if (ch.tag) block.tag(slot) = inst_of[i] ? inst_of[i]->label : 0u;
+        if (ch.m) {
+            glm::vec3 mv(0.0f);
+            const InstanceData* inst = inst_of[i];
+            if (inst && (inst->moving || inst->vertex_motion)) {
+                const Mesh& mesh = *inst->mesh;
+                const glm::uvec3 tri = mesh.triangles[rh.hit.primID[i]];
+                const float u = rh.hit.u[i], v = rh.hit.v[i];
+                const glm::vec3 p0 = bary(mesh.positions, tri, u, v);
+                const glm::vec3 p1 = inst->vertex_motion ? p0 + bary(mesh.motion, tri, u, v) : p0;
+                mv = glm::vec3(inst->world_from_object[1] * glm::vec4(p1, 1.0f)) -
+                     glm::vec3(inst->world_from_object[0] * glm::vec4(p0, 1.0f));
+            }
+            float* out = block.m(slot);
+            out[0] = mv.x, out[1] = mv.y, out[2] = mv.z;
+        }
+    }
+    if (!need_material && !need_surface && active_user_.empty()) return;
+    shade_packet(req, n, rh, hit, gx, gy, gz, sx, sy, sz, block, counters);
+}
+
+void RayTracer::Impl::shade_packet(const SampleRequest* req, int n, const RTCRayHit16& rh,
+                                   const float* hit, const float* gx, const float* gy,
+                                   const float* gz, const float* sx, const float* sy,
+                                   const float* sz, fb::SampleBlock& block,
+                                   TraceCounters& counters) const {
+    // Per-lane surface data needed across the shadow packets.
     struct Lane {
-        bool hit;
         int material;
         glm::vec3 p, ng, ns, view;
         float eps;
@@ -241,87 +334,27 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
         float shadow_lit, shadow_total;
     };
     std::array<Lane, kPacket> lanes;
-
     const World& w = *world;
     for (int i = 0; i < n; ++i) {
         Lane& L = lanes[i];
-        const std::uint32_t slot = req[i].slot;
-        block.x(slot) = req[i].x;
-        block.y(slot) = req[i].y;
-        const unsigned inst_id = rh.hit.instID[0][i];
-        L.hit = inst_id != RTC_INVALID_GEOMETRY_ID;
-        float* rgba = block.rgba(slot);
-        if (!L.hit) {
-            rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0.0f;
-            if (ch.z) block.z(slot) = 0.0f;
-            if (ch.n) std::fill_n(block.n(slot), 3, 0.0f);
-            if (ch.m) std::fill_n(block.m(slot), 3, 0.0f);
-            if (ch.tag) block.tag(slot) = 0;
-            for (int b = 0; b < fb::kUserBufferCount; ++b) {
-                if (!ch.user[b]) continue;
-                if (block.user_integer(b))
-                    block.user_u(b, slot) = 0;
-                else
-                    std::fill_n(block.user(b, slot), block.user_components(b), 0.0f);
-            }
-            continue;
+        L.material = 0;
+        if (hit[i] == 0.0f) continue;
+        const unsigned id = rh.hit.instID[0][i];
+        L.ng = glm::vec3(gx[i], gy[i], gz[i]);
+        L.ns = glm::vec3(sx[i], sy[i], sz[i]);
+        if (need_material) L.material = w.material_of(w.instances[id], rh.hit.primID[i]);
+        if (need_surface) {
+            const glm::vec3 org(rh.ray.org_x[i], rh.ray.org_y[i], rh.ray.org_z[i]);
+            const glm::vec3 dir(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+            const float t = rh.ray.tfar[i];
+            L.p = org + t * dir;
+            L.view = -dir * (1.0f / std::sqrt(glm::dot(dir, dir)));
+            L.eps = 4e-6f * std::max(max_abs(L.p), t * max_abs(dir)) + 1e-30f;
         }
-        const InstanceData& inst = instances[inst_id];
-        const std::uint32_t prim = rh.hit.primID[i];
-        const float u = rh.hit.u[i], v = rh.hit.v[i];
-        const float t = rh.ray.tfar[i];
-        const float time = req[i].time;
-        const glm::vec3 org(rh.ray.org_x[i], rh.ray.org_y[i], rh.ray.org_z[i]);
-        const glm::vec3 dir(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
-        const glm::mat3 nm = inst.moving ? inst.normal_from_object[0] * (1.0f - time) +
-                                               inst.normal_from_object[1] * time
-                                         : inst.normal_from_object[0];
-        glm::vec3 ng = glm::normalize(nm * glm::vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
-        if (glm::dot(ng, dir) > 0.0f) ng = -ng;  // face the ray
-        glm::vec3 ns = ng;
-        const Mesh& mesh = *inst.mesh;
-        const glm::uvec3 tri = mesh.triangles[prim];
-        if (!mesh.normals.empty()) {
-            const glm::vec3 s = nm * bary(mesh.normals, tri, u, v);
-            const float len = glm::length(s);
-            if (len > 0.0f && std::isfinite(len)) {
-                ns = s / len;
-                if (glm::dot(ns, ng) < 0.0f) ns = -ns;
-            }
-        }
-        L.p = org + t * dir;
-        L.ng = ng;
-        L.ns = ns;
-        L.view = -glm::normalize(dir);
-        L.eps = 4e-6f * std::max(max_abs(L.p), t * max_abs(dir)) + 1e-30f;
-        L.material = w.material_of(w.instances[inst_id], prim);
         L.diffuse = glm::vec3(0.0f);
         L.specular = glm::vec3(0.0f);
         L.shadow_lit = 0.0f;
         L.shadow_total = 0.0f;
-
-        if (ch.z) block.z(slot) = t;
-        if (ch.n) {
-            float* out = block.n(slot);
-            out[0] = ns.x;
-            out[1] = ns.y;
-            out[2] = ns.z;
-        }
-        if (ch.m) {
-            glm::vec3 mv(0.0f);
-            if (inst.moving || inst.vertex_motion) {
-                const glm::vec3 p0 = bary(mesh.positions, tri, u, v);
-                const glm::vec3 p1 = inst.vertex_motion ? p0 + bary(mesh.motion, tri, u, v) : p0;
-                mv = glm::vec3(inst.world_from_object[1] * glm::vec4(p1, 1.0f)) -
-                     glm::vec3(inst.world_from_object[0] * glm::vec4(p0, 1.0f));
-            }
-            float* out = block.m(slot);
-            out[0] = mv.x;
-            out[1] = mv.y;
-            out[2] = mv.z;
-        }
-        if (ch.tag) block.tag(slot) = inst.label;
-        rgba[3] = 1.0f;
     }
 
     // Direct lighting: one shadow packet per light.
@@ -334,7 +367,17 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
             int active = 0;
             for (int i = 0; i < kPacket; ++i) {
                 svalid[i] = 0;
-                if (i >= n || !lanes[i].hit) continue;
+                // Inactive lanes still hold well-formed rays.
+                sr.org_x[i] = sr.org_y[i] = sr.org_z[i] = 0.0f;
+                sr.dir_x[i] = sr.dir_y[i] = 0.0f;
+                sr.dir_z[i] = 1.0f;
+                sr.tnear[i] = 0.0f;
+                sr.tfar[i] = -1.0f;
+                sr.time[i] = 0.0f;
+                sr.mask[i] = 0;
+                sr.id[i] = 0;
+                sr.flags[i] = 0;
+                if (i >= n || hit[i] == 0.0f) continue;
                 Lane& L = lanes[i];
                 if (!material_lights[static_cast<std::size_t>(L.material)][li]) continue;
                 if (!sample_light(light, L.p, L.ns, ls[i])) continue;
@@ -352,21 +395,21 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
                 sr.dir_x[i] = ls[i].to_light.x;
                 sr.dir_y[i] = ls[i].to_light.y;
                 sr.dir_z[i] = ls[i].to_light.z;
-                sr.tnear[i] = 0.0f;
                 sr.tfar[i] = std::isinf(ls[i].distance)
                                  ? std::numeric_limits<float>::infinity()
                                  : ls[i].distance * (1.0f - 1e-5f) - L.eps;
                 sr.time[i] = req[i].time;
                 sr.mask[i] = kMaskShadow;
                 sr.id[i] = static_cast<unsigned>(i);
-                sr.flags[i] = 0;
                 svalid[i] = -1;
                 ++active;
             }
             if (active == 0) continue;
+            // Embree 3.13's coherent occlusion kernel was seen to loop forever on such
+            // packets; the incoherent one is used for shadow rays.
             RTCIntersectContext sctx;
             rtcInitIntersectContext(&sctx);
-            sctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+            sctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
             rtcOccluded16(svalid, top, &sctx, &sr);
             counters.shadow += static_cast<std::uint64_t>(active);
             for (int i = 0; i < kPacket; ++i) {
@@ -383,24 +426,30 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
 
     // Colour and user buffers.
     for (int i = 0; i < n; ++i) {
+        if (hit[i] == 0.0f) {
+            const std::uint32_t slot = req[i].slot;
+            for (int b : active_user_) {
+                if (block.user_integer(b))
+                    block.user_u(b, slot) = 0;
+                else
+                    std::fill_n(block.user(b, slot), block.user_components(b), 0.0f);
+            }
+            continue;
+        }
         const Lane& L = lanes[i];
-        if (!L.hit) continue;
         const std::uint32_t slot = req[i].slot;
         const WorldMaterial& mat = w.materials[static_cast<std::size_t>(L.material)];
-        float* rgba = block.rgba(slot);
         if (ch.color) {
             const glm::vec3 c = mat.ambient + L.diffuse + L.specular;
+            float* rgba = block.rgba(slot);
             rgba[0] = c.r;
             rgba[1] = c.g;
             rgba[2] = c.b;
-        } else {
-            rgba[0] = rgba[1] = rgba[2] = 0.0f;
         }
-        for (int b = 0; b < fb::kUserBufferCount; ++b) {
-            if (!ch.user[b]) continue;
+        const unsigned inst_id = rh.hit.instID[0][i];
+        for (int b : active_user_) {
             float v[4] = {0.0f, 0.0f, 0.0f, 1.0f};
             std::uint32_t iv = 0;
-            const unsigned inst_id = rh.hit.instID[0][i];
             switch (content[b]) {
                 case fb::UserContent::kMaterial:
                     std::copy(mat.fb[b].begin(), mat.fb[b].end(), v);
@@ -471,14 +520,20 @@ std::unique_ptr<RayTracer> RayTracer::create(const World& world, const fb::Plan&
     impl->shadows = world.options->shadow;
     impl->face = world.options->face;
     impl->lighting = impl->ch.color;
+    impl->need_material = impl->ch.color;
     for (int b = 0; b < fb::kUserBufferCount; ++b) {
         impl->content[b] = plan.user[b].content;
         if (!impl->ch.user[b]) continue;
-        const fb::UserContent c = plan.user[b].content;
-        if (c == fb::UserContent::kDiffuse || c == fb::UserContent::kSpecular ||
-            c == fb::UserContent::kShadow)
-            impl->lighting = true;
+        using C = fb::UserContent;
+        const C c = plan.user[b].content;
+        if (c == C::kDiffuse || c == C::kSpecular || c == C::kShadow) impl->lighting = true;
+        if (c == C::kP || c == C::kNg) impl->need_surface = true;
+        if (c == C::kMaterial || c == C::kAlbedo) impl->need_material = true;
     }
+    if (impl->lighting) impl->need_surface = impl->need_material = true;
+    for (int b = 0; b < fb::kUserBufferCount; ++b)
+        if (impl->ch.user[b]) impl->active_user_.push_back(b);
+    impl->need_shading_normal = impl->ch.n || impl->lighting;
     if (!impl->build(diags)) return nullptr;
     return std::unique_ptr<RayTracer>(new RayTracer(std::move(impl)));
 }
@@ -491,5 +546,48 @@ void RayTracer::trace(const SampleRequest* requests, std::size_t n, const Camera
 }
 
 std::size_t RayTracer::triangle_count() const { return impl_->triangles; }
+
+double RayTracer::raw_primary_rays_per_second(const CameraModel& camera, int spp) const {
+    const int w = camera.width(), h = camera.height();
+    const int side = std::max(1, static_cast<int>(std::lround(std::sqrt(spp))));
+    const auto start = std::chrono::steady_clock::now();
+    std::atomic<std::uint64_t> rays{0};
+    tbb::parallel_for(tbb::blocked_range<int>(0, (h + 3) / 4), [&](const tbb::blocked_range<int>& r) {
+        alignas(64) RTCRayHit16 rh;
+        alignas(64) int valid[kPacket];
+        RTCIntersectContext ctx;
+        std::uint64_t local = 0;
+        for (int by = r.begin(); by < r.end(); ++by) {
+            for (int bx = 0; bx < (w + 3) / 4; ++bx) {
+                for (int s = 0; s < side * side; ++s) {
+                    const float ox = (static_cast<float>(s % side) + 0.5f) / side;
+                    const float oy = (static_cast<float>(s / side) + 0.5f) / side;
+                    for (int i = 0; i < kPacket; ++i) {
+                        const int x = bx * 4 + i % 4, y = by * 4 + i / 4;
+                        valid[i] = x < w && y < h ? -1 : 0;
+                        glm::vec3 o, d;
+                        camera.ray(static_cast<float>(x) + ox, static_cast<float>(y) + oy, o, d);
+                        rh.ray.org_x[i] = o.x, rh.ray.org_y[i] = o.y, rh.ray.org_z[i] = o.z;
+                        rh.ray.dir_x[i] = d.x, rh.ray.dir_y[i] = d.y, rh.ray.dir_z[i] = d.z;
+                        rh.ray.tnear[i] = camera.clip_near();
+                        rh.ray.tfar[i] = camera.clip_far();
+                        rh.ray.time[i] = 0.0f;
+                        rh.ray.mask[i] = kMaskCamera;
+                        rh.ray.flags[i] = 0;
+                        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+                        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+                        local += valid[i] != 0;
+                    }
+                    rtcInitIntersectContext(&ctx);
+                    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+                    rtcIntersect16(valid, impl_->top, &ctx, &rh);
+                }
+            }
+        }
+        rays += local;
+    });
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return s > 0 ? static_cast<double>(rays.load()) / s : 0.0;
+}
 
 }  // namespace fbtrace::render

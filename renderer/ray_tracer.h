@@ -41,6 +41,10 @@ public:
     void trace(const SampleRequest* requests, std::size_t n, const CameraModel& camera,
                fb::SampleBlock& block, TraceCounters& counters) const;
 
+    /// Baseline for benchmarks: primary rays per second of plain Embree 16-wide packets over
+    /// the camera's image (`spp` regular samples per pixel, no shading, every core).
+    double raw_primary_rays_per_second(const CameraModel& camera, int spp) const;
+
     /// Triangles in the scene (all objects, each counted once per object).
     std::size_t triangle_count() const;
 

@@ -29,11 +29,6 @@ inline std::uint64_t mix64(std::uint64_t k) {
     return k;
 }
 
-/// A uniform float in [0, 1) from 24 bits of `h`.
-inline float unit_float(std::uint64_t h) {
-    return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
-}
-
 /// Sample `index` of pixel (px, py) at level `level` ≥ 0: cell (index mod 2^level,
 /// index div 2^level) of the pixel's 2^level × 2^level grid. Coarse-lattice samples are
 /// level 0, index 0 (the pixel centre).
@@ -46,14 +41,16 @@ inline SamplePosition sample_position(int px, int py, int level, int index,
     float jx = 0.0f, jy = 0.0f, jt = 0.5f;
     const bool blur = p.shutter_close > p.shutter_open;
     if (p.jitter > 0.0f || blur) {
+        // One hash gives three 21-bit uniforms: x and y offsets and the time.
         const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(px)) << 32) ^
                                   static_cast<std::uint32_t>(py);
-        const std::uint64_t h0 = mix64(key ^ mix64((static_cast<std::uint64_t>(level) << 40) ^
-                                                   (static_cast<std::uint64_t>(index) << 8) ^
-                                                   (static_cast<std::uint64_t>(p.frame_seed) << 48)));
-        jx = (unit_float(h0) - 0.5f) * p.jitter;
-        jy = (unit_float(mix64(h0 + 1)) - 0.5f) * p.jitter;
-        jt = unit_float(mix64(h0 + 2));
+        const std::uint64_t h = mix64(key ^ mix64((static_cast<std::uint64_t>(level) << 40) ^
+                                                  (static_cast<std::uint64_t>(index) << 8) ^
+                                                  (static_cast<std::uint64_t>(p.frame_seed) << 48)));
+        constexpr float k21 = 1.0f / 2097152.0f;
+        jx = (static_cast<float>(h & 0x1fffff) * k21 - 0.5f) * p.jitter;
+        jy = (static_cast<float>((h >> 21) & 0x1fffff) * k21 - 0.5f) * p.jitter;
+        jt = static_cast<float>((h >> 42) & 0x1fffff) * k21;
     }
     SamplePosition s;
     s.x = static_cast<float>(px) + (static_cast<float>(a) + 0.5f + jx) * cell;

@@ -1,6 +1,14 @@
 # tools: the executables (the only code that may exit the process).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fbtrace.cpp)
-    add_executable(fbtrace fbtrace.cpp)
-    target_link_libraries(fbtrace PRIVATE fbtrace_renderer fbtrace_warnings)
-    target_compile_definitions(fbtrace PRIVATE FBTRACE_VERSION="${PROJECT_VERSION}")
-endif()
+add_executable(fbtrace fbtrace.cpp)
+target_link_libraries(fbtrace PRIVATE fbtrace_renderer fbtrace_warnings)
+target_compile_definitions(fbtrace PRIVATE FBTRACE_VERSION="${PROJECT_VERSION}")
+
+add_library(fbtrace_mesh_gen STATIC mesh_gen.cpp)
+target_include_directories(fbtrace_mesh_gen PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fbtrace_mesh_gen PRIVATE fbtrace_warnings)
+
+add_executable(fbgen-mesh fbgen_mesh.cpp)
+target_link_libraries(fbgen-mesh PRIVATE fbtrace_mesh_gen fbtrace_warnings)
+
+add_executable(fbbench fbbench.cpp)
+target_link_libraries(fbbench PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)

@@ -1,0 +1,71 @@
+// Session: one run of fbtrace over a scene file — parse, plan, render each `render`
+// statement, run its output statements — as a library call the tool and the tests share.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "framebuffers/diagnostics.h"
+#include "framebuffers/frame_buffer_set.h"
+#include "framebuffers/plan.h"
+#include "renderer/frame_renderer.h"
+
+namespace fbtrace::render {
+
+/// Command-line overrides and run settings (DESIGN.md "Command line").
+struct SessionOptions {
+    std::filesystem::path outdir;  // empty: the current folder
+    int threads = 0;               // 0: every core
+    std::optional<std::pair<int, int>> samples;
+    std::optional<std::array<float, 4>> contrast;
+    std::optional<fb::FilterDesc> filter;
+    std::optional<std::pair<int, int>> resolution;
+    bool safe = false;    // load no native library
+    bool strict = false;  // warnings about missing libraries and shaders become errors
+    std::vector<std::filesystem::path> include_path;
+    /// Called after each tile: (frame index, tiles done, tiles in the frame).
+    std::function<void(int, int, int)> progress;
+    /// Keeps each frame's resolved buffers in the report (tests).
+    bool keep_buffers = false;
+    /// Also measures plain Embree primary-ray throughput on each frame's scene (benchmarks).
+    bool measure_raw_embree = false;
+};
+
+/// What one frame did.
+struct FrameReport {
+    std::string camera_instance;
+    int width = 0;
+    int height = 0;
+    FrameStats stats;
+    double build_seconds = 0;  // World + Embree scene
+    double raw_primary_rays_per_second = 0;  // with measure_raw_embree
+    std::vector<std::filesystem::path> written;
+    fb::FrameBufferSet buffers;  // only with keep_buffers
+    fb::Plan plan;
+};
+
+/// What the whole run did.
+struct SessionReport {
+    double parse_seconds = 0;
+    std::vector<FrameReport> frames;
+};
+
+/// Exit codes of DESIGN.md: 0 success, 1 a render or output failed, 2 bad input.
+enum class ExitCode { kOk = 0, kFailed = 1, kBadInput = 2 };
+
+/// Renders every `render` statement of `scene`. All messages go to `diags`.
+ExitCode run_session(const std::filesystem::path& scene, const SessionOptions& options,
+                     Diagnostics& diags, SessionReport* report = nullptr);
+
+/// The final sample count of every pixel of the first frame (bottom row first), sampled as a
+/// render would but without output (tests of the sampler's levels and refinement).
+std::vector<std::uint32_t> sample_counts_for_scene(const std::filesystem::path& scene,
+                                                   const SessionOptions& options,
+                                                   Diagnostics& diags);
+
+}  // namespace fbtrace::render

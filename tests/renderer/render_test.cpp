@@ -1,0 +1,301 @@
+// Analytic render tests: scenes whose depths, normals, labels, motion vectors, placements
+// and sample counts are known exactly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "renderer/session.h"
+#include "tests/support/test_support.h"
+
+namespace fbtrace::render {
+namespace {
+
+using fb::BufferId;
+using fb::Interp;
+
+// Renders `scene` (text) with the given options, keeping the buffers.
+struct Rendered {
+    ExitCode code;
+    Diagnostics diags;
+    SessionReport report;
+    const fb::FrameBufferSet& buffers(std::size_t frame = 0) const {
+        return report.frames.at(frame).buffers;
+    }
+};
+
+Rendered render_text(const std::string& scene, SessionOptions options = {}) {
+    test::TempDir dir;
+    test::write_text(dir / "scene.mi", scene);
+    options.keep_buffers = true;
+    options.outdir = dir.path();
+    Rendered r;
+    r.code = run_session(dir / "scene.mi", options, r.diags, &r.report);
+    return r;
+}
+
+// A camera at the origin looking down −Z (identity instance), 32×32, aperture 1, focal 1.
+std::string camera(const std::string& outputs, int w = 32, int h = 32) {
+    return "camera \"cam\"\n" + outputs + "  focal 1\n  aperture 1\n  aspect " +
+           std::to_string(static_cast<double>(w) / h) + "\n  resolution " + std::to_string(w) +
+           " " + std::to_string(h) +
+           "\nend camera\n"
+           "instance \"cam_i\" \"cam\" end instance\n";
+}
+
+// A square in the plane z = `z`, half-size `s`, counter-clockwise seen from +Z.
+std::string square(const std::string& name, double z, double s, const std::string& extra = "") {
+    const std::string zs = std::to_string(z), a = std::to_string(s), b = std::to_string(-s);
+    return "object \"" + name + "\" " + extra + "\n  group\n    " + b + " " + b + " " + zs + "  " +
+           a + " " + b + " " + zs + "  " + a + " " + a + " " + zs + "  " + b + " " + a + " " + zs +
+           "\n    v 0 v 1 v 2 v 3\n    c 0 1 2 3\n  end group\nend object\n";
+}
+
+const char* kOptions = "options \"opt\"\n  samples 0 0\nend options\n";
+
+float at(const fb::FrameBufferSet& set, BufferId b, Interp m, int x, int y, int c = 0) {
+    const fb::Plane* p = set.find(b, m);
+    return p->f[p->index(set.width(), x, y) + static_cast<std::size_t>(c)];
+}
+
+std::uint32_t label_at(const fb::FrameBufferSet& set, BufferId b, Interp m, int x, int y) {
+    const fb::Plane* p = set.find(b, m);
+    return p->u[p->index(set.width(), x, y)];
+}
+
+TEST(Render, PlaneAtDepthTwoGivesExactDepthNormalAndLabel) {
+    const std::string scene = std::string(kOptions) +
+                              camera("  output \"-z\" \"null\" \"z\"\n  output \"+z\" \"null\" \"z\"\n"
+                                     "  output \"-n\" \"null\" \"n\"\n  output \"tag\" \"null\" \"t\"\n") +
+                              square("plane", -2, 10, "tag 4294967295") +
+                              "instance \"plane_i\" \"plane\" end instance\n"
+                              "instgroup \"root\" \"cam_i\" \"plane_i\" end instgroup\n"
+                              "render \"root\" \"cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    const auto& set = r.buffers();
+    for (int y = 0; y < 32; ++y) {
+        for (int x = 0; x < 32; ++x) {
+            EXPECT_NEAR(at(set, BufferId::kZ, Interp::kLast, x, y), 2.0f, 2e-6f);
+            EXPECT_NEAR(at(set, BufferId::kZ, Interp::kInterpolate, x, y), 2.0f, 2e-6f);
+            EXPECT_EQ(at(set, BufferId::kN, Interp::kLast, x, y, 0), 0.0f);
+            EXPECT_EQ(at(set, BufferId::kN, Interp::kLast, x, y, 1), 0.0f);
+            EXPECT_EQ(at(set, BufferId::kN, Interp::kLast, x, y, 2), 1.0f);
+            EXPECT_EQ(label_at(set, BufferId::kTag, Interp::kLast, x, y), 4294967295u);
+        }
+    }
+}
+
+TEST(Render, LabelsAboveTwoToThe24Survive) {
+    for (std::uint32_t label : {1u, 16777217u, 4000000001u, 4294967295u}) {
+        const std::string scene = std::string(kOptions) + camera("  output \"tag\" \"null\" \"t\"\n", 4, 4) +
+                                  square("plane", -2, 10) +
+                                  "instance \"plane_i\" \"plane\" tag " + std::to_string(label) +
+                                  " end instance\n"
+                                  "instgroup \"root\" \"cam_i\" \"plane_i\" end instgroup\n"
+                                  "render \"root\" \"cam_i\" \"opt\"\n";
+        Rendered r = render_text(scene);
+        ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+        EXPECT_EQ(label_at(r.buffers(), BufferId::kTag, Interp::kLast, 1, 2), label);
+    }
+}
+
+TEST(Render, MotionTransformGivesItsMotionVector) {
+    // world -> object: +0.5 in x at time 0, -0.5 at time 1: the object moves by (1, 0, 0).
+    const std::string scene =
+        "options \"opt\"\n  samples 0 0\n  motion on\nend options\n" +
+        camera("  output \"-m\" \"null\" \"m\"\n  output \"+m\" \"null\" \"m\"\n") +
+        square("card", 0, 1) +
+        "instance \"card_i\" \"card\"\n"
+        "  transform 1 0 0 0  0 1 0 0  0 0 1 0  0.5 0 5 1\n"
+        "  motion transform 1 0 0 0  0 1 0 0  0 0 1 0  -0.5 0 5 1\n"
+        "end instance\n"
+        "instgroup \"root\" \"cam_i\" \"card_i\" end instgroup\n"
+        "render \"root\" \"cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    const auto& set = r.buffers();
+    // The card spans x in [-1.5, 0.5] at depth 5 at time 0: pixels left of centre.
+    for (int y = 12; y < 20; ++y)
+        for (int x = 6; x < 14; ++x)
+            for (Interp m : {Interp::kLast, Interp::kInterpolate}) {
+                EXPECT_NEAR(at(set, BufferId::kM, m, x, y, 0), 1.0f, 1e-5f);
+                EXPECT_NEAR(at(set, BufferId::kM, m, x, y, 1), 0.0f, 1e-6f);
+                EXPECT_NEAR(at(set, BufferId::kM, m, x, y, 2), 0.0f, 1e-6f);
+            }
+}
+
+TEST(Render, VertexMotionVectorsGiveTheirMotion) {
+    const std::string scene =
+        "options \"opt\"\n  samples 0 0\n  motion on\nend options\n" +
+        camera("  output \"-m\" \"null\" \"m\"\n") +
+        "object \"card\"\n  group\n"
+        "    -1 -1 -4   1 -1 -4   1 1 -4   -1 1 -4   0.25 -0.5 0.125\n"
+        "    v 0 m 4  v 1 m 4  v 2 m 4  v 3 m 4\n"
+        "    c 0 1 2 3\n  end group\nend object\n"
+        "instance \"card_i\" \"card\" end instance\n"
+        "instgroup \"root\" \"cam_i\" \"card_i\" end instgroup\n"
+        "render \"root\" \"cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    const auto& set = r.buffers();
+    for (int y = 10; y < 22; ++y)
+        for (int x = 10; x < 22; ++x) {
+            EXPECT_NEAR(at(set, BufferId::kM, Interp::kLast, x, y, 0), 0.25f, 1e-5f);
+            EXPECT_NEAR(at(set, BufferId::kM, Interp::kLast, x, y, 1), -0.5f, 1e-5f);
+            EXPECT_NEAR(at(set, BufferId::kM, Interp::kLast, x, y, 2), 0.125f, 1e-5f);
+        }
+}
+
+TEST(Render, StaticSceneHasNullMotion) {
+    const std::string scene = "options \"opt\"\n  samples 0 0\n  motion on\nend options\n" +
+                              camera("  output \"-m\" \"null\" \"m\"\n") + square("plane", -2, 10) +
+                              "instance \"plane_i\" \"plane\" end instance\n"
+                              "instgroup \"root\" \"cam_i\" \"plane_i\" end instgroup\n"
+                              "render \"root\" \"cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(at(r.buffers(), BufferId::kM, Interp::kLast, 5, 5, c), 0.0f);
+}
+
+// Row-vector 4×4 product, written out here so the test does not share the renderer's maths.
+struct M4 {
+    double m[4][4];
+};
+M4 mul(const M4& a, const M4& b) {
+    M4 r{};
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+            for (int k = 0; k < 4; ++k) r.m[i][j] += a.m[i][k] * b.m[k][j];
+    return r;
+}
+std::string mi(const M4& a) {
+    std::string s;
+    for (const auto& row : a.m)
+        for (double v : row) s += std::to_string(v) + " ";
+    return s;
+}
+
+TEST(Render, NestedInstgroupsPlaceObjectsByComposedTransforms) {
+    // Outer instance: world -> group is a translation by (-1, 0.5, 6) (the group sits at
+    // (1, -0.5, -6)). Inner instance: group -> object rotates 90° about Z. The square at object
+    // z = 0 therefore faces the camera at world depth 6, centred at world (1, -0.5).
+    const M4 outer = {{{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {-1, 0.5, 6, 1}}};
+    const M4 inner = {{{0, 1, 0, 0}, {-1, 0, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}};
+    // Object from world = outer · inner (row vectors: p_obj = p_world · outer · inner).
+    const M4 obj_from_world = mul(outer, inner);
+    // The world point (1, -0.5, -6) must map to the object origin.
+    const double p[4] = {1, -0.5, -6, 1};
+    double q[4] = {0, 0, 0, 0};
+    for (int j = 0; j < 4; ++j)
+        for (int k = 0; k < 4; ++k) q[j] += p[k] * obj_from_world.m[k][j];
+    ASSERT_NEAR(q[0], 0, 1e-12);
+    ASSERT_NEAR(q[1], 0, 1e-12);
+    ASSERT_NEAR(q[2], 0, 1e-12);
+
+    const std::string scene =
+        std::string(kOptions) +
+        camera("  output \"-z\" \"null\" \"z\"\n  output \"tag\" \"null\" \"t\"\n", 64, 64) +
+        square("sq", 0, 0.25, "tag 9") +
+        "instance \"inner\" \"sq\" transform " + mi(inner) + " end instance\n"
+        "instgroup \"group\" \"inner\" end instgroup\n"
+        "instance \"outer\" \"group\" transform " + mi(outer) + " end instance\n"
+        "instgroup \"root\" \"cam_i\" \"outer\" end instgroup\n"
+        "render \"root\" \"cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    const auto& set = r.buffers();
+    // Project the centre: film x = X / depth (focal 1), raster = (film + 0.5) · 64.
+    const int cx = static_cast<int>((1.0 / 6.0 + 0.5) * 64);
+    const int cy = static_cast<int>((-0.5 / 6.0 + 0.5) * 64);
+    EXPECT_EQ(label_at(set, BufferId::kTag, Interp::kLast, cx, cy), 9u);
+    EXPECT_NEAR(at(set, BufferId::kZ, Interp::kLast, cx, cy), 6.0f, 1e-5f);
+    // Half-size 0.25 at depth 6 is 0.0417 film units = 2.7 pixels: 4 pixels away is empty.
+    EXPECT_EQ(label_at(set, BufferId::kTag, Interp::kLast, cx + 4, cy), 0u);
+    EXPECT_EQ(label_at(set, BufferId::kTag, Interp::kLast, cx, cy - 4), 0u);
+}
+
+// A half-plane edge (left half covered) for sampling tests.
+std::string edge_scene(const std::string& samples, int w, int h) {
+    return "options \"opt\"\n  samples " + samples + "\n  contrast 0.1 0.1 0.1 0.1\nend options\n" +
+           camera("  output \"+rgba\" \"null\" \"c\"\n", w, h) +
+           "object \"half\"\n  group\n    -10 -10 -2  0.013 -10 -2  0.013 10 -2  -10 10 -2\n"
+           "    v 0 v 1 v 2 v 3\n    c 0 1 2 3\n  end group\nend object\n"
+           "material \"white\" \"mib_illum_lambert\" ( \"ambient\" 1 1 1, \"ambience\" 1 1 1, "
+           "\"diffuse\" 0 0 0 ) end material\n"
+           "instance \"half_i\" \"half\" material \"white\" end instance\n"
+           "instgroup \"root\" \"cam_i\" \"half_i\" end instgroup\n"
+           "render \"root\" \"cam_i\" \"opt\"\n";
+}
+
+std::vector<std::uint32_t> counts_for(const std::string& scene_text) {
+    test::TempDir dir;
+    test::write_text(dir / "scene.mi", scene_text);
+    Diagnostics diags;
+    auto counts = sample_counts_for_scene(dir / "scene.mi", {}, diags);
+    EXPECT_FALSE(diags.has_errors()) << diags.format();
+    return counts;
+}
+
+TEST(Sampler, CountsPerPixelMatchTheLevel) {
+    const int w = 37, h = 23;  // odd sizes: the last row and column are always sampled
+    for (int level = -2; level <= 2; ++level) {
+        const std::string l = std::to_string(level);
+        const auto counts = counts_for(edge_scene(l + " " + l, w, h));
+        ASSERT_EQ(counts.size(), static_cast<std::size_t>(w * h));
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const std::uint32_t c = counts[static_cast<std::size_t>(y * w + x)];
+                if (level >= 0) {
+                    EXPECT_EQ(c, 1u << (2 * level)) << x << "," << y;
+                } else {
+                    const int s = 1 << -level;
+                    const bool on = (x % s == 0 || x == w - 1) && (y % s == 0 || y == h - 1);
+                    EXPECT_EQ(c, on ? 1u : 0u) << "level " << level << " at " << x << "," << y;
+                }
+            }
+    }
+}
+
+TEST(Sampler, RefinesOnlyWhereTheContrastIsExceeded) {
+    const int w = 40, h = 8;
+    const auto counts = counts_for(edge_scene("0 2", w, h));
+    // The edge is at film x = 0.013 · 0.5: raster x = (0.0065 + 0.5) · 40 = 20.26.
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::uint32_t c = counts[static_cast<std::size_t>(y * w + x)];
+            if (x <= 17 || x >= 23) EXPECT_EQ(c, 1u) << x;  // flat: never refined
+            if (x == 20) EXPECT_EQ(c, 16u) << x;            // the edge pixel reaches max
+        }
+}
+
+TEST(Sampler, UndersampledFramesFillEveryPixel) {
+    Rendered r = render_text(edge_scene("-2 0", 37, 23));
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    const auto& set = r.buffers();
+    // Far from the edge every pixel, sampled or not, is covered or empty as the plane is.
+    EXPECT_FLOAT_EQ(at(set, BufferId::kRgba, Interp::kInterpolate, 3, 5, 3), 1.0f);
+    EXPECT_FLOAT_EQ(at(set, BufferId::kRgba, Interp::kInterpolate, 33, 5, 3), 0.0f);
+}
+
+TEST(Render, ThreadCountDoesNotChangeTheBuffers) {
+    const std::string scene = edge_scene("-1 2", 61, 47);
+    SessionOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    Rendered a = render_text(scene, one);
+    Rendered b = render_text(scene, two);
+    ASSERT_EQ(a.code, ExitCode::kOk);
+    ASSERT_EQ(b.code, ExitCode::kOk);
+    const auto& pa = a.buffers().planes();
+    const auto& pb = b.buffers().planes();
+    ASSERT_EQ(pa.size(), pb.size());
+    for (std::size_t i = 0; i < pa.size(); ++i) {
+        EXPECT_EQ(pa[i].f, pb[i].f);
+        EXPECT_EQ(pa[i].u, pb[i].u);
+    }
+}
+
+}  // namespace
+}  // namespace fbtrace::render
