@@ -20,25 +20,48 @@ struct ConvertOptions {
     bool desaturate = false;
 };
 
-/// Converts plane `source` of `set` to `type`. Colour types read RGBA; `a`, `s`, `vta`,
-/// `vts`, `bit` read alpha or intensity of it; z, n, m, tag, coverage read their own plane; a
-/// user buffer converts with the type's rules. Returns nullopt with `error` set if the plane
-/// cannot supply the type.
+/// Converts plane `source` (width × height pixels) to `type`. The plane is read by its
+/// component count, whatever buffer it came from: 4 = premultiplied RGBA, 3 = RGB or XYZ,
+/// 2 = UV, 1 = a scalar. Colour types read RGB(A) (3: alpha 1; 1: grey, alpha 1); `a` and
+/// `bit` read alpha (4) or the scalar (1); `s` reads Rec.709 luma (3, 4) or the scalar (1);
+/// `vta`/`vts` differentiate alpha/intensity, or take a 2-component plane as the vectors
+/// themselves; z, coverage (1), n, m (3) copy floats; tag needs an integer plane and copies
+/// its labels. Returns nullopt with `error` set if the plane cannot supply the type.
 std::optional<TypedImage> convert(const Plane& source, int width, int height, DataTypeId type,
                                   const ConvertOptions& options, std::string& error);
 
-/// The value written for NaN before any integer type (SPEC.md: NaN and Inf never reach an
-/// integer file): NaN -> 0, +Inf -> the type's maximum, -Inf -> 0.
+/// The inverse for readers and converters: a typed image as a canonical plane. Colour types
+/// give 4 components (alpha 1 for rgb* and rgbe; rgbe decoded); 8/16-bit values become v/max,
+/// half becomes float; `a`, `s`, `bit` (0/1), z, coverage give 1 component; n, m 3; vta/vts
+/// give 2 components holding the vectors d = 2·v/65535 − 1; tag gives an integer plane. The
+/// plane's buffer is the type's buffer, its mode `+` for the rgba buffer and `-` otherwise.
+std::optional<Plane> to_plane(const TypedImage& image, std::string& error);
+
+/// Makes a value safe for an integer type (SPEC.md: NaN and Inf never reach an integer
+/// file): NaN -> 0, +Inf -> the largest float (every clip then takes it to the type's
+/// maximum), -Inf -> 0; finite values unchanged.
 float sanitize(float v);
 
-/// float in 0..1 to an n-bit unsigned integer, round to nearest (after clamping).
+/// float in 0..1 to an integer 0..max_value (max_value <= 65535): sanitize, clamp, then
+/// round to nearest (half-steps round up).
 std::uint32_t quantize(float v, std::uint32_t max_value);
+/// As above with a dither offset in LSB units (-0.5..0.5) added before rounding.
+std::uint32_t quantize(float v, std::uint32_t max_value, float dither);
 
-/// Radiance shared-exponent encoding and decoding (FORMATS.md "RGBE").
+/// The ordered-dither offset of pixel (x, y), in LSB units: a 16 × 16 Bayer pattern whose
+/// thresholds (k + 0.5)/256 − 0.5 are symmetric about 0, so a flat image keeps its mean. The
+/// same offset serves every channel of a pixel, so premultiplied colour stays <= alpha.
+float dither_offset(int x, int y);
+
+/// Radiance shared-exponent encoding (FORMATS.md "RGBE"): negative and NaN components count
+/// as 0, v = max(R,G,B) < 1e-32 gives 0,0,0,0; values beyond the largest exponent saturate.
 void rgbe_encode(const float rgb[3], std::uint8_t out[4]);
+/// Radiance decoding: (m + 0.5)·2^(E−136); E = 0 is black.
 void rgbe_decode(const std::uint8_t in[4], float rgb[3]);
 
 /// Rec.709 luma (the intensity of `s` types).
-inline float luma(float r, float g, float b) { return 0.2126f * r + 0.7152f * g + 0.0722f * b; }
+inline float luma(float r, float g, float b) {
+    return 0.2126f * r + 0.7152f * g + 0.0722f * b;
+}
 
 }  // namespace fbtrace::fb

@@ -4,16 +4,24 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
+#include <bit>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "framebuffers/half.h"
+
 namespace fbtrace::test {
 
-std::filesystem::path source_dir() { return FBTRACE_SOURCE_DIR; }
-std::filesystem::path binary_dir() { return FBTRACE_BINARY_DIR; }
+std::filesystem::path source_dir() {
+    return FBTRACE_SOURCE_DIR;
+}
+std::filesystem::path binary_dir() {
+    return FBTRACE_BINARY_DIR;
+}
 
 TempDir::TempDir() {
     std::string pattern = (std::filesystem::temp_directory_path() / "fbtrace-test-XXXXXX").string();
@@ -73,6 +81,64 @@ RunResult run(const std::string& command) {
     r.out = read_text(out);
     r.err = read_text(err);
     return r;
+}
+
+namespace {
+
+// xorshift32: a fixed sequence per seed.
+std::uint32_t next(std::uint32_t& state) {
+    state ^= state << 13;
+    state ^= state >> 17;
+    state ^= state << 5;
+    return state;
+}
+
+constexpr std::array<float, 10> kFloats = {0.0f,    1.0f,  0.5f,     -3.25f,    1e30f,
+                                           -1e-40f, 65504, 1.0f / 3, 123456.7f, 2.0e-38f};
+
+}  // namespace
+
+fb::TypedImage sample_image(fb::DataTypeId type, int width, int height, std::uint32_t seed) {
+    fb::TypedImage im;
+    im.allocate(type, width, height);
+    std::uint32_t state = seed * 2654435761u + 12345u;
+    const int n = im.components();
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            if (type == fb::DataTypeId::kRgbe) {
+                const std::uint32_t r = next(state);
+                if (r % 7 == 0) continue;  // some black pixels (E = 0)
+                for (int c = 0; c < 3; ++c)
+                    im.set_uint(x, y, c, next(state) & 0xffu);
+                im.set_uint(x, y, static_cast<int>(r % 3), 0x80u | (next(state) & 0x7fu));
+                // Exponents from 32 up: smaller ones decode below 1e-32, which encodes as black.
+                im.set_uint(x, y, 3, 32u + next(state) % 224u);
+                continue;
+            }
+            for (int c = 0; c < n; ++c) {
+                const std::uint32_t r = next(state);
+                switch (im.component()) {
+                    case fb::ComponentType::kU8:
+                    case fb::ComponentType::kU16:
+                    case fb::ComponentType::kU32:
+                        im.set_uint(x, y, c, r);
+                        break;
+                    case fb::ComponentType::kBit:
+                        im.set_uint(x, y, c, r & 1u);
+                        break;
+                    case fb::ComponentType::kFloat:
+                        im.set_float(x, y, c,
+                                     r % 2 ? kFloats[r / 2 % kFloats.size()]
+                                           : std::bit_cast<float>(r & 0xbf7fffffu));
+                        break;
+                    case fb::ComponentType::kHalf:
+                        // Any bits but exponent 31 (Inf, NaN): finite, subnormals included.
+                        im.set_uint(x, y, c, (r & 0xffffu) % 0x7c00u | (r & 0x8000u));
+                        break;
+                }
+            }
+        }
+    return im;
 }
 
 }  // namespace fbtrace::test

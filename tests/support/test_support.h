@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "framebuffers/typed_image.h"
+
 namespace fbtrace::test {
 
 /// The repository root and the build folder.
@@ -14,7 +16,7 @@ std::filesystem::path binary_dir();
 
 /// A fresh empty folder under the system's temporary folder, removed when destroyed.
 class TempDir {
-public:
+  public:
     TempDir();
     ~TempDir();
     TempDir(const TempDir&) = delete;
@@ -22,7 +24,7 @@ public:
     const std::filesystem::path& path() const { return path_; }
     std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
 
-private:
+  private:
     std::filesystem::path path_;
 };
 
@@ -41,5 +43,11 @@ RunResult run(const std::string& command);
 
 /// Quotes a path for the shell.
 std::string shell_quote(const std::string& s);
+
+/// A deterministic image of `type` whose every value a lossless format must keep: any 8, 16
+/// and 32-bit integers (labels up to 2^32 − 1), finite floats and halves (including
+/// subnormals, large and negative values), 0/1 bits, and normalised RGBE pixels (the largest
+/// mantissa >= 128, or all zero) so that decoding and re-encoding is exact.
+fb::TypedImage sample_image(fb::DataTypeId type, int width, int height, std::uint32_t seed = 1);
 
 }  // namespace fbtrace::test
