@@ -21,8 +21,7 @@ struct WriteOptions {
 
 /// Writes `image` (already converted to one of the format's types) to `sink`.
 /// Returns false with a message in `sink.fail()` on any problem.
-using WriteFn = bool (*)(const fb::TypedImage& image, const WriteOptions& options,
-                         ByteSink& sink);
+using WriteFn = bool (*)(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
 
 /// Reads a whole file's bytes. On failure returns nullopt and sets `error` to
 /// "path: offset N: what is wrong".
@@ -34,15 +33,16 @@ using SniffFn = bool (*)(std::span<const std::uint8_t> head);
 
 /// One registry row.
 struct FormatDesc {
-    std::string_view keyword;      // exactly as mental ray spells it
+    std::string_view keyword;  // exactly as mental ray spells it
     std::vector<std::string_view> extensions;
     std::vector<fb::DataTypeId> types;  // accepted types, the default first
-    std::string_view compression;  // as in the seed's table: "RLE", "--", "JPEG", ...
+    std::string_view compression;       // as in the seed's table: "RLE", "--", "JPEG", ...
     std::string_view description;
-    int max_dimension;             // largest width or height the header can hold
+    int max_dimension;  // largest width or height the header can hold
     WriteFn write;
-    ReadFn read;                   // nullptr if fbtrace cannot read the format
-    SniffFn sniff;                 // nullptr if the format cannot be recognised by content
+    ReadFn read;              // nullptr if fbtrace cannot read the format
+    SniffFn sniff;            // nullptr if the format cannot be recognised by content
+    bool multi_type = false;  // one file holds several types of a type list (none yet)
 };
 
 /// Every registered format, in the order of the seed's table.

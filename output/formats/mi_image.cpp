@@ -1,0 +1,238 @@
+// The mental images image formats: ct, st, vt, wt, zt, nt, mt, tt, bit, ht.
+//
+// Format reference: mental ray 3.1 manual §1.27 "Output Shaders" (the file-format and
+// data-type tables and the paragraph on mental images formats); our decisions in SPEC.md §5
+// (wt magic 16, bit packing).
+//
+//   offset  size  field     byte order / value
+//   0       1     magic     ct 3 (rgba), 6 (rgba_16), 11 (rgba_fp); st 4 (a), 7 (a_16),
+//                           15 (a_fp, coverage); vt 5; wt 16 (5 also read); zt 8; nt 9;
+//                           tt 10; mt 12; bit 13; ht 14
+//   1       1     0
+//   2       2     width     unsigned, big-endian
+//   4       2     height    unsigned, big-endian
+//   6       2     0, 0      reserved
+//   8       ...   pixels    from the lower-left corner, rows bottom to top, components
+//                           interleaved (RGBA, XYZ, UV), each big-endian: u8, u16, IEEE f32
+//                           or u32 (tt); ht: R, G, B, E bytes; bit: 1 bit a pixel, the
+//                           leftmost pixel in the most significant bit, each row padded
+//                           with zero bits to a whole byte
+#include "output/formats/mi_image.h"
+
+#include <array>
+#include <cstring>
+
+#include "framebuffers/checked.h"
+
+namespace fbtrace::output {
+namespace {
+
+using fb::DataTypeId;
+
+constexpr std::size_t kHeaderSize = 8;
+
+enum class Direction : std::uint8_t { kBoth, kWriteOnly, kReadOnly };
+
+/// One magic number of one format and the type it holds.
+struct MiMagic {
+    MiFormat format;
+    std::uint8_t magic;
+    DataTypeId type;
+    Direction direction;
+};
+
+constexpr std::array<MiMagic, 16> kMagics = {{
+    {MiFormat::kCt, 3, DataTypeId::kRgba, Direction::kBoth},
+    {MiFormat::kCt, 6, DataTypeId::kRgba16, Direction::kBoth},
+    {MiFormat::kCt, 11, DataTypeId::kRgbaFp, Direction::kBoth},
+    {MiFormat::kSt, 4, DataTypeId::kA, Direction::kBoth},
+    {MiFormat::kSt, 7, DataTypeId::kA16, Direction::kBoth},
+    {MiFormat::kSt, 15, DataTypeId::kAFp, Direction::kBoth},
+    // Coverage is written as float alpha; nothing in the file tells it apart (read as a_fp).
+    {MiFormat::kSt, 15, DataTypeId::kCoverage, Direction::kWriteOnly},
+    {MiFormat::kVt, 5, DataTypeId::kVta, Direction::kBoth},
+    // The seed prints 5 for wt too; we write 16 and read both (SPEC.md §5).
+    {MiFormat::kWt, 16, DataTypeId::kVts, Direction::kBoth},
+    {MiFormat::kWt, 5, DataTypeId::kVts, Direction::kReadOnly},
+    {MiFormat::kZt, 8, DataTypeId::kZ, Direction::kBoth},
+    {MiFormat::kNt, 9, DataTypeId::kN, Direction::kBoth},
+    {MiFormat::kTt, 10, DataTypeId::kTag, Direction::kBoth},
+    {MiFormat::kMt, 12, DataTypeId::kM, Direction::kBoth},
+    {MiFormat::kBit, 13, DataTypeId::kBit, Direction::kBoth},
+    {MiFormat::kHt, 14, DataTypeId::kRgbe, Direction::kBoth},
+}};
+
+constexpr std::array<std::string_view, 10> kKeywords = {"ct", "st", "vt", "wt",  "zt",
+                                                        "nt", "mt", "tt", "bit", "ht"};
+
+std::string quoted(std::string_view s) {
+    std::string q = "\"";
+    q += s;
+    q += '"';
+    return q;
+}
+
+std::string keyword(MiFormat f) {
+    return quoted(kKeywords[static_cast<std::size_t>(f)]);
+}
+
+const MiMagic* magic_for_write(MiFormat f, DataTypeId t) {
+    for (const MiMagic& m : kMagics)
+        if (m.format == f && m.type == t && m.direction != Direction::kReadOnly) return &m;
+    return nullptr;
+}
+
+const MiMagic* magic_for_read(MiFormat f, std::uint8_t magic) {
+    for (const MiMagic& m : kMagics)
+        if (m.format == f && m.magic == magic && m.direction != Direction::kWriteOnly) return &m;
+    return nullptr;
+}
+
+/// Bytes of one stored row: components × bytes, or a bit per pixel rounded up to bytes.
+std::optional<std::size_t> row_bytes(DataTypeId t, int width) {
+    const fb::DataTypeDesc& d = fb::data_type(t);
+    if (d.component == fb::ComponentType::kBit) return (static_cast<std::size_t>(width) + 7) / 8;
+    return fb::checked_image_size(width, 1,
+                                  static_cast<std::size_t>(d.components) *
+                                      static_cast<std::size_t>(fb::component_bytes(d.component)));
+}
+
+std::uint16_t be16(std::span<const std::uint8_t> b, std::size_t at) {
+    return static_cast<std::uint16_t>(b[at] << 8 | b[at + 1]);
+}
+
+/// One row of `image` as the file stores it.
+void encode_row(const fb::TypedImage& image, int y, std::vector<std::uint8_t>& row) {
+    const int n = image.components();
+    const int size = fb::component_bytes(image.component());
+    std::size_t at = 0;
+    if (image.component() == fb::ComponentType::kBit) {
+        std::fill(row.begin(), row.end(), 0);
+        for (int x = 0; x < image.width; ++x)
+            if (image.uint_at(x, y, 0) != 0)
+                row[static_cast<std::size_t>(x) / 8] |= static_cast<std::uint8_t>(0x80u >> (x % 8));
+        return;
+    }
+    for (int x = 0; x < image.width; ++x)
+        for (int c = 0; c < n; ++c) {
+            // Floats go out as their bit patterns, most significant byte first.
+            const std::uint32_t v = image.uint_at(x, y, c);
+            for (int s = (size - 1) * 8; s >= 0; s -= 8)
+                row[at++] = static_cast<std::uint8_t>(v >> s);
+        }
+}
+
+/// Fills row `y` of `image` from the file's bytes.
+void decode_row(std::span<const std::uint8_t> row, int y, fb::TypedImage& image) {
+    const int n = image.components();
+    const int size = fb::component_bytes(image.component());
+    if (image.component() == fb::ComponentType::kBit) {
+        for (int x = 0; x < image.width; ++x)
+            image.set_uint(x, y, 0, (row[static_cast<std::size_t>(x) / 8] >> (7 - x % 8)) & 1u);
+        return;
+    }
+    std::size_t at = 0;
+    for (int x = 0; x < image.width; ++x)
+        for (int c = 0; c < n; ++c) {
+            std::uint32_t v = 0;
+            for (int i = 0; i < size; ++i)
+                v = v << 8 | row[at++];
+            image.set_uint(x, y, c, v);
+        }
+}
+
+}  // namespace
+
+bool write_mi(MiFormat f, const fb::TypedImage& image, ByteSink& sink) {
+    const MiMagic* m = magic_for_write(f, image.type);
+    if (!m) {
+        std::string e = "mental images format " + keyword(f);
+        e += " cannot hold type ";
+        e += quoted(fb::data_type(image.type).name);
+        sink.fail(e);
+        return false;
+    }
+    if (image.width < 1 || image.height < 1 || image.width > kMiMaxDimension ||
+        image.height > kMiMaxDimension) {
+        std::string e = "cannot write a " + std::to_string(image.width);
+        e += " x " + std::to_string(image.height) + " image as " + keyword(f);
+        e += ": mental images formats hold 1 to 65535 pixels in each direction";
+        sink.fail(e);
+        return false;
+    }
+    const std::optional<std::size_t> values = fb::checked_image_size(
+        image.width, image.height, static_cast<std::size_t>(image.components()));
+    if (!values || *values * static_cast<std::size_t>(fb::component_bytes(image.component())) !=
+                       image.bytes.size()) {
+        sink.fail("internal error: the image's pixel buffer does not match its size");
+        return false;
+    }
+    sink.put_u8(m->magic);
+    sink.put_u8(0);
+    sink.put_u16_be(static_cast<std::uint16_t>(image.width));
+    sink.put_u16_be(static_cast<std::uint16_t>(image.height));
+    sink.put_u8(0);
+    sink.put_u8(0);
+    // TypedImage rows are bottom-up already: the file's order.
+    std::vector<std::uint8_t> row(*row_bytes(image.type, image.width));
+    for (int y = 0; y < image.height && sink.ok(); ++y) {
+        encode_row(image, y, row);
+        sink.put_bytes(row);
+    }
+    return sink.ok();
+}
+
+std::optional<fb::TypedImage> read_mi(MiFormat f, std::span<const std::uint8_t> bytes,
+                                      const std::string& path, std::string& error) {
+    const auto fail = [&](std::size_t offset, const std::string& what) {
+        error = path + ": offset " + std::to_string(offset) + ": " + what;
+        return std::nullopt;
+    };
+    if (bytes.size() < kHeaderSize) {
+        std::string e = "file truncated: " + std::to_string(bytes.size());
+        e += " bytes, a mental images header has 8";
+        return fail(bytes.size(), e);
+    }
+    const MiMagic* m = magic_for_read(f, bytes[0]);
+    if (!m) {
+        for (const MiMagic& other : kMagics)
+            if (other.magic == bytes[0] && other.direction != Direction::kWriteOnly) {
+                std::string e = "mental images magic " + std::to_string(bytes[0]);
+                e += " is a " + keyword(other.format) + " file, not " + keyword(f);
+                return fail(0, e);
+            }
+        return fail(0, "unknown mental images magic " + std::to_string(bytes[0]));
+    }
+    for (std::size_t at : {std::size_t{1}, std::size_t{6}, std::size_t{7}})
+        if (bytes[at] != 0)
+            return fail(at, "expected 0 in the header, found " + std::to_string(bytes[at]));
+    const int width = be16(bytes, 2);
+    const int height = be16(bytes, 4);
+    if (width == 0) return fail(2, "zero width");
+    if (height == 0) return fail(4, "zero height");
+    const std::size_t row = *row_bytes(m->type, width);
+    const std::optional<std::size_t> data = fb::checked_mul(row, static_cast<std::size_t>(height));
+    const std::optional<std::size_t> need = data ? fb::checked_add(*data, kHeaderSize) : data;
+    if (!need) return fail(2, "image size overflows");
+    if (bytes.size() < *need) {
+        std::string e = "file truncated: " + std::to_string(width) + " x " + std::to_string(height);
+        e += " pixels of type ";
+        e += quoted(fb::data_type(m->type).name);
+        e += " need " + std::to_string(*need) + " bytes, the file has ";
+        e += std::to_string(bytes.size());
+        return fail(bytes.size(), e);
+    }
+    // Bytes after the pixels are ignored (SPEC.md is silent; the header says what is image).
+    fb::TypedImage image;
+    image.allocate(m->type, width, height);
+    for (int y = 0; y < height; ++y)
+        decode_row(bytes.subspan(kHeaderSize + static_cast<std::size_t>(y) * row, row), y, image);
+    return image;
+}
+
+bool sniff_mi(MiFormat f, std::span<const std::uint8_t> head) {
+    return head.size() >= kHeaderSize && magic_for_read(f, head[0]) && head[1] == 0 &&
+           head[6] == 0 && head[7] == 0 && be16(head, 2) != 0 && be16(head, 4) != 0;
+}
+
+}  // namespace fbtrace::output
