@@ -14,11 +14,15 @@ namespace {
 
 constexpr std::size_t kFlushSize = 1u << 20;
 
-std::string system_reason() { return std::strerror(errno); }
+std::string system_reason() {
+    return std::strerror(errno);
+}
 
 }  // namespace
 
-ByteSink::~ByteSink() { abandon(); }
+ByteSink::~ByteSink() {
+    abandon();
+}
 
 bool ByteSink::open_file(const std::filesystem::path& path) {
     target_ = path;
@@ -74,17 +78,23 @@ void ByteSink::put_u16_le(std::uint16_t v) {
 }
 
 void ByteSink::put_u32_be(std::uint32_t v) {
-    for (int s = 24; s >= 0; s -= 8) buffer_.push_back(static_cast<std::uint8_t>(v >> s));
+    for (int s = 24; s >= 0; s -= 8)
+        buffer_.push_back(static_cast<std::uint8_t>(v >> s));
     flush_if_needed();
 }
 
 void ByteSink::put_u32_le(std::uint32_t v) {
-    for (int s = 0; s <= 24; s += 8) buffer_.push_back(static_cast<std::uint8_t>(v >> s));
+    for (int s = 0; s <= 24; s += 8)
+        buffer_.push_back(static_cast<std::uint8_t>(v >> s));
     flush_if_needed();
 }
 
-void ByteSink::put_f32_be(float v) { put_u32_be(std::bit_cast<std::uint32_t>(v)); }
-void ByteSink::put_f32_le(float v) { put_u32_le(std::bit_cast<std::uint32_t>(v)); }
+void ByteSink::put_f32_be(float v) {
+    put_u32_be(std::bit_cast<std::uint32_t>(v));
+}
+void ByteSink::put_f32_le(float v) {
+    put_u32_le(std::bit_cast<std::uint32_t>(v));
+}
 
 void ByteSink::put_bytes(std::span<const std::uint8_t> bytes) {
     buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
@@ -116,8 +126,8 @@ void ByteSink::patch_u32_be(std::size_t offset, std::uint32_t v) {
         }
         // Already on disk: write it in place and come back to the end.
         if (!file_ || !ok()) return;
-        if (fseeko(file_, static_cast<off_t>(at), SEEK_SET) != 0 || std::fputc(b[i], file_) == EOF ||
-            fseeko(file_, 0, SEEK_END) != 0) {
+        if (fseeko(file_, static_cast<off_t>(at), SEEK_SET) != 0 ||
+            std::fputc(b[i], file_) == EOF || fseeko(file_, 0, SEEK_END) != 0) {
             fail(target_.string() + ": cannot write " + temp_.string() + ": " + system_reason());
             return;
         }
@@ -130,7 +140,8 @@ void ByteSink::flush_if_needed() {
 
 bool ByteSink::flush() {
     if (!file_ || !ok()) return ok();
-    if (!buffer_.empty() && std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
+    if (!buffer_.empty() &&
+        std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
         fail(target_.string() + ": cannot write " + temp_.string() + ": " + system_reason());
         return false;
     }

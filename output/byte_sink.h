@@ -15,7 +15,7 @@ namespace fbtrace::output {
 /// Collects bytes; flushes to a file when bound to one. The first failure sticks: later puts
 /// are ignored and ok() stays false, so a writer may check once at the end.
 class ByteSink {
-public:
+  public:
     /// A sink that keeps everything in memory (tests, goldens, in-memory conversion).
     ByteSink() = default;
     ~ByteSink();
@@ -57,7 +57,7 @@ public:
     /// File sinks: removes the temporary file; the target is untouched.
     void abandon();
 
-private:
+  private:
     void flush_if_needed();
     bool flush();
 

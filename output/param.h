@@ -17,9 +17,9 @@ struct ParamValue {
     Kind kind = Kind::kNumber;
     double number = 0;
     bool boolean = false;
-    std::string text;                 // string, or the referenced shader / interface name
-    std::vector<ParamValue> elements; // array elements
-    std::vector<Param> fields;        // struct fields
+    std::string text;                  // string, or the referenced shader / interface name
+    std::vector<ParamValue> elements;  // array elements
+    std::vector<Param> fields;         // struct fields
 };
 
 /// "name" followed by its values: `"color" 1 1 1` is one Param with three numbers.

@@ -24,20 +24,20 @@ struct OutputStatement {
     StatementKind kind = StatementKind::kFile;
     std::string type_text;  // "+rgba,-z,fb2"; empty = the format's default type
     SourceLoc type_loc;
-    std::string format;     // file statements: the format keyword, exactly as written
-    std::string file;       // file statements: the file name, relative to --outdir
+    std::string format;  // file statements: the format keyword, exactly as written
+    std::string file;    // file statements: the file name, relative to --outdir
     std::optional<int> quality;
     std::string compress;
-    std::string shader;              // shader statements: declaration or named-shader name
-    bool named_shader = false;       // `= "name"` form
-    std::vector<Param> params;       // shader statements: the parameter list
+    std::string shader;                   // shader statements: declaration or named-shader name
+    bool named_shader = false;            // `= "name"` form
+    std::vector<Param> params;            // shader statements: the parameter list
     bool from_framebuffer_block = false;  // a 3.6+ `framebuffer` block with a filename
-    SourceLoc loc;                   // the `output` keyword
+    SourceLoc loc;                        // the `output` keyword
 };
 
 /// One item of a type list such as "+rgba,-z,fb2".
 struct TypeItem {
-    fb::BufferId buffer = fb::BufferId::kRgba;  // the frame buffer it reads
+    fb::BufferId buffer = fb::BufferId::kRgba;    // the frame buffer it reads
     fb::DataTypeId type = fb::DataTypeId::kRgba;  // the data type written (fbN: its declared type)
     fb::Interp mode = fb::Interp::kInterpolate;   // explicit sign, else the buffer's default
     bool explicit_mode = false;

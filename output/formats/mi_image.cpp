@@ -23,6 +23,7 @@
 #include <cstring>
 
 #include "framebuffers/checked.h"
+#include "output/message.h"
 
 namespace fbtrace::output {
 namespace {
@@ -65,15 +66,8 @@ constexpr std::array<MiMagic, 16> kMagics = {{
 constexpr std::array<std::string_view, 10> kKeywords = {"ct", "st", "vt", "wt",  "zt",
                                                         "nt", "mt", "tt", "bit", "ht"};
 
-std::string quoted(std::string_view s) {
-    std::string q = "\"";
-    q += s;
-    q += '"';
-    return q;
-}
-
 std::string keyword(MiFormat f) {
-    return quoted(kKeywords[static_cast<std::size_t>(f)]);
+    return in_quotes(kKeywords[static_cast<std::size_t>(f)]);
 }
 
 const MiMagic* magic_for_write(MiFormat f, DataTypeId t) {
@@ -148,7 +142,7 @@ bool write_mi(MiFormat f, const fb::TypedImage& image, ByteSink& sink) {
     if (!m) {
         std::string e = "mental images format " + keyword(f);
         e += " cannot hold type ";
-        e += quoted(fb::data_type(image.type).name);
+        e += in_quotes(fb::data_type(image.type).name);
         sink.fail(e);
         return false;
     }
@@ -217,7 +211,7 @@ std::optional<fb::TypedImage> read_mi(MiFormat f, std::span<const std::uint8_t> 
     if (bytes.size() < *need) {
         std::string e = "file truncated: " + std::to_string(width) + " x " + std::to_string(height);
         e += " pixels of type ";
-        e += quoted(fb::data_type(m->type).name);
+        e += in_quotes(fb::data_type(m->type).name);
         e += " need " + std::to_string(*need) + " bytes, the file has ";
         e += std::to_string(bytes.size());
         return fail(bytes.size(), e);

@@ -1,0 +1,53 @@
+// Plan building: which frame buffers the validated output statements need (SPEC.md §1).
+#include "output/plan_builder.h"
+
+#include <algorithm>
+#include <array>
+
+namespace fbtrace::output {
+namespace {
+
+// What needs the renderer to light: the types that read lit colour of the rgba buffer ...
+constexpr std::array<fb::Semantic, 5> kLitSemantics = {
+    fb::Semantic::kColorAlpha, fb::Semantic::kColor, fb::Semantic::kRgbe, fb::Semantic::kIntensity,
+    fb::Semantic::kUvIntensity};
+// ... and the user-buffer contents that are lighting terms (SCENE.md "fbN content").
+constexpr std::array<fb::UserContent, 3> kLitContents = {
+    fb::UserContent::kDiffuse, fb::UserContent::kSpecular, fb::UserContent::kShadow};
+
+template <typename Array, typename Value>
+bool contains(const Array& a, Value v) {
+    return std::find(a.begin(), a.end(), v) != a.end();
+}
+
+bool needs_lighting(const TypeItem& item, const fb::UserBufferDecls& user) {
+    if (fb::is_user_buffer(item.buffer))
+        return contains(kLitContents,
+                        user[static_cast<std::size_t>(fb::user_index(item.buffer))].content);
+    return item.buffer == fb::BufferId::kRgba &&
+           contains(kLitSemantics, fb::data_type(item.type).semantic);
+}
+
+}  // namespace
+
+fb::Plan build_plan(const std::vector<ResolvedStatement>& statements,
+                    const fb::UserBufferDecls& user, fb::FilterDesc filter) {
+    fb::Plan plan;
+    plan.user = user;
+    plan.filter = filter;
+    plan.lighting = false;
+    for (const ResolvedStatement& s : statements) {
+        // Output shaders may read and change any buffer, colour included.
+        if (s.statement.kind == StatementKind::kShader) plan.lighting = true;
+        for (const TypeItem& item : s.items) {
+            plan.request(item.buffer, item.mode, fb::data_type(item.type).precision);
+            if (needs_lighting(item, user)) plan.lighting = true;
+        }
+    }
+    // RGBA always exists (seed); `+` is its default.
+    if (!plan.planned(fb::BufferId::kRgba))
+        plan.request(fb::BufferId::kRgba, fb::Interp::kInterpolate, fb::Precision::k8);
+    return plan;
+}
+
+}  // namespace fbtrace::output

@@ -1,0 +1,32 @@
+// Validation of the camera's output statements against the format registry and the user
+// frame buffers (SPEC.md §3), before anything is rendered.
+#pragma once
+
+#include <vector>
+
+#include "framebuffers/diagnostics.h"
+#include "framebuffers/plan.h"
+#include "output/formats/format.h"
+#include "output/statement.h"
+
+namespace fbtrace::output {
+
+/// A file or shader statement after validation, in execution order.
+struct ResolvedStatement {
+    OutputStatement statement;           // as the scene wrote it (kind kFile or kShader)
+    std::vector<TypeItem> items;         // its type list; a file statement without one gets
+                                         // the format's default type
+    const FormatDesc* format = nullptr;  // file statements: the registry row
+};
+
+/// Checks every statement in order and reports every error, not just the first. File
+/// statements: the format exists; the file name is not empty; the type list parses and has
+/// one item (unless the format is multi_type); each type is accepted by the format. Shader
+/// statements are kept with their parameters (only their type list is checked here). A bare
+/// `output` drops the statements before it. Returns true if there was no error; `out` then
+/// holds the statements to execute (on errors, those that were valid).
+bool validate_statements(const std::vector<OutputStatement>& statements,
+                         const fb::UserBufferDecls& user, Diagnostics& diags,
+                         std::vector<ResolvedStatement>& out);
+
+}  // namespace fbtrace::output
