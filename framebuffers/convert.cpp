@@ -95,16 +95,10 @@ Rgba limit_rgb(Rgba c, float limit, bool desaturate) {
     c.b = std::max(c.b, 0.0f);
     const float m = max3(c);
     if (m <= limit) return c;
-    if (desaturate) {
-        const float s = limit / m;
-        c.r = std::min(c.r * s, limit);
-        c.g = std::min(c.g * s, limit);
-        c.b = std::min(c.b * s, limit);
-        return c;
-    }
-    c.r = std::min(c.r, limit);
-    c.g = std::min(c.g, limit);
-    c.b = std::min(c.b, limit);
+    const float s = desaturate ? limit / m : 1.0f;
+    c.r = std::min(c.r * s, limit);
+    c.g = std::min(c.g * s, limit);
+    c.b = std::min(c.b * s, limit);
     return c;
 }
 

@@ -180,6 +180,17 @@ TEST(Convert, ColorclipAndDesaturate) {
     }
 }
 
+TEST(Convert, HalfStepsRoundUpThroughConvert) {
+    const float h8 = 0.5f / 255.0f, h16 = 0.5f / 65535.0f;
+    ConvertOptions raw;
+    raw.colorclip = ColorClip::kRaw;
+    EXPECT_EQ(pixel(must_convert(rgba_plane({h8, 1.5f / 255.0f, 0.0f, h8}), 1, 1, T::kRgba, raw)),
+              (U{1, 2, 0, 1}));
+    EXPECT_EQ(pixel(must_convert(rgba_plane({h16, 0.0f, 1.0f, h16}), 1, 1, T::kRgba16, raw)),
+              (U{1, 0, 65535, 1}));
+    EXPECT_EQ(pixel(must_convert(float_plane(BufferId::kFb0, 1, {h16}), 1, 1, T::kA16)), (U{1}));
+}
+
 TEST(Convert, ClipsOnlyIntegerTypes) {
     const Plane p = rgba_plane({2.0f, -1.0f, 0.5f, 3.0f});
     const TypedImage fp = must_convert(p, 1, 1, T::kRgbaFp);
@@ -305,6 +316,7 @@ TEST(Rgbe, EncodeTable) {
         {{1e-33f, 0, 0}, {0, 0, 0, 0}},
         {{1.0f, 0.5f, 0.25f}, {128, 64, 32, 129}},  // frexp(1) = 0.5 · 2^1
         {{65504.0f, 0, 0}, {255, 0, 0, 144}},       // 0.99951 · 2^16
+        {{1e30f, 0, 0}, {201, 0, 0, 228}},          // 0.78886 · 2^100
         {{-1.0f, 0.5f, 0.25f}, {0, 128, 64, 128}},  // negative clamps to 0
         {{-5.0f, -1.0f, -0.0f}, {0, 0, 0, 0}},
         {{kNan, 0.5f, 0}, {0, 128, 0, 128}},
