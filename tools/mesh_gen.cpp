@@ -10,9 +10,12 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Radius of the blob in direction (theta, phi): a sphere with low-frequency bumps.
+// Radius of the blob in direction (theta, phi): a sphere with low-frequency bumps that fade
+// out towards the poles (sin² theta) so the surface stays smooth there.
 double radius(double theta, double phi) {
-    return 1.0 + 0.08 * std::sin(5 * theta) * std::cos(4 * phi) + 0.04 * std::sin(11 * phi + 2 * theta);
+    const double s = std::sin(theta);
+    return 1.0 + s * s * (0.08 * std::sin(5 * theta) * std::cos(4 * phi) +
+                          0.04 * std::sin(11 * phi + 2 * theta));
 }
 
 void position(double theta, double phi, double p[3]) {

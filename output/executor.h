@@ -1,0 +1,37 @@
+// Executor: runs validated output statements in order on the resolved frame buffers
+// (SPEC.md §3): file statements convert and write; a failing statement never stops or
+// damages the others.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "framebuffers/convert.h"
+#include "framebuffers/diagnostics.h"
+#include "framebuffers/frame_buffer_set.h"
+#include "output/validate.h"
+
+namespace fbtrace::output {
+
+struct ExecuteSettings {
+    std::filesystem::path outdir;  // relative file names resolve here; empty: current folder
+    fb::ConvertOptions convert;
+    bool output_shaders = true;    // options `output on|off`
+};
+
+struct ExecuteResult {
+    bool ok = true;  // false if any statement failed
+    std::vector<std::filesystem::path> written;
+};
+
+/// Runs `statements` in order on `buffers`. Each file is written to a temporary name in its
+/// folder and renamed, so a failure leaves no partial file and earlier files intact; the
+/// failure is reported with the statement's location and the next statement still runs.
+ExecuteResult execute(const std::vector<ResolvedStatement>& statements,
+                      fb::FrameBufferSet& buffers, const ExecuteSettings& settings,
+                      Diagnostics& diags);
+
+/// Where a statement's file goes: `file` if absolute, else under `outdir`.
+std::filesystem::path output_path(const std::filesystem::path& outdir, const std::string& file);
+
+}  // namespace fbtrace::output
