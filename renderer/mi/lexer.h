@@ -1,0 +1,99 @@
+// Lexer of the .mi scene language (SCENE.md "Lexical"): tokens with locations and $include.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "framebuffers/diagnostics.h"
+
+namespace fbtrace::mi {
+
+enum class TokenKind : std::uint8_t {
+    kEnd,  // end of the main text
+    kIdent,
+    kString,
+    kNumber,
+    kLParen,
+    kRParen,
+    kLBracket,
+    kRBracket,
+    kLBrace,
+    kRBrace,
+    kComma,
+    kEquals,
+    kBinary,  // a back-quoted binary block, skipped by the parser
+};
+
+/// One token. `text` is the identifier, the string's contents with escapes resolved, the
+/// number as written, or the punctuation character.
+struct Token {
+    TokenKind kind = TokenKind::kEnd;
+    std::string text;
+    double number = 0;
+    std::uint32_t file = 0;  // index of the file it came from (Lexer::loc, Lexer::dir_of)
+    int line = 0;            // where it starts (1-based)
+    int col = 0;
+    int end_line = 0;  // the line of its last character
+};
+
+/// Include handling of the lexer.
+struct LexerOptions {
+    std::vector<std::filesystem::path> include_path;
+    int max_include_depth = 32;
+};
+
+/// Turns scene text into tokens, following `$include` into other files. Errors and warnings
+/// go to the diagnostics; after an error it carries on with the next character.
+class Lexer {
+  public:
+    Lexer(LexerOptions options, Diagnostics& diags);
+
+    /// Starts on the main text; `name` appears in locations, includes resolve against `dir`.
+    void start(std::string text, std::string name, std::filesystem::path dir,
+               std::filesystem::path canonical);
+    /// The next token; kEnd (located at the end of the main text) once everything is read.
+    Token next();
+    /// The location of a token.
+    SourceLoc loc(const Token& t) const;
+    /// The folder of the file a token came from.
+    const std::filesystem::path& dir_of(const Token& t) const;
+
+  private:
+    struct File {
+        std::string name;
+        std::filesystem::path dir;
+        std::filesystem::path canonical;
+    };
+    struct Source {
+        std::string text;
+        std::size_t pos = 0;
+        int line = 1;
+        int col = 1;
+        std::uint32_t file = 0;
+    };
+
+    bool skip_space_and_directives();
+    void directive(Source& s);
+    void include(Source& s, const SourceLoc& at);
+    void skip_line(Source& s);
+    bool lex(Source& s, Token& t);
+    void lex_string(Source& s, Token& t);
+    void lex_number(Source& s, Token& t);
+    char peek_char(const Source& s, std::size_t ahead = 0) const;
+    void advance(Source& s);
+    SourceLoc here(const Source& s) const;
+
+    LexerOptions options_;
+    Diagnostics& diags_;
+    std::vector<File> files_;
+    std::vector<Source> stack_;
+    int end_line_ = 1;
+    int end_col_ = 1;
+};
+
+/// A token as messages quote it: "abc", string "abc", end of file.
+std::string describe(const Token& t);
+
+}  // namespace fbtrace::mi

@@ -1,0 +1,38 @@
+// Reading a whole text file with a reason on failure.
+#include "renderer/text_file.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <system_error>
+
+namespace fbtrace::render {
+
+std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string& reason) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+        reason = "is a directory";
+        return std::nullopt;
+    }
+    errno = 0;
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+    if (!f) {
+        reason = errno ? std::strerror(errno) : "cannot open";
+        return std::nullopt;
+    }
+    std::string text;
+    char buf[65536];
+    for (;;) {
+        const std::size_t n = std::fread(buf, 1, sizeof buf, f.get());
+        text.append(buf, n);
+        if (n < sizeof buf) break;
+    }
+    if (std::ferror(f.get())) {
+        reason = errno ? std::strerror(errno) : "read error";
+        return std::nullopt;
+    }
+    return text;
+}
+
+}  // namespace fbtrace::render
