@@ -1,0 +1,177 @@
+// The .mi parser's state and helpers, shared by the files that parse each kind of statement.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <initializer_list>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "renderer/mi/lexer.h"
+#include "renderer/mi/parser.h"
+#include "renderer/scene_desc.h"
+
+namespace fbtrace::mi::detail {
+
+/// A shader as a light or material gives it: `"decl" ( params )` or `= "named_shader"`.
+struct ShaderCall {
+    std::string declaration;  // after resolving a named shader, its declaration
+    std::vector<output::Param> params;
+    std::string reference;  // the name after `=`, if that form was used
+    SourceLoc loc;
+};
+
+/// Recursive-descent parser over the lexer's tokens, filling a SceneDesc.
+class Parser {
+  public:
+    Parser(const ParseOptions& options, Diagnostics& diags);
+
+    /// Parses a whole main text (see Lexer::start) and checks its references.
+    std::optional<render::SceneDesc> parse(std::string text, std::string name,
+                                           std::filesystem::path dir,
+                                           std::filesystem::path canonical);
+
+  private:
+    // Tokens (parser.cpp).
+    const Token& peek(std::size_t ahead = 0);
+    Token take();
+    bool at(TokenKind kind, std::size_t ahead = 0);
+    bool at_ident(std::string_view word, std::size_t ahead = 0);
+    bool accept_ident(std::string_view word);
+    bool same_line(const Token& t) const;
+    SourceLoc loc(const Token& t) const { return lexer_.loc(t); }
+    SourceLoc here() { return loc(peek()); }
+
+    // Expectations: on failure they report `expected … after "kw", found …` at the next token
+    // and leave it in place.
+    void expected(std::string_view what, std::string_view after);
+    std::optional<double> number(std::string_view after);
+    std::optional<int> integer(std::string_view after);
+    std::optional<std::uint32_t> label(std::string_view after);
+    std::optional<std::string> string(std::string_view after);
+    std::optional<std::string> name(std::string_view after);  // quoted, or a bare identifier
+    std::optional<std::string> word(std::string_view after);  // a bare identifier
+    bool numbers(std::string_view after, std::span<double> out);
+    std::optional<glm::vec3> vec3(std::string_view after);
+    std::optional<glm::dmat4> matrix(std::string_view after);
+    bool flag();
+
+    // Skipping in sync (parser.cpp).
+    void skip_line();
+    void skip_group();
+    void skip_to_depth(int depth);
+    void skip_block(std::string_view kind, const SourceLoc& opened);
+    void skip_statement(std::string_view keyword);
+    void skip_unsupported(std::string_view block, const Token& keyword);
+    bool block_done(std::string_view kind, const std::string& name, const SourceLoc& opened,
+                    std::initializer_list<std::string_view> own);
+
+    // Parameter lists (parser.cpp).
+    std::optional<std::vector<output::Param>> param_list();
+    bool fields(TokenKind close, std::vector<output::Param>& out);
+    bool value(output::ParamValue& out);
+    std::optional<ShaderCall> shader_call(std::string_view after);
+
+    // Top level (parser.cpp).
+    void statement();
+    template <class T>
+    std::size_t define(std::vector<T>& list, render::SceneDesc::Kind kind, const std::string& name,
+                       const SourceLoc& at, bool incremental);
+    void parse_link();
+    void parse_shader(bool incremental);
+    void parse_render();
+    void parse_instgroup(bool incremental);
+
+    // Options (parse_options.cpp).
+    void parse_options(bool incremental);
+    bool options_keyword(render::Options& o, const Token& kw);
+    bool string_option(render::Options& o);
+    bool frame_buffer(render::Options& o, const Token& kw);
+
+    // Camera (parse_camera.cpp).
+    void parse_camera(bool incremental);
+    bool camera_keyword(render::Camera& c, std::vector<output::OutputStatement>& outputs,
+                        const Token& kw);
+    bool output_statement(std::vector<output::OutputStatement>& outputs, const Token& kw);
+    void framebuffer_block(render::Camera& c, const Token& kw);
+
+    // Lights, materials, instances (parse_elements.cpp).
+    void parse_light(bool incremental);
+    void light_shader(render::Light& l, ShaderCall call);
+    void parse_material(bool incremental);
+    void material_shader(render::Material& m, ShaderCall call);
+    void parse_instance(bool incremental);
+    bool instance_keyword(render::Instance& inst, const Token& kw);
+
+    // Objects (parse_object.cpp).
+    void parse_object(bool incremental);
+    bool group(render::Object& o, const Token& kw, render::Mesh& mesh);
+    bool polygon(render::Object& o, const Token& kw, std::size_t vertex_count, render::Mesh& mesh);
+    bool trilist(render::Object& o, const Token& kw, render::Mesh& mesh);
+    bool obj_file(render::Object& o, const Token& kw, render::Mesh& mesh);
+    void append_mesh(render::Object& o, render::Mesh piece, const SourceLoc& at);
+    std::int32_t material_ref(const std::string& name, const SourceLoc& at, bool required);
+
+    // After parsing (validate.cpp).
+    void resolve_material_refs();
+    void validate();
+    void check_instance(const render::Instance& inst);
+    void check_render(const render::RenderStatement& r);
+    void check_cycles();
+
+    const ParseOptions& options_;
+    Diagnostics& diags_;
+    Lexer lexer_;
+    std::deque<Token> ahead_;
+    std::uint32_t last_file_ = 0;
+    int last_line_ = 0;
+    int depth_ = 0;  // bracket nesting of the tokens taken so far
+    render::SceneDesc scene_;
+
+    // Material names used by polygons and OBJ faces, by provisional number (validate.cpp maps
+    // them to the scene's materials).
+    struct MaterialRef {
+        std::string name;
+        SourceLoc loc;
+        bool required;  // polygons: an error if undefined; OBJ groups: the instance's material
+    };
+    std::vector<MaterialRef> material_refs_;
+};
+
+/// The element kind's keyword ("camera", "instgroup", …).
+std::string_view kind_name(render::SceneDesc::Kind kind);
+
+/// A number as messages print it: the shortest text that reads back the same.
+std::string format_number(double v);
+
+/// Finds or creates the element `name` of `kind` in `list` and returns its index. A plain
+/// redefinition replaces the old element (with a warning, as mental ray does); an incremental
+/// one keeps it for the statement to modify.
+template <class T>
+std::size_t Parser::define(std::vector<T>& list, render::SceneDesc::Kind kind,
+                           const std::string& name, const SourceLoc& at, bool incremental) {
+    const std::string what = std::string(kind_name(kind)) + " \"" + name + "\"";
+    if (const render::SceneDesc::Ref* r = scene_.find(name, kind)) {
+        T& old = list[r->index];
+        if (!incremental) {
+            diags_.warning(at, what + " is defined again; this definition replaces the one at " +
+                                   to_string(old.loc));
+            old = T{};
+        }
+        old.name = name;
+        old.loc = at;
+        return r->index;
+    }
+    if (incremental)
+        diags_.warning(at, "incremental change of undefined " + what + ": defined anew");
+    list.emplace_back();
+    list.back().name = name;
+    list.back().loc = at;
+    scene_.names.emplace(name, render::SceneDesc::Ref{kind, list.size() - 1});
+    return list.size() - 1;
+}
+
+}  // namespace fbtrace::mi::detail

@@ -1,0 +1,24 @@
+// OBJ meshes for `object … file "x.obj"` (SCENE.md "object"), read through tinyobjloader.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "framebuffers/diagnostics.h"
+#include "renderer/scene_desc.h"
+
+namespace fbtrace::render {
+
+/// Maps an OBJ `usemtl` name to a Mesh material number (Mesh::kInstanceMaterial if none).
+using ObjMaterialLookup = std::function<std::int32_t(const std::string&)>;
+
+/// Loads an OBJ as a triangle mesh: faces triangulated by triangulate_polygon(), vertices
+/// made unique per (v, vt, vn) combination. Bad data (index 0 or out of range, NaN or Inf)
+/// is reported at the OBJ's path and line; a file that cannot be read is reported at `at`.
+std::optional<Mesh> load_obj(const std::filesystem::path& path, const ObjMaterialLookup& material,
+                             const SourceLoc& at, Diagnostics& diags);
+
+}  // namespace fbtrace::render
