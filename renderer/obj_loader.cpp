@@ -189,19 +189,20 @@ std::optional<Mesh> load_obj(const std::filesystem::path& path, const ObjMateria
                 const tinyobj::index_t& ix = shape.mesh.indices[offset + c];
                 const SourceLoc where{name, line.line, line.cols[c]};
                 // tinyobjloader resolves relative indices; -1 means "none" for vt and vn.
-                auto check = [&](int index, int size, bool optional, const char* what) {
+                auto check = [&](int index, int size, bool optional, const char* what,
+                                 const char* plural) {
                     if ((optional && index == -1) || (index >= 0 && index < size)) return;
-                    diags.error(where, index >= 0 ? std::string(what) + " index " +
-                                                        std::to_string(index + 1) +
-                                                        " is out of range (the file has " +
-                                                        std::to_string(size) + ")"
-                                                  : std::string("relative ") + what +
-                                                        " index reaches before the first one");
+                    std::string message(what);
+                    message += index >= 0 ? " index " + std::to_string(index + 1) +
+                                                " is out of range (the file has " +
+                                                std::to_string(size) + " " + plural + ")"
+                                          : " index (relative) reaches before the first one";
+                    diags.error(where, message);
                     bad = true;
                 };
-                check(ix.vertex_index, nv, false, "vertex");
-                check(ix.texcoord_index, nt, true, "texture coordinate");
-                check(ix.normal_index, nn, true, "normal");
+                check(ix.vertex_index, nv, false, "vertex", "vertices");
+                check(ix.texcoord_index, nt, true, "texture coordinate", "texture coordinates");
+                check(ix.normal_index, nn, true, "normal", "normals");
                 if (bad) continue;
                 const std::array<int, 3> key = {ix.vertex_index, ix.texcoord_index,
                                                 ix.normal_index};

@@ -150,12 +150,14 @@ std::optional<double> Parser::number(std::string_view after) {
 }
 
 std::optional<int> Parser::integer(std::string_view after) {
-    if (at(TokenKind::kNumber)) {
-        const double v = peek().number;
-        if (v == std::floor(v) && std::abs(v) <= std::numeric_limits<int>::max()) {
-            take();
-            return static_cast<int>(v);
-        }
+    if (!at(TokenKind::kNumber)) {
+        expected("a number", after);
+        return std::nullopt;
+    }
+    const double v = peek().number;
+    if (v == std::floor(v) && std::abs(v) <= std::numeric_limits<int>::max()) {
+        take();
+        return static_cast<int>(v);
     }
     expected("an integer", after);
     return std::nullopt;
