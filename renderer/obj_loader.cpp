@@ -73,8 +73,11 @@ bool scan_obj(const std::string& text, const std::string& path, Diagnostics& dia
                 char* parsed_end = nullptr;
                 const double value = std::strtod(number.c_str(), &parsed_end);
                 if (parsed_end != number.c_str() && !std::isfinite(value)) {
-                    std::string message(key);
-                    message += " value \"" + number + "\" is not a finite number";
+                    std::string message = "coordinate \"";
+                    message += number;
+                    message += "\" of a \"";
+                    message += key;
+                    message += "\" line is not a finite number";
                     diags.error({path, line, col_of(at)}, message);
                 }
                 at = stop;
