@@ -171,10 +171,6 @@ bool Parser::output_statement(std::vector<output::OutputStatement>& outputs, con
             break;
         }
     }
-    const bool typed = strings.size() >= 2 || (strings.size() == 1 && at(TokenKind::kEquals));
-    if (!strings.empty() && (typed || at(TokenKind::kLParen))) {
-        st.type_loc = loc(strings[0]);
-    }
     if (at(TokenKind::kEquals)) {
         if (strings.size() > 1) {
             diags_.error(here(),
@@ -186,7 +182,10 @@ bool Parser::output_statement(std::vector<output::OutputStatement>& outputs, con
         std::optional<std::string> ref = string("=");
         if (!ref) return false;
         st.kind = output::StatementKind::kShader;
-        if (!strings.empty()) st.type_text = strings[0].text;
+        if (!strings.empty()) {
+            st.type_text = strings[0].text;
+            st.type_loc = loc(strings[0]);
+        }
         st.shader = *ref;
         st.named_shader = true;
         outputs.push_back(std::move(st));
@@ -202,7 +201,10 @@ bool Parser::output_statement(std::vector<output::OutputStatement>& outputs, con
         std::optional<std::vector<output::Param>> params = param_list();
         if (!params) return true;
         st.kind = output::StatementKind::kShader;
-        if (strings.size() == 2) st.type_text = strings[0].text;
+        if (strings.size() == 2) {
+            st.type_text = strings[0].text;
+            st.type_loc = loc(strings[0]);
+        }
         st.shader = strings.back().text;
         st.params = std::move(*params);
         outputs.push_back(std::move(st));
@@ -213,7 +215,10 @@ bool Parser::output_statement(std::vector<output::OutputStatement>& outputs, con
         return false;
     }
     st.kind = output::StatementKind::kFile;
-    if (strings.size() == 3) st.type_text = strings[0].text;
+    if (strings.size() == 3) {
+        st.type_text = strings[0].text;
+        st.type_loc = loc(strings[0]);
+    }
     st.format = strings[strings.size() - 2].text;
     st.file = strings.back().text;
     outputs.push_back(std::move(st));

@@ -157,29 +157,30 @@ void Parser::check_cycles() {
     std::vector<std::string> path;
     std::function<void(std::size_t)> visit = [&](std::size_t g) {
         state[g] = State::kOpen;
-        path.push_back(scene_.instgroups[g].name);
+        path.push_back(in_quotes(scene_.instgroups[g].name));
         for (const std::string& m : scene_.instgroups[g].members) {
+            // A member is an instgroup, or an instance that may hold one.
             const render::SceneDesc::Ref* next = scene_.find(m, Kind::kInstGroup);
             std::string via;
             if (!next) {
                 const render::SceneDesc::Ref* inst = scene_.find(m, Kind::kInstance);
                 if (!inst) continue;
-                via = m;
                 next = scene_.find(scene_.instances[inst->index].element, Kind::kInstGroup);
                 if (!next) continue;
+                via = in_quotes(m);
             }
+            if (!via.empty()) path.push_back(via);
+            const render::InstGroup& target = scene_.instgroups[next->index];
             if (state[next->index] == State::kOpen) {
                 std::string cycle;
-                for (const std::string& p : path)
-                    cycle += in_quotes(p) + " -> ";
-                if (!via.empty()) cycle += in_quotes(via) + " -> ";
-                cycle += in_quotes(scene_.instgroups[next->index].name);
-                diags_.error(scene_.instgroups[next->index].loc,
-                             "instgroup " + in_quotes(scene_.instgroups[next->index].name) +
-                                 " contains itself: " + cycle);
+                for (const std::string& step : path)
+                    cycle += step + " -> ";
+                diags_.error(target.loc, "instgroup " + in_quotes(target.name) +
+                                             " contains itself: " + cycle + in_quotes(target.name));
             } else if (state[next->index] == State::kNew) {
                 visit(next->index);
             }
+            if (!via.empty()) path.pop_back();
         }
         path.pop_back();
         state[g] = State::kDone;
