@@ -19,27 +19,18 @@ bool is_camera_keyword(std::string_view w) {
 }  // namespace
 
 void Parser::parse_camera(bool incremental) {
-    const Token kw = take();
-    std::optional<std::string> camera_name = name("camera");
-    if (!camera_name) return skip_block("camera", loc(kw));
-    const std::size_t i = define(scene_.cameras, render::SceneDesc::Kind::kCamera, *camera_name,
-                                 loc(kw), incremental);
+    const std::optional<Opened> b =
+        open_block(scene_.cameras, render::SceneDesc::Kind::kCamera, incremental);
+    if (!b) return;
+    const std::size_t i = b->index;
     // Output statements in order; the framebuffer blocks' file outputs follow them and are
     // rebuilt at the end (an incremental camera keeps and extends both).
     std::vector<output::OutputStatement> outputs;
     for (output::OutputStatement& s : scene_.cameras[i].outputs)
         if (!s.from_framebuffer_block) outputs.push_back(std::move(s));
-    while (!block_done("camera", *camera_name, loc(kw), {})) {
-        render::Camera& c = scene_.cameras[i];
-        if (!at(TokenKind::kIdent)) {
-            diags_.error(here(),
-                         "expected a camera keyword or \"end camera\", found " + describe(peek()));
-            take();
-            skip_line();
-            continue;
-        }
-        const Token k = take();
-        if (!camera_keyword(c, outputs, k)) skip_line();
+    while (!block_done("camera", b->name, b->loc, {})) {
+        if (std::optional<Token> k = keyword("camera"))
+            if (!camera_keyword(scene_.cameras[i], outputs, *k)) skip_line();
     }
     render::Camera& c = scene_.cameras[i];
     c.outputs = std::move(outputs);
@@ -244,7 +235,8 @@ void Parser::framebuffer_block(render::Camera& c, const Token& kw) {
         {"primary", &Decl::primary},
         {"user", &Decl::user},
     }};
-    while (at(TokenKind::kIdent) && !is_camera_keyword(peek().text)) {
+    while (at(TokenKind::kIdent) && !is_camera_keyword(peek().text) &&
+           !starts_statement(peek().text)) {
         const Token a = take();
         auto text = std::find_if(kText.begin(), kText.end(),
                                  [&](const auto& e) { return e.first == a.text; });

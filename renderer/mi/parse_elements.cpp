@@ -79,28 +79,22 @@ class ParamReader {
 // ---- light
 
 void Parser::parse_light(bool incremental) {
-    const Token kw = take();
-    std::optional<std::string> light_name = name("light");
-    if (!light_name) return skip_block("light", loc(kw));
-    const std::size_t i =
-        define(scene_.lights, render::SceneDesc::Kind::kLight, *light_name, loc(kw), incremental);
+    const std::optional<Opened> b =
+        open_block(scene_.lights, render::SceneDesc::Kind::kLight, incremental);
+    if (!b) return;
+    const std::size_t i = b->index;
     if (at(TokenKind::kString) || at(TokenKind::kEquals)) {
-        if (std::optional<ShaderCall> call = shader_call(*light_name))
+        if (std::optional<ShaderCall> call = shader_call(b->name))
             light_shader(scene_.lights[i], std::move(*call));
         else
             skip_line();
     }
     // An area light's `object "o"` is a light keyword.
-    while (!block_done("light", *light_name, loc(kw), {"object"})) {
+    while (!block_done("light", b->name, b->loc, {"object"})) {
+        std::optional<Token> keyword_token = keyword("light");
+        if (!keyword_token) continue;
+        const Token& k = *keyword_token;
         render::Light& l = scene_.lights[i];
-        if (!at(TokenKind::kIdent)) {
-            diags_.error(here(),
-                         "expected a light keyword or \"end light\", found " + describe(peek()));
-            take();
-            skip_line();
-            continue;
-        }
-        const Token k = take();
         if (k.text == "origin" || k.text == "direction") {
             std::optional<glm::vec3> v = vec3(k.text);
             if (!v) {
@@ -141,12 +135,16 @@ void Parser::parse_light(bool incremental) {
                                                   : render::LightType::kPoint;
 }
 
+// False (reported) if `= "name"` names no shader statement.
+bool Parser::shader_defined(const ShaderCall& call, const std::string& owner) {
+    if (call.reference.empty() || !call.declaration.empty()) return true;
+    diags_.error(call.loc, owner + ": shader \"" + call.reference + "\" is not defined");
+    return false;
+}
+
 void Parser::light_shader(render::Light& l, ShaderCall call) {
     const std::string owner = "light \"" + l.name + "\"";
-    if (!call.reference.empty() && call.declaration.empty()) {
-        diags_.error(call.loc, owner + ": shader \"" + call.reference + "\" is not defined");
-        return;
-    }
+    if (!shader_defined(call, owner)) return;
     l.shader = call.declaration;
     const ShaderParams* known = find_shader(call.declaration);
     if (!known || call.declaration.rfind("mib_light_", 0) != 0) {
@@ -179,41 +177,29 @@ void Parser::light_shader(render::Light& l, ShaderCall call) {
 // ---- material
 
 void Parser::parse_material(bool incremental) {
-    const Token kw = take();
-    std::optional<std::string> material_name = name("material");
-    if (!material_name) return skip_block("material", loc(kw));
-    const std::size_t i = define(scene_.materials, render::SceneDesc::Kind::kMaterial,
-                                 *material_name, loc(kw), incremental);
+    const std::optional<Opened> b =
+        open_block(scene_.materials, render::SceneDesc::Kind::kMaterial, incremental);
+    if (!b) return;
+    const std::size_t i = b->index;
     accept_ident("opaque");
     if (at(TokenKind::kString) || at(TokenKind::kEquals)) {
-        if (std::optional<ShaderCall> call = shader_call(*material_name))
+        if (std::optional<ShaderCall> call = shader_call(b->name))
             material_shader(scene_.materials[i], std::move(*call));
         else
             skip_line();
     } else if (!incremental) {
-        diags_.warn_once("mi:material-no-shader", loc(kw),
-                         "material \"" + *material_name +
-                             "\" has no material shader: it renders as grey Lambert");
+        diags_.warn_once(
+            "mi:material-no-shader", b->loc,
+            "material \"" + b->name + "\" has no material shader: it renders as grey Lambert");
     }
     // shadow, photon, displace, volume, environment, contour … shaders are not modelled.
-    while (!block_done("material", *material_name, loc(kw), {})) {
-        if (!at(TokenKind::kIdent)) {
-            diags_.error(here(), "expected a material keyword or \"end material\", found " +
-                                     describe(peek()));
-            take();
-            skip_line();
-            continue;
-        }
-        skip_unsupported("material", take());
-    }
+    while (!block_done("material", b->name, b->loc, {}))
+        if (std::optional<Token> k = keyword("material")) skip_unsupported("material", *k);
 }
 
 void Parser::material_shader(render::Material& m, ShaderCall call) {
     const std::string owner = "material \"" + m.name + "\"";
-    if (!call.reference.empty() && call.declaration.empty()) {
-        diags_.error(call.loc, owner + ": shader \"" + call.reference + "\" is not defined");
-        return;
-    }
+    if (!shader_defined(call, owner)) return;
     m.shader = call.declaration;
     ParamReader read(diags_, owner);
     const ShaderParams* known = find_shader(call.declaration);
@@ -273,11 +259,10 @@ void Parser::material_shader(render::Material& m, ShaderCall call) {
 // ---- instance
 
 void Parser::parse_instance(bool incremental) {
-    const Token kw = take();
-    std::optional<std::string> instance_name = name("instance");
-    if (!instance_name) return skip_block("instance", loc(kw));
-    const std::size_t i = define(scene_.instances, render::SceneDesc::Kind::kInstance,
-                                 *instance_name, loc(kw), incremental);
+    const std::optional<Opened> b =
+        open_block(scene_.instances, render::SceneDesc::Kind::kInstance, incremental);
+    if (!b) return;
+    const std::size_t i = b->index;
     if (at(TokenKind::kString)) {
         scene_.instances[i].element_loc = here();
         scene_.instances[i].element = take().text;
@@ -285,32 +270,26 @@ void Parser::parse_instance(bool incremental) {
         const Token g = take();
         diags_.warn_once(
             "mi:geometry-shader", loc(g),
-            "geometry shaders are not supported: instance \"" + *instance_name + "\" stays empty");
+            "geometry shaders are not supported: instance \"" + b->name + "\" stays empty");
         scene_.instances[i].geometry_shader = true;
         scene_.instances[i].element_loc = loc(g);
         if (at(TokenKind::kString)) take();
         if (at(TokenKind::kLParen)) skip_group();
     } else if (!incremental) {
-        expected("the name of the instanced element", *instance_name);
+        expected("the name of the instanced element", b->name);
         skip_line();
     }
     // `light "exclusive" [ … ]` and `material …` are instance keywords.
-    while (!block_done("instance", *instance_name, loc(kw), {"light", "material"})) {
+    while (!block_done("instance", b->name, b->loc, {"light", "material"})) {
         if (at(TokenKind::kLParen)) {
             diags_.warn_once("mi:instance-params", here(),
                              "instance parameters are not supported and are skipped");
             skip_group();
             continue;
         }
-        if (!at(TokenKind::kIdent)) {
-            diags_.error(here(), "expected an instance keyword or \"end instance\", found " +
-                                     describe(peek()));
-            take();
-            skip_line();
-            continue;
-        }
-        const Token k = take();
-        if (!instance_keyword(scene_.instances[i], k)) skip_line();
+        std::optional<Token> k = keyword("instance");
+        if (!k) continue;
+        if (!instance_keyword(scene_.instances[i], *k)) skip_line();
     }
 }
 

@@ -28,27 +28,21 @@ struct TrilistPart {
 }  // namespace
 
 void Parser::parse_object(bool incremental) {
-    const Token kw = take();
-    std::optional<std::string> object_name = name("object");
-    if (!object_name) return skip_block("object", loc(kw));
-    const std::size_t i = define(scene_.objects, render::SceneDesc::Kind::kObject, *object_name,
-                                 loc(kw), incremental);
+    const std::optional<Opened> b =
+        open_block(scene_.objects, render::SceneDesc::Kind::kObject, incremental);
+    if (!b) return;
+    const std::size_t i = b->index;
     if (incremental) {
         // An incremental object brings its whole geometry again.
         scene_.objects[i] = render::Object{};
-        scene_.objects[i].name = *object_name;
-        scene_.objects[i].loc = loc(kw);
+        scene_.objects[i].name = b->name;
+        scene_.objects[i].loc = b->loc;
     }
-    while (!block_done("object", *object_name, loc(kw), {})) {
+    while (!block_done("object", b->name, b->loc, {})) {
+        std::optional<Token> keyword_token = keyword("object");
+        if (!keyword_token) continue;
+        const Token& k = *keyword_token;
         render::Object& o = scene_.objects[i];
-        if (!at(TokenKind::kIdent)) {
-            diags_.error(here(),
-                         "expected an object keyword or \"end object\", found " + describe(peek()));
-            take();
-            skip_line();
-            continue;
-        }
-        const Token k = take();
         bool ok = true;
         render::Mesh piece;
         if (k.text == "visible") {

@@ -45,25 +45,17 @@ std::string content_names() {
 }  // namespace
 
 void Parser::parse_options(bool incremental) {
-    const Token kw = take();
-    std::optional<std::string> options_name = name("options");
-    if (!options_name) return skip_block("options", loc(kw));
-    const std::size_t i = define(scene_.options, render::SceneDesc::Kind::kOptions, *options_name,
-                                 loc(kw), incremental);
+    const std::optional<Opened> b =
+        open_block(scene_.options, render::SceneDesc::Kind::kOptions, incremental);
+    if (!b) return;
+    const std::size_t i = b->index;
     // `object space`, `light …`, `material …` and `shader …` are options keywords too.
-    while (
-        !block_done("options", *options_name, loc(kw), {"object", "light", "material", "shader"})) {
+    while (!block_done("options", b->name, b->loc, {"object", "light", "material", "shader"})) {
         render::Options& o = scene_.options[i];
         if (at(TokenKind::kString)) {
             if (!string_option(o)) skip_line();
-        } else if (at(TokenKind::kIdent)) {
-            const Token k = take();
-            if (!options_keyword(o, k)) skip_line();
-        } else {
-            diags_.error(here(), "expected an options keyword or \"end options\", found " +
-                                     describe(peek()));
-            take();
-            skip_line();
+        } else if (std::optional<Token> k = keyword("options")) {
+            if (!options_keyword(o, *k)) skip_line();
         }
     }
 }

@@ -50,6 +50,10 @@ bool is_statement_keyword(std::string_view w) {
 
 }  // namespace
 
+bool starts_statement(std::string_view word) {
+    return contains(kStatementStarts, word);
+}
+
 std::string_view kind_name(SceneDesc::Kind kind) {
     switch (kind) {
         case SceneDesc::Kind::kOptions:
@@ -326,12 +330,23 @@ bool Parser::block_done(std::string_view kind, const std::string& name, const So
         if (at(TokenKind::kIdent)) take();
         return true;
     }
-    if (contains(kStatementStarts, t.text) &&
-        std::find(own.begin(), own.end(), t.text) == own.end()) {
+    if (starts_statement(t.text) && std::find(own.begin(), own.end(), t.text) == own.end()) {
         diags_.error(loc(t), missing);
         return true;
     }
     return false;
+}
+
+// The next keyword of a block, taken; anything else is reported and skipped (nullopt).
+std::optional<Token> Parser::keyword(std::string_view kind) {
+    if (at(TokenKind::kIdent)) return take();
+    const bool vowel = std::string_view("aeiou").find(kind[0]) != std::string_view::npos;
+    diags_.error(here(), std::string("expected ") + (vowel ? "an " : "a ") + std::string(kind) +
+                             " keyword or \"end " + std::string(kind) + "\", found " +
+                             describe(peek()));
+    take();
+    skip_line();
+    return std::nullopt;
 }
 
 // ---- parameter lists
@@ -581,14 +596,13 @@ void Parser::parse_render() {
 }
 
 void Parser::parse_instgroup(bool incremental) {
-    const Token kw = take();
-    std::optional<std::string> group_name = name("instgroup");
-    if (!group_name) return skip_block("instgroup", loc(kw));
-    const std::size_t i =
-        define(scene_.instgroups, SceneDesc::Kind::kInstGroup, *group_name, loc(kw), incremental);
+    const std::optional<Opened> b =
+        open_block(scene_.instgroups, SceneDesc::Kind::kInstGroup, incremental);
+    if (!b) return;
+    const std::size_t i = b->index;
     scene_.instgroups[i].members.clear();
     scene_.instgroups[i].member_locs.clear();
-    while (!block_done("instgroup", *group_name, loc(kw), {})) {
+    while (!block_done("instgroup", b->name, b->loc, {})) {
         if (at(TokenKind::kString)) {
             render::InstGroup& g = scene_.instgroups[i];
             g.member_locs.push_back(here());

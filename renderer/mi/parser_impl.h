@@ -68,6 +68,7 @@ class Parser {
     void skip_unsupported(std::string_view block, const Token& keyword);
     bool block_done(std::string_view kind, const std::string& name, const SourceLoc& opened,
                     std::initializer_list<std::string_view> own);
+    std::optional<Token> keyword(std::string_view kind);
 
     // Parameter lists (parser.cpp).
     std::optional<std::vector<output::Param>> param_list();
@@ -80,6 +81,14 @@ class Parser {
     template <class T>
     std::size_t define(std::vector<T>& list, render::SceneDesc::Kind kind, const std::string& name,
                        const SourceLoc& at, bool incremental);
+    struct Opened {
+        std::size_t index;
+        std::string name;
+        SourceLoc loc;
+    };
+    template <class T>
+    std::optional<Opened> open_block(std::vector<T>& list, render::SceneDesc::Kind kind,
+                                     bool incremental);
     void parse_link();
     void parse_shader(bool incremental);
     void parse_render();
@@ -100,6 +109,7 @@ class Parser {
 
     // Lights, materials, instances (parse_elements.cpp).
     void parse_light(bool incremental);
+    bool shader_defined(const ShaderCall& call, const std::string& owner);
     void light_shader(render::Light& l, ShaderCall call);
     void parse_material(bool incremental);
     void material_shader(render::Material& m, ShaderCall call);
@@ -144,6 +154,9 @@ class Parser {
 /// The element kind's keyword ("camera", "instgroup", …).
 std::string_view kind_name(render::SceneDesc::Kind kind);
 
+/// True for the keywords that only start top-level statements (`camera`, `instance`, …).
+bool starts_statement(std::string_view word);
+
 /// A number as messages print it: the shortest text that reads back the same.
 std::string format_number(double v);
 
@@ -172,6 +185,22 @@ std::size_t Parser::define(std::vector<T>& list, render::SceneDesc::Kind kind,
     list.back().loc = at;
     scene_.names.emplace(name, render::SceneDesc::Ref{kind, list.size() - 1});
     return list.size() - 1;
+}
+
+/// Takes a block's keyword and name and defines its element; without a name the block is
+/// skipped (reported) and nullopt returned.
+template <class T>
+std::optional<Parser::Opened> Parser::open_block(std::vector<T>& list, render::SceneDesc::Kind kind,
+                                                 bool incremental) {
+    const std::string_view keyword = kind_name(kind);
+    const Token kw = take();
+    std::optional<std::string> block_name = name(keyword);
+    if (!block_name) {
+        skip_block(keyword, loc(kw));
+        return std::nullopt;
+    }
+    const std::size_t i = define(list, kind, *block_name, loc(kw), incremental);
+    return Opened{i, std::move(*block_name), loc(kw)};
 }
 
 }  // namespace fbtrace::mi::detail

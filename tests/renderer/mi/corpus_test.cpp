@@ -31,6 +31,11 @@ const render::Instance& instance(const render::SceneDesc& s, const std::string& 
     return s.instances[r->index];
 }
 
+// Where an instance puts its element's origin: its transform maps parent -> element space.
+glm::dvec3 world_origin(const render::SceneDesc& s, const std::string& name) {
+    return glm::dvec3(glm::inverse(instance(s, name).transform) * glm::dvec4(0, 0, 0, 1));
+}
+
 const render::Object& object(const render::SceneDesc& s, const std::string& name) {
     const render::SceneDesc::Ref* r = s.find(name, render::SceneDesc::Kind::kObject);
     if (!r) throw std::runtime_error("no object " + name);
@@ -152,9 +157,7 @@ TEST_F(MayaCube, CameraOutputsThenFramebufferFile) {
 }
 
 TEST_F(MayaCube, CameraSitsWhereTheInverseTransformPutsIt) {
-    // The instance holds world -> camera; its inverse maps the camera origin to the world.
-    const glm::dvec4 eye =
-        glm::inverse(instance(*scene_, "persp").transform) * glm::dvec4(0.0, 0.0, 0.0, 1.0);
+    const glm::dvec3 eye = world_origin(*scene_, "persp");
     EXPECT_NEAR(eye.x, 6.455, 1e-3);
     EXPECT_NEAR(eye.y, 1.271, 1e-3);
     EXPECT_NEAR(eye.z, 6.552, 1e-3);
@@ -320,8 +323,7 @@ TEST_F(TwoQuads, LightAndMaterials) {
     EXPECT_EQ(l.color, glm::vec3(1.0f));
     EXPECT_TRUE(l.shadow);
     EXPECT_EQ(l.origin, glm::vec3(0.0f));
-    const glm::dvec4 light_at =
-        glm::inverse(instance(*scene_, "key_i").transform) * glm::dvec4(0.0, 0.0, 0.0, 1.0);
+    const glm::dvec3 light_at = world_origin(*scene_, "key_i");
     EXPECT_NEAR(light_at.x, 2.0, 1e-12);
     EXPECT_NEAR(light_at.y, 3.0, 1e-12);
     EXPECT_NEAR(light_at.z, 1.0, 1e-12);
@@ -368,8 +370,7 @@ TEST_F(TwoQuads, CameraAndOutputs) {
         EXPECT_EQ(c.outputs[i].type_loc.line, static_cast<int>(25 + i));
         EXPECT_EQ(c.outputs[i].type_loc.col, 12);
     }
-    const glm::dvec4 eye =
-        glm::inverse(instance(*scene_, "cam_i").transform) * glm::dvec4(0.0, 0.0, 0.0, 1.0);
+    const glm::dvec3 eye = world_origin(*scene_, "cam_i");
     EXPECT_NEAR(eye.x, 0.0, 1e-12);
     EXPECT_NEAR(eye.y, 1.0, 1e-12);
     EXPECT_NEAR(eye.z, 6.0, 1e-12);
