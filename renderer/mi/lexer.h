@@ -10,6 +10,7 @@
 
 namespace fbtrace::mi {
 
+/// What a token is.
 enum class TokenKind : std::uint8_t {
     kEnd,  // end of the main text
     kIdent,

@@ -66,7 +66,7 @@ void Parser::parse_object(bool incremental) {
         } else if (k.text == "trilist") {
             if (trilist(o, k, piece)) append_mesh(o, std::move(piece), loc(k));
         } else if (k.text == "file") {
-            if (obj_file(o, k, piece)) append_mesh(o, std::move(piece), loc(k));
+            if (obj_file(k, piece)) append_mesh(o, std::move(piece), loc(k));
         } else {
             skip_unsupported("object", k);
         }
@@ -463,8 +463,7 @@ bool Parser::trilist(render::Object& o, const Token& kw, render::Mesh& mesh) {
 }
 
 // `file "x.obj"` (an fbtrace extension): relative to the folder of the file that says it.
-bool Parser::obj_file(render::Object& o, const Token& kw, render::Mesh& mesh) {
-    (void)o;
+bool Parser::obj_file(const Token& kw, render::Mesh& mesh) {
     const SourceLoc where = loc(kw);
     std::optional<std::string> file = string("file");
     if (!file) return false;

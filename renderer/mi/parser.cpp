@@ -83,9 +83,7 @@ std::string format_number(double v) {
 }
 
 Parser::Parser(const ParseOptions& options, Diagnostics& diags)
-    : options_(options),
-      diags_(diags),
-      lexer_(LexerOptions{options.include_path, options.max_include_depth}, diags) {}
+    : diags_(diags), lexer_(LexerOptions{options.include_path, options.max_include_depth}, diags) {}
 
 std::optional<render::SceneDesc> Parser::parse(std::string text, std::string name,
                                                std::filesystem::path dir,
@@ -309,12 +307,13 @@ void Parser::skip_unsupported(std::string_view block, const Token& keyword) {
 
 bool Parser::block_done(std::string_view kind, const std::string& name, const SourceLoc& opened,
                         std::initializer_list<std::string_view> own) {
-    const std::string missing = "missing \"end " + std::string(kind) + "\" for " +
-                                std::string(kind) + " \"" + name + "\" opened at " +
-                                to_string(opened);
+    auto missing = [&] {
+        return "missing \"end " + std::string(kind) + "\" for " + std::string(kind) + " \"" + name +
+               "\" opened at " + to_string(opened);
+    };
     const Token& t = peek();
     if (t.kind == TokenKind::kEnd) {
-        diags_.error(loc(t), missing);
+        diags_.error(loc(t), missing());
         return true;
     }
     if (t.kind != TokenKind::kIdent) return false;
@@ -331,7 +330,7 @@ bool Parser::block_done(std::string_view kind, const std::string& name, const So
         return true;
     }
     if (starts_statement(t.text) && std::find(own.begin(), own.end(), t.text) == own.end()) {
-        diags_.error(loc(t), missing);
+        diags_.error(loc(t), missing());
         return true;
     }
     return false;

@@ -121,7 +121,7 @@ class Parser {
     bool group(render::Object& o, const Token& kw, render::Mesh& mesh);
     bool polygon(render::Object& o, const Token& kw, std::size_t vertex_count, render::Mesh& mesh);
     bool trilist(render::Object& o, const Token& kw, render::Mesh& mesh);
-    bool obj_file(render::Object& o, const Token& kw, render::Mesh& mesh);
+    bool obj_file(const Token& kw, render::Mesh& mesh);
     void append_mesh(render::Object& o, render::Mesh piece, const SourceLoc& at);
     std::int32_t material_ref(const std::string& name, const SourceLoc& at, bool required);
 
@@ -132,7 +132,6 @@ class Parser {
     void check_render(const render::RenderStatement& r);
     void check_cycles();
 
-    const ParseOptions& options_;
     Diagnostics& diags_;
     Lexer lexer_;
     std::deque<Token> ahead_;
