@@ -110,8 +110,8 @@ bool Parser::camera_keyword(render::Camera& c, std::vector<output::OutputStateme
     if (k == "clip") {
         std::array<double, 2> v{};
         if (!numbers(k, v)) return false;
-        if (!(v[0] > 0 && v[1] > v[0]))
-            diags_.error(where, "clip needs 0 < near < far, found " + format_number(v[0]) + " " +
+        if (!(v[0] >= 0 && v[1] > v[0]))
+            diags_.error(where, "clip needs 0 <= near < far, found " + format_number(v[0]) + " " +
                                     format_number(v[1]));
         c.clip_near = static_cast<float>(v[0]);
         c.clip_far = static_cast<float>(v[1]);

@@ -969,7 +969,7 @@ object "o" tag -3 end object
                   "t.mi:2:16: error: expected a number after \"resolution\", found \"abc\"",
                   "t.mi:3:5: error: aperture must be positive, found -1",
                   "t.mi:4:5: error: focal must be positive, found 0",
-                  "t.mi:5:5: error: clip needs 0 < near < far, found 1 0.5",
+                  "t.mi:5:5: error: clip needs 0 <= near < far, found 1 0.5",
                   "t.mi:7:42: error: expected a number after \"origin\", found \"x\"",
                   "t.mi:8:16: error: expected an integer from 0 to 4294967295 after \"tag\", "
                   "found \"-3\""}));
