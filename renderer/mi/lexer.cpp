@@ -38,6 +38,12 @@ void Lexer::start(std::string text, std::string name, std::filesystem::path dir,
     Source s;
     s.text = std::move(text);
     s.file = static_cast<std::uint32_t>(files_.size() - 1);
+    push(std::move(s));
+}
+
+// Files saved by some Windows tools start with a UTF-8 byte order mark: not a token.
+void Lexer::push(Source s) {
+    if (s.text.compare(0, 3, "\xEF\xBB\xBF") == 0) s.pos = 3;
     stack_.push_back(std::move(s));
 }
 
@@ -223,7 +229,7 @@ void Lexer::include(Source& s, const SourceLoc& at) {
     Source inc;
     inc.text = std::move(*text);
     inc.file = static_cast<std::uint32_t>(files_.size() - 1);
-    stack_.push_back(std::move(inc));
+    push(std::move(inc));
 }
 
 bool Lexer::lex(Source& s, Token& t) {

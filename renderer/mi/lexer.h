@@ -75,6 +75,7 @@ class Lexer {
         std::uint32_t file = 0;
     };
 
+    void push(Source s);
     bool skip_space_and_directives();
     void directive(Source& s);
     void include(Source& s, const SourceLoc& at);

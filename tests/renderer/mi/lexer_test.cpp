@@ -153,6 +153,15 @@ TEST(Lexer, CrlfLineEndings) {
     EXPECT_EQ(l.tokens[3].col, 1);
 }
 
+TEST(Lexer, ByteOrderMarkIsSkipped) {
+    Diagnostics diags;
+    Lexed l = lex_all("\xEF\xBB\xBFoptions", diags);
+    ASSERT_FALSE(diags.has_errors()) << diags.format();
+    ASSERT_EQ(l.tokens.size(), 1u);
+    EXPECT_EQ(l.tokens[0].text, "options");
+    EXPECT_EQ(l.tokens[0].col, 1);
+}
+
 TEST(Lexer, Punctuation) {
     Diagnostics diags;
     Lexed l = lex_all("( ) [ ] { } , =", diags);
