@@ -265,8 +265,12 @@ TEST(Sampler, RefinesOnlyWhereTheContrastIsExceeded) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const std::uint32_t c = counts[static_cast<std::size_t>(y * w + x)];
-            if (x <= 17 || x >= 23) EXPECT_EQ(c, 1u) << x;  // flat: never refined
-            if (x == 20) EXPECT_EQ(c, 16u) << x;            // the edge pixel reaches max
+            if (x <= 17 || x >= 23) {
+                EXPECT_EQ(c, 1u) << x;  // flat: never refined
+            }
+            if (x == 20) {
+                EXPECT_EQ(c, 16u) << x;  // the edge pixel reaches max
+            }
         }
 }
 
