@@ -50,18 +50,25 @@ static_assert(table_in_order(), "kTable must be in DataTypeId order");
 int component_bytes(ComponentType t) {
     switch (t) {
         case ComponentType::kU8:
-        case ComponentType::kBit: return 1;
+        case ComponentType::kBit:
+            return 1;
         case ComponentType::kU16:
-        case ComponentType::kHalf: return 2;
+        case ComponentType::kHalf:
+            return 2;
         case ComponentType::kFloat:
-        case ComponentType::kU32: return 4;
+        case ComponentType::kU32:
+            return 4;
     }
     return 1;
 }
 
-std::span<const DataTypeDesc> data_types() { return kTable; }
+std::span<const DataTypeDesc> data_types() {
+    return kTable;
+}
 
-const DataTypeDesc& data_type(DataTypeId id) { return kTable[static_cast<int>(id)]; }
+const DataTypeDesc& data_type(DataTypeId id) {
+    return kTable[static_cast<int>(id)];
+}
 
 std::optional<DataTypeId> find_data_type(std::string_view name) {
     for (const DataTypeDesc& d : kTable)

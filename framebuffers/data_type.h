@@ -28,11 +28,15 @@ enum class BufferId : std::uint8_t {
 inline constexpr int kBufferCount = 14;
 inline constexpr int kUserBufferCount = 8;
 
-inline constexpr int index_of(BufferId b) { return static_cast<int>(b); }
+inline constexpr int index_of(BufferId b) {
+    return static_cast<int>(b);
+}
 inline constexpr BufferId user_buffer(int n) {
     return static_cast<BufferId>(static_cast<int>(BufferId::kFb0) + n);
 }
-inline constexpr bool is_user_buffer(BufferId b) { return b >= BufferId::kFb0; }
+inline constexpr bool is_user_buffer(BufferId b) {
+    return b >= BufferId::kFb0;
+}
 inline constexpr int user_index(BufferId b) {
     return static_cast<int>(b) - static_cast<int>(BufferId::kFb0);
 }
@@ -73,19 +77,19 @@ int component_bytes(ComponentType t);
 
 /// What the components mean; drives conversion.
 enum class Semantic : std::uint8_t {
-    kColorAlpha,  // R G B A
-    kColor,       // R G B
-    kRgbe,        // shared-exponent R G B E
-    kAlpha,       // A
-    kIntensity,   // luma of R G B
-    kDepth,       // positive camera depth, 0 = no hit
-    kNormal,      // X Y Z
-    kMotion,      // X Y Z
-    kLabel,       // 32-bit unsigned integer
-    kUvAlpha,     // bump basis (du, dv) of alpha
-    kUvIntensity, // bump basis (du, dv) of intensity
-    kBit,         // 1 where alpha > 0
-    kCoverage,    // 0..1
+    kColorAlpha,   // R G B A
+    kColor,        // R G B
+    kRgbe,         // shared-exponent R G B E
+    kAlpha,        // A
+    kIntensity,    // luma of R G B
+    kDepth,        // positive camera depth, 0 = no hit
+    kNormal,       // X Y Z
+    kMotion,       // X Y Z
+    kLabel,        // 32-bit unsigned integer
+    kUvAlpha,      // bump basis (du, dv) of alpha
+    kUvIntensity,  // bump basis (du, dv) of intensity
+    kBit,          // 1 where alpha > 0
+    kCoverage,     // 0..1
 };
 
 /// Precision a buffer must keep so that every output that reads it gets what it asks for.

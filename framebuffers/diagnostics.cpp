@@ -53,9 +53,15 @@ std::string Diagnostics::format() const {
         std::string where = to_string(d.loc);
         if (!where.empty()) out += where + ": ";
         switch (d.severity) {
-            case Severity::kError: out += "error: "; break;
-            case Severity::kWarning: out += "warning: "; break;
-            case Severity::kNote: out += "note: "; break;
+            case Severity::kError:
+                out += "error: ";
+                break;
+            case Severity::kWarning:
+                out += "warning: ";
+                break;
+            case Severity::kNote:
+                out += "note: ";
+                break;
         }
         out += d.message;
         auto more = once_more_.find(i);
@@ -68,9 +74,12 @@ std::string Diagnostics::format() const {
 
 void Diagnostics::merge(Diagnostics&& other) {
     std::size_t base = entries_.size();
-    for (auto& [entry, count] : other.once_more_) once_more_[base + entry] += count;
-    for (auto& [kind, entry] : other.once_index_) once_index_.emplace(kind, base + entry);
-    for (Diagnostic& d : other.entries_) entries_.push_back(std::move(d));
+    for (auto& [entry, count] : other.once_more_)
+        once_more_[base + entry] += count;
+    for (auto& [kind, entry] : other.once_index_)
+        once_index_.emplace(kind, base + entry);
+    for (Diagnostic& d : other.entries_)
+        entries_.push_back(std::move(d));
     errors_ += other.errors_;
     warnings_ += other.warnings_;
     other.clear();

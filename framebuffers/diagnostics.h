@@ -30,7 +30,7 @@ struct Diagnostic {
 
 /// Collects diagnostics; nothing here prints or exits: tools decide what to do with them.
 class Diagnostics {
-public:
+  public:
     /// Records an error.
     void error(const SourceLoc& loc, std::string message);
     /// Records a warning.
@@ -60,7 +60,7 @@ public:
     /// Turns every later warning into an error (`--strict`).
     void set_warnings_are_errors(bool on) { warnings_are_errors_ = on; }
 
-private:
+  private:
     std::vector<Diagnostic> entries_;
     std::map<std::string, std::size_t, std::less<>> once_index_;  // kind -> entry
     std::map<std::size_t, int> once_more_;                        // entry -> further count

@@ -44,7 +44,8 @@ const Plane* FrameBufferSet::find_any(BufferId b, Interp preferred) const {
 
 std::size_t FrameBufferSet::bytes() const {
     std::size_t n = 0;
-    for (const Plane& p : planes_) n += p.f.size() * sizeof(float) + p.u.size() * sizeof(std::uint32_t);
+    for (const Plane& p : planes_)
+        n += p.f.size() * sizeof(float) + p.u.size() * sizeof(std::uint32_t);
     return n;
 }
 

@@ -17,8 +17,8 @@ struct Plane {
     int components = 0;
     bool integer = false;
     Precision precision = Precision::k8;
-    std::vector<float> f;           // !integer
-    std::vector<std::uint32_t> u;   // integer
+    std::vector<float> f;          // !integer
+    std::vector<std::uint32_t> u;  // integer
 
     std::size_t index(int width, int x, int y) const {
         return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
@@ -29,7 +29,7 @@ struct Plane {
 
 /// Every planned plane of a frame, allocated from the plan and nothing more.
 class FrameBufferSet {
-public:
+  public:
     FrameBufferSet() = default;
     FrameBufferSet(const Plan& plan, int width, int height);
 
@@ -48,7 +48,7 @@ public:
     /// Bytes held by all planes (memory tests and benchmarks).
     std::size_t bytes() const;
 
-private:
+  private:
     int width_ = 0;
     int height_ = 0;
     std::vector<Plane> planes_;

@@ -48,7 +48,8 @@ float half_to_float(std::uint16_t h) {
                 ++e;
                 mant <<= 1;
             } while ((mant & 0x400u) == 0);
-            bits = sign | (static_cast<std::uint32_t>(127 - 15 - e) << 23) | ((mant & 0x3ffu) << 13);
+            bits =
+                sign | (static_cast<std::uint32_t>(127 - 15 - e) << 23) | ((mant & 0x3ffu) << 13);
         }
     } else if (exp == 31) {
         bits = sign | 0x7f800000u | (mant << 13);

@@ -43,14 +43,17 @@ float PixelFilter::weight_1d(float d, float r) const {
     if (d < -r || d >= r) return 0.0f;
     const float t = std::fabs(d) / r;  // 0 at the centre, 1 at the support's edge
     switch (desc_.kind) {
-        case FilterKind::kBox: return 1.0f;
-        case FilterKind::kTriangle: return 1.0f - t;
+        case FilterKind::kBox:
+            return 1.0f;
+        case FilterKind::kTriangle:
+            return 1.0f - t;
         case FilterKind::kGauss: {
             // sigma = r / 3 (width 3 -> 0.5 pixel), shifted so the weight reaches 0 at the edge.
             const float a = 4.5f;  // 1 / (2 (1/3)^2)
             return std::max(0.0f, std::exp(-a * t * t) - std::exp(-a));
         }
-        case FilterKind::kMitchell: return mitchell(2.0f * t);
+        case FilterKind::kMitchell:
+            return mitchell(2.0f * t);
         case FilterKind::kLanczos: {
             const float x = 2.0f * t;  // two lobes across the support
             return sinc(x) * sinc(x / 2.0f);

@@ -8,7 +8,7 @@ namespace fbtrace::fb {
 /// Weights of a separable filter centred on a pixel centre. Support: −w/2 ≤ dx < w/2 (half
 /// open, so a sample on a shared pixel border is counted once by a box filter).
 class PixelFilter {
-public:
+  public:
     explicit PixelFilter(const FilterDesc& desc);
 
     /// Weight of a sample at offset (dx, dy) pixels from the pixel centre; may be negative
@@ -20,7 +20,7 @@ public:
     bool is_pixel_box() const { return pixel_box_; }
     const FilterDesc& desc() const { return desc_; }
 
-private:
+  private:
     float weight_1d(float d, float r) const;
 
     FilterDesc desc_;

@@ -39,8 +39,8 @@ constexpr std::array<FilterName, 5> kFilters = {{
 }};
 
 constexpr std::array<std::string_view, kBufferCount> kBufferNames = {
-    "rgba", "z", "n", "m", "tag", "coverage", "fb0", "fb1", "fb2", "fb3", "fb4", "fb5", "fb6",
-    "fb7"};
+    "rgba", "z",   "n",   "m",   "tag", "coverage", "fb0",
+    "fb1",  "fb2", "fb3", "fb4", "fb5", "fb6",      "fb7"};
 
 }  // namespace
 
@@ -50,7 +50,9 @@ std::optional<UserContent> find_user_content(std::string_view name) {
     return std::nullopt;
 }
 
-std::string_view name_of(UserContent c) { return kContents[static_cast<int>(c)].name; }
+std::string_view name_of(UserContent c) {
+    return kContents[static_cast<int>(c)].name;
+}
 
 std::optional<FilterKind> find_filter(std::string_view name) {
     for (const FilterName& f : kFilters)
@@ -58,33 +60,47 @@ std::optional<FilterKind> find_filter(std::string_view name) {
     return std::nullopt;
 }
 
-std::string_view name_of(FilterKind k) { return kFilters[static_cast<int>(k)].name; }
+std::string_view name_of(FilterKind k) {
+    return kFilters[static_cast<int>(k)].name;
+}
 
-float default_filter_width(FilterKind k) { return kFilters[static_cast<int>(k)].width; }
+float default_filter_width(FilterKind k) {
+    return kFilters[static_cast<int>(k)].width;
+}
 
-std::string_view buffer_name(BufferId b) { return kBufferNames[index_of(b)]; }
+std::string_view buffer_name(BufferId b) {
+    return kBufferNames[index_of(b)];
+}
 
 int buffer_components(BufferId b, const UserBufferDecls& user) {
     switch (b) {
-        case BufferId::kRgba: return 4;
+        case BufferId::kRgba:
+            return 4;
         case BufferId::kZ:
         case BufferId::kTag:
-        case BufferId::kCoverage: return 1;
+        case BufferId::kCoverage:
+            return 1;
         case BufferId::kN:
-        case BufferId::kM: return 3;
-        default: break;
+        case BufferId::kM:
+            return 3;
+        default:
+            break;
     }
     const UserBufferDecl& d = user[user_index(b)];
     // A user buffer keeps every component its declared type has (rgbe, vta: their sources).
     switch (data_type(d.type).semantic) {
         case Semantic::kColorAlpha:
-        case Semantic::kRgbe: return 4;
+        case Semantic::kRgbe:
+            return 4;
         case Semantic::kColor:
         case Semantic::kNormal:
-        case Semantic::kMotion: return 3;
+        case Semantic::kMotion:
+            return 3;
         case Semantic::kUvAlpha:
-        case Semantic::kUvIntensity: return 2;
-        default: return 1;
+        case Semantic::kUvIntensity:
+            return 2;
+        default:
+            return 1;
     }
 }
 
@@ -111,7 +127,8 @@ SampleChannels Plan::channels() const {
     ch.n = planned(BufferId::kN);
     ch.m = planned(BufferId::kM);
     ch.tag = planned(BufferId::kTag) || coverage;
-    for (int i = 0; i < kUserBufferCount; ++i) ch.user[i] = planned(user_buffer(i));
+    for (int i = 0; i < kUserBufferCount; ++i)
+        ch.user[i] = planned(user_buffer(i));
     return ch;
 }
 

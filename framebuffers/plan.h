@@ -65,7 +65,7 @@ struct BufferPlan {
 
 /// What the renderer must compute per sample for a plan.
 struct SampleChannels {
-    bool color = true;   // lit RGB (alpha is always known)
+    bool color = true;  // lit RGB (alpha is always known)
     bool z = false;
     bool n = false;
     bool m = false;

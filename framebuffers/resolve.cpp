@@ -8,7 +8,9 @@
 namespace fbtrace::fb {
 namespace {
 
-bool is_null(const float* v) { return v[0] == 0.0f && v[1] == 0.0f && v[2] == 0.0f; }
+bool is_null(const float* v) {
+    return v[0] == 0.0f && v[1] == 0.0f && v[2] == 0.0f;
+}
 
 // The majority object of a pixel (SPEC.md §1 "coverage"): the non-zero label with the most
 // samples; ties go to the smaller mean depth, then to the smaller label.
@@ -94,7 +96,8 @@ void Resolver::resolve(const PixelGrid& grid, const SampleBlock& block, const Pi
         for (int x = zone.x0; x < zone.x1; ++x) {
             if (!grid.rect.contains(x, y) || grid.count[grid.index(x, y)] == 0) continue;
             resolve_sampled(grid, block, x, y, target, scratch);
-            scratch.sampled[static_cast<std::size_t>(y - zone.y0) * zone.width() + (x - zone.x0)] = 1;
+            scratch.sampled[static_cast<std::size_t>(y - zone.y0) * zone.width() + (x - zone.x0)] =
+                1;
         }
     }
     const int zw = zone.width();
@@ -162,7 +165,8 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
                         const float w = filter_.weight(block.x(i) - cx, block.y(i) - cy);
                         if (w == 0.0f) continue;
                         const float* v = get(i);
-                        for (int c = 0; c < comps; ++c) sum[c] += static_cast<double>(w) * v[c];
+                        for (int c = 0; c < comps; ++c)
+                            sum[c] += static_cast<double>(w) * v[c];
                         wsum += w;
                         wabs += std::fabs(w);
                     }
@@ -172,14 +176,17 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
         // A weight sum near zero (negative lobes cancelling, or no sample inside the
         // support): fall back to the pixel's own plain average.
         if (filter_.is_pixel_box() || wsum <= 1e-4 * wabs || wsum <= 0.0) {
-            for (int c = 0; c < comps; ++c) sum[c] = 0;
+            for (int c = 0; c < comps; ++c)
+                sum[c] = 0;
             for (std::uint32_t i = begin; i <= last; ++i) {
                 const float* v = get(i);
-                for (int c = 0; c < comps; ++c) sum[c] += v[c];
+                for (int c = 0; c < comps; ++c)
+                    sum[c] += v[c];
             }
             wsum = count;
         }
-        for (int c = 0; c < comps; ++c) result[c] = static_cast<float>(sum[c] / wsum);
+        for (int c = 0; c < comps; ++c)
+            result[c] = static_cast<float>(sum[c] / wsum);
     };
 
     for (Plane& plane : set.planes()) {
@@ -188,7 +195,8 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
         switch (plane.buffer) {
             case BufferId::kRgba: {
                 if (plus) {
-                    filtered(4, [&](std::uint32_t i) { return block.rgba(i); }, &plane.f[o]);
+                    filtered(
+                        4, [&](std::uint32_t i) { return block.rgba(i); }, &plane.f[o]);
                 } else {
                     const float* v = block.rgba(last);
                     std::copy(v, v + 4, &plane.f[o]);
@@ -228,7 +236,8 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
                     for (std::uint32_t i = begin; i <= last; ++i) {
                         const float* v = block.n(i);
                         if (is_null(v)) continue;
-                        for (int c = 0; c < 3; ++c) s[c] += v[c];
+                        for (int c = 0; c < 3; ++c)
+                            s[c] += v[c];
                         last_any = v;
                         ++k;
                     }
@@ -236,7 +245,8 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
                     if (k == 1) {  // a lone normal is already unit: keep its bits
                         std::copy(last_any, last_any + 3, r);
                     } else if (k > 0 && len >= 1e-6 * k) {
-                        for (int c = 0; c < 3; ++c) r[c] = static_cast<float>(s[c] / len);
+                        for (int c = 0; c < 3; ++c)
+                            r[c] = static_cast<float>(s[c] / len);
                     } else if (last_any) {  // cancelled: the last non-null normal (ours)
                         std::copy(last_any, last_any + 3, r);
                     }
@@ -253,10 +263,12 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
                     for (std::uint32_t i = begin; i <= last; ++i) {
                         const float* v = block.m(i);
                         if (is_null(v)) continue;
-                        for (int c = 0; c < 3; ++c) s[c] += v[c];
+                        for (int c = 0; c < 3; ++c)
+                            s[c] += v[c];
                         ++k;
                     }
-                    for (int c = 0; c < 3; ++c) r[c] = k ? static_cast<float>(s[c] / k) : 0.0f;
+                    for (int c = 0; c < 3; ++c)
+                        r[c] = k ? static_cast<float>(s[c] / k) : 0.0f;
                 } else {
                     std::uint32_t pick = last;
                     if (coupled)
@@ -269,14 +281,17 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
             case BufferId::kTag: {
                 std::uint32_t result = 0;
                 if (plus) {
-                    for (std::uint32_t i = begin; i <= last; ++i) result = std::max(result, block.tag(i));
+                    for (std::uint32_t i = begin; i <= last; ++i)
+                        result = std::max(result, block.tag(i));
                 } else {
                     result = coupled ? major.label : block.tag(last);
                 }
                 plane.u[o] = result;
                 break;
             }
-            case BufferId::kCoverage: plane.f[o] = major.coverage; break;
+            case BufferId::kCoverage:
+                plane.f[o] = major.coverage;
+                break;
             default: {  // user buffers fb0..fb7
                 const int b = user_index(plane.buffer);
                 if (plan_.user[b].content == UserContent::kSamples) {
@@ -297,8 +312,9 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
                         result = block.user_u(b, last);
                     plane.u[o] = result;
                 } else if (plus) {
-                    filtered(plane.components, [&](std::uint32_t i) { return block.user(b, i); },
-                             &plane.f[o]);
+                    filtered(
+                        plane.components, [&](std::uint32_t i) { return block.user(b, i); },
+                        &plane.f[o]);
                 } else {
                     const float* v = block.user(b, last);
                     std::copy(v, v + plane.components, &plane.f[o]);
@@ -315,19 +331,32 @@ void Resolver::resolve_single(const SampleBlock& block, std::uint32_t i, std::ve
     for (Plane& plane : planes) {
         const std::size_t o = plane.index(width, tx, ty);
         switch (plane.buffer) {
-            case BufferId::kRgba: std::copy(block.rgba(i), block.rgba(i) + 4, &plane.f[o]); break;
-            case BufferId::kZ: plane.f[o] = block.z(i); break;
-            case BufferId::kN: std::copy(block.n(i), block.n(i) + 3, &plane.f[o]); break;
-            case BufferId::kM: std::copy(block.m(i), block.m(i) + 3, &plane.f[o]); break;
-            case BufferId::kTag: plane.u[o] = block.tag(i); break;
-            case BufferId::kCoverage: plane.f[o] = block.tag(i) != 0 ? 1.0f : 0.0f; break;
+            case BufferId::kRgba:
+                std::copy(block.rgba(i), block.rgba(i) + 4, &plane.f[o]);
+                break;
+            case BufferId::kZ:
+                plane.f[o] = block.z(i);
+                break;
+            case BufferId::kN:
+                std::copy(block.n(i), block.n(i) + 3, &plane.f[o]);
+                break;
+            case BufferId::kM:
+                std::copy(block.m(i), block.m(i) + 3, &plane.f[o]);
+                break;
+            case BufferId::kTag:
+                plane.u[o] = block.tag(i);
+                break;
+            case BufferId::kCoverage:
+                plane.f[o] = block.tag(i) != 0 ? 1.0f : 0.0f;
+                break;
             default: {
                 const int b = user_index(plane.buffer);
                 if (plan_.user[b].content == UserContent::kSamples) {
                     if (plane.integer) {
                         plane.u[o] = 1;
                     } else {
-                        for (int c = 0; c < plane.components; ++c) plane.f[o + c] = c == 0 ? 1.0f : 0.0f;
+                        for (int c = 0; c < plane.components; ++c)
+                            plane.f[o + c] = c == 0 ? 1.0f : 0.0f;
                     }
                 } else if (plane.integer) {
                     plane.u[o] = block.user_u(b, i);
@@ -357,7 +386,8 @@ void Resolver::pad_pixel(const ResolveScratch& scratch, int x, int y, const Latt
         for (int sy = y - r; sy <= y + r; ++sy) {
             for (int sx = x - r; sx <= x + r; ++sx) {
                 if (std::max(std::abs(sx - x), std::abs(sy - y)) != r || !sampled(sx, sy)) continue;
-                const long d = static_cast<long>(sx - x) * (sx - x) + static_cast<long>(sy - y) * (sy - y);
+                const long d =
+                    static_cast<long>(sx - x) * (sx - x) + static_cast<long>(sy - y) * (sy - y);
                 if (d < best || (d == best && (sy < ny || (sy == ny && sx < nx)))) {
                     best = d;
                     nx = sx;
@@ -406,7 +436,8 @@ void Resolver::pad_pixel(const ResolveScratch& scratch, int x, int y, const Latt
         auto at = [&](const Corner& c) { return src.index(zw, c.x - zone.x0, c.y - zone.y0); };
         if (dst.integer) {  // interpolating labels means the maximum label
             std::uint32_t m = 0;
-            for (int k = 0; k < ncorners; ++k) m = std::max(m, src.u[at(corners[k])]);
+            for (int k = 0; k < ncorners; ++k)
+                m = std::max(m, src.u[at(corners[k])]);
             dst.u[d] = m;
             continue;
         }
@@ -421,18 +452,22 @@ void Resolver::pad_pixel(const ResolveScratch& scratch, int x, int y, const Latt
         for (int k = 0; k < ncorners; ++k) {
             const std::size_t i = at(corners[k]);
             if (excluded(i)) continue;
-            for (int c = 0; c < dst.components; ++c) sum[c] += corners[k].w * src.f[i + c];
+            for (int c = 0; c < dst.components; ++c)
+                sum[c] += corners[k].w * src.f[i + c];
             wsum += corners[k].w;
         }
         if (wsum <= 0.0) {
-            for (int c = 0; c < dst.components; ++c) dst.f[d + c] = 0.0f;
+            for (int c = 0; c < dst.components; ++c)
+                dst.f[d + c] = 0.0f;
             continue;
         }
-        for (int c = 0; c < dst.components; ++c) dst.f[d + c] = static_cast<float>(sum[c] / wsum);
+        for (int c = 0; c < dst.components; ++c)
+            dst.f[d + c] = static_cast<float>(sum[c] / wsum);
         if (dst.buffer == BufferId::kN) {
             const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
             if (len >= 1e-6 * wsum) {
-                for (int c = 0; c < 3; ++c) dst.f[d + c] = static_cast<float>(sum[c] / len);
+                for (int c = 0; c < 3; ++c)
+                    dst.f[d + c] = static_cast<float>(sum[c] / len);
             } else {
                 copy_nearest();
             }

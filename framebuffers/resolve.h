@@ -60,7 +60,7 @@ struct ResolveScratch {
 
 /// Applies a plan's rules. Stateless apart from the filter table; one per render.
 class Resolver {
-public:
+  public:
     explicit Resolver(const Plan& plan);
 
     /// Pixels a tile needs beyond its border for filtering: samples are taken there too.
@@ -69,10 +69,10 @@ public:
     /// Resolves the pixels of `tile` into `out`. `grid` must cover tile ⊕ (pad + halo) (clipped
     /// to the image) with final samples; `pad` is how far an unsampled pixel of the tile may be
     /// from the sampled pixels it copies or bridges from (0 when every pixel is sampled).
-    void resolve(const PixelGrid& grid, const SampleBlock& block, const PixelRect& tile,
-                 int pad, FrameBufferSet& out, ResolveScratch& scratch) const;
+    void resolve(const PixelGrid& grid, const SampleBlock& block, const PixelRect& tile, int pad,
+                 FrameBufferSet& out, ResolveScratch& scratch) const;
 
-private:
+  private:
     struct Target {
         FrameBufferSet* set;
         int origin_x, origin_y;

@@ -49,7 +49,8 @@ std::size_t SampleBlock::capacity_bytes() const {
                             sizeof(float) +
                         tag_.capacity() * sizeof(std::uint32_t);
     for (int b = 0; b < kUserBufferCount; ++b)
-        bytes += user_f_[b].capacity() * sizeof(float) + user_u_[b].capacity() * sizeof(std::uint32_t);
+        bytes +=
+            user_f_[b].capacity() * sizeof(float) + user_u_[b].capacity() * sizeof(std::uint32_t);
     return bytes;
 }
 

@@ -14,7 +14,7 @@ namespace fbtrace::fb {
 /// Structure-of-arrays sample storage. Columns exist only for the channels in `channels`;
 /// a tile reuses one block (clear() keeps capacity), so memory is bounded by the tile.
 class SampleBlock {
-public:
+  public:
     /// Chooses the columns: colour and alpha always; z, n, m, tag and user buffers as asked.
     void configure(const SampleChannels& channels, const Plan& plan);
 
@@ -58,7 +58,7 @@ public:
     /// Bytes reserved by all columns (memory benchmarks).
     std::size_t capacity_bytes() const;
 
-private:
+  private:
     void grow(std::size_t n);
 
     SampleChannels channels_;

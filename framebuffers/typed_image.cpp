@@ -9,7 +9,8 @@ std::uint32_t TypedImage::uint_at(int x, int y, int c) const {
     const std::size_t i = value_index(x, y, c);
     switch (component()) {
         case ComponentType::kU8:
-        case ComponentType::kBit: return bytes[i];
+        case ComponentType::kBit:
+            return bytes[i];
         case ComponentType::kU16:
         case ComponentType::kHalf: {
             std::uint16_t v;
@@ -35,7 +36,8 @@ float TypedImage::float_at(int x, int y, int c) const {
         }
         case ComponentType::kHalf:
             return half_to_float(static_cast<std::uint16_t>(uint_at(x, y, c)));
-        default: return static_cast<float>(uint_at(x, y, c));
+        default:
+            return static_cast<float>(uint_at(x, y, c));
     }
 }
 
@@ -43,7 +45,9 @@ void TypedImage::set_uint(int x, int y, int c, std::uint32_t v) {
     const std::size_t i = value_index(x, y, c);
     switch (component()) {
         case ComponentType::kU8:
-        case ComponentType::kBit: bytes[i] = static_cast<std::uint8_t>(v); break;
+        case ComponentType::kBit:
+            bytes[i] = static_cast<std::uint8_t>(v);
+            break;
         case ComponentType::kU16:
         case ComponentType::kHalf: {
             const auto s = static_cast<std::uint16_t>(v);
@@ -51,7 +55,9 @@ void TypedImage::set_uint(int x, int y, int c, std::uint32_t v) {
             break;
         }
         case ComponentType::kU32:
-        case ComponentType::kFloat: std::memcpy(bytes.data() + i * 4, &v, 4); break;
+        case ComponentType::kFloat:
+            std::memcpy(bytes.data() + i * 4, &v, 4);
+            break;
     }
 }
 
@@ -60,8 +66,12 @@ void TypedImage::set_float(int x, int y, int c, float v) {
         case ComponentType::kFloat:
             std::memcpy(bytes.data() + value_index(x, y, c) * 4, &v, 4);
             break;
-        case ComponentType::kHalf: set_uint(x, y, c, float_to_half(v)); break;
-        default: set_uint(x, y, c, static_cast<std::uint32_t>(v)); break;
+        case ComponentType::kHalf:
+            set_uint(x, y, c, float_to_half(v));
+            break;
+        default:
+            set_uint(x, y, c, static_cast<std::uint32_t>(v));
+            break;
     }
 }
 

@@ -25,8 +25,8 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
         return false;
     }
     std::string error;
-    auto image = fb::convert(*plane, buffers.width(), buffers.height(), item.type,
-                             settings.convert, error);
+    auto image =
+        fb::convert(*plane, buffers.width(), buffers.height(), item.type, settings.convert, error);
     if (!image) {
         diags.error(st.loc, "cannot convert to " + in_quotes(item.text) + ": " + error);
         return false;
@@ -66,9 +66,8 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
 
 }  // namespace
 
-ExecuteResult execute(const std::vector<ResolvedStatement>& statements,
-                      fb::FrameBufferSet& buffers, const ExecuteSettings& settings,
-                      Diagnostics& diags) {
+ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::FrameBufferSet& buffers,
+                      const ExecuteSettings& settings, Diagnostics& diags) {
     ExecuteResult result;
     for (const ResolvedStatement& rs : statements) {
         if (rs.statement.kind == StatementKind::kShader) {

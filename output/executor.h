@@ -16,7 +16,7 @@ namespace fbtrace::output {
 struct ExecuteSettings {
     std::filesystem::path outdir;  // relative file names resolve here; empty: current folder
     fb::ConvertOptions convert;
-    bool output_shaders = true;    // options `output on|off`
+    bool output_shaders = true;  // options `output on|off`
 };
 
 struct ExecuteResult {
@@ -27,9 +27,8 @@ struct ExecuteResult {
 /// Runs `statements` in order on `buffers`. Each file is written to a temporary name in its
 /// folder and renamed, so a failure leaves no partial file and earlier files intact; the
 /// failure is reported with the statement's location and the next statement still runs.
-ExecuteResult execute(const std::vector<ResolvedStatement>& statements,
-                      fb::FrameBufferSet& buffers, const ExecuteSettings& settings,
-                      Diagnostics& diags);
+ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::FrameBufferSet& buffers,
+                      const ExecuteSettings& settings, Diagnostics& diags);
 
 /// Where a statement's file goes: `file` if absolute, else under `outdir`.
 std::filesystem::path output_path(const std::filesystem::path& outdir, const std::string& file);

@@ -12,7 +12,7 @@ namespace fbtrace::render {
 /// ray whose camera-space direction has z = −1, so the hit distance t equals the depth along
 /// the view axis (the z buffer) for both projections.
 class CameraModel {
-public:
+  public:
     CameraModel(const WorldCamera& camera, int width, int height);
 
     /// World-space origin and direction of the ray through raster (x, y).
@@ -36,7 +36,7 @@ public:
     glm::vec3 view_axis() const { return -axis_z_; }
     glm::vec3 eye() const { return eye_; }
 
-private:
+  private:
     int width_, height_;
     bool orthographic_;
     float sx_, sy_, half_w_, half_h_;

@@ -17,7 +17,8 @@ constexpr std::int8_t kCoarse = -1;  // one centre sample, from the coarse latti
 
 std::vector<int> lattice(int lo, int hi, int spacing) {
     std::vector<int> v;
-    for (int x = lo; x < hi; x += spacing) v.push_back(x);
+    for (int x = lo; x < hi; x += spacing)
+        v.push_back(x);
     if (v.empty() || v.back() != hi - 1) v.push_back(hi - 1);
     return v;
 }
@@ -28,7 +29,8 @@ void for_each_blocked(const fb::PixelRect& r, Fn&& fn) {
     for (int by = r.y0; by < r.y1; by += 4)
         for (int bx = r.x0; bx < r.x1; bx += 4)
             for (int y = by; y < std::min(by + 4, r.y1); ++y)
-                for (int x = bx; x < std::min(bx + 4, r.x1); ++x) fn(x, y);
+                for (int x = bx; x < std::min(bx + 4, r.x1); ++x)
+                    fn(x, y);
 }
 
 }  // namespace
@@ -39,10 +41,10 @@ struct FrameRenderer::Tile {
     fb::PixelGrid grid;
     fb::ResolveScratch scratch;
     std::vector<SampleRequest> requests;
-    fb::PixelRect area;               // where pixel state is kept
-    std::vector<std::int8_t> level;   // final level per pixel
-    std::vector<std::int32_t> sets;   // first slot of the set at level k (k >= 0), or -1
-    int levels = 1;                   // set slots per pixel
+    fb::PixelRect area;              // where pixel state is kept
+    std::vector<std::int8_t> level;  // final level per pixel
+    std::vector<std::int32_t> sets;  // first slot of the set at level k (k >= 0), or -1
+    int levels = 1;                  // set slots per pixel
     TraceCounters counters;
     std::uint64_t samples = 0;
     std::uint64_t final_samples = 0;
@@ -158,7 +160,8 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
         auto cells_of = [&](int k, const Cell& bound, std::vector<Cell>& outv) {
             const std::vector<int>& xs = xs_[static_cast<std::size_t>(k - min)];
             const std::vector<int>& ys = ys_[static_cast<std::size_t>(k - min)];
-            auto span = [](const std::vector<int>& v, int lo, int hi, std::vector<std::pair<int, int>>& s) {
+            auto span = [](const std::vector<int>& v, int lo, int hi,
+                           std::vector<std::pair<int, int>>& s) {
                 s.clear();
                 if (v.size() == 1) {
                     if (v[0] >= lo && v[0] <= hi) s.push_back({v[0], v[0]});
@@ -194,7 +197,8 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
                 if (split) {
                     Range r = start_range();
                     for (int y : {c.y0, c.y1})
-                        for (int x : {c.x0, c.x1}) add_samples(r, ctx.set(x, y, 0), 1);
+                        for (int x : {c.x0, c.x1})
+                            add_samples(r, ctx.set(x, y, 0), 1);
                     split = exceeds(r);
                 }
                 if (split && k + 1 < 0) {
@@ -203,7 +207,8 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
                 }
                 if (split) {  // level 0: every pixel of the closed cell gets its centre sample
                     for (int y = std::max(c.y0, zone.y0); y <= std::min(c.y1, zone.y1 - 1); ++y)
-                        for (int x = std::max(c.x0, zone.x0); x <= std::min(c.x1, zone.x1 - 1); ++x) {
+                        for (int x = std::max(c.x0, zone.x0); x <= std::min(c.x1, zone.x1 - 1);
+                             ++x) {
                             request_set(x, y, 0);
                             ctx.level[ctx.at(x, y)] = 0;
                         }
@@ -213,8 +218,10 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
                 // bridge from its corners.
                 const int xe = c.x1 == win.x1 - 1 ? c.x1 + 1 : c.x1;
                 const int ye = c.y1 == win.y1 - 1 ? c.y1 + 1 : c.y1;
-                for (int y = std::max(c.y0, zone.y0); y < std::min(std::max(ye, c.y0 + 1), zone.y1); ++y)
-                    for (int x = std::max(c.x0, zone.x0); x < std::min(std::max(xe, c.x0 + 1), zone.x1); ++x)
+                for (int y = std::max(c.y0, zone.y0); y < std::min(std::max(ye, c.y0 + 1), zone.y1);
+                     ++y)
+                    for (int x = std::max(c.x0, zone.x0);
+                         x < std::min(std::max(xe, c.x0 + 1), zone.x1); ++x)
                         ctx.grid.cell[ctx.grid.index(x, y)] = {c.x0, c.y0, c.x1, c.y1};
             }
             flush();
@@ -323,7 +330,8 @@ FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
 }
 
 std::vector<std::uint32_t> FrameRenderer::sample_counts() const {
-    std::vector<std::uint32_t> counts(static_cast<std::size_t>(camera_.width()) * camera_.height(), 0);
+    std::vector<std::uint32_t> counts(static_cast<std::size_t>(camera_.width()) * camera_.height(),
+                                      0);
     const fb::PixelRect& win = settings_.window;
     const int ts = settings_.tile_size;
     Tile ctx;

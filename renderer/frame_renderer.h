@@ -37,7 +37,7 @@ struct FrameStats {
 };
 
 class FrameRenderer {
-public:
+  public:
     FrameRenderer(const RayTracer& tracer, const CameraModel& camera, const fb::Plan& plan,
                   const SamplerSettings& settings);
 
@@ -51,7 +51,7 @@ public:
 
     const SamplerSettings& settings() const { return settings_; }
 
-private:
+  private:
     struct Tile;
     void render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameBufferSet* out,
                      std::vector<std::uint32_t>* counts) const;

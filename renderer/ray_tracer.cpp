@@ -5,9 +5,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -68,9 +68,9 @@ struct RayTracer::Impl {
     const World* world = nullptr;
     fb::SampleChannels ch;
     fb::UserBufferDecls user;
-    bool lighting = false;      // lit colour or a lighting-dependent user buffer
-    bool need_surface = false;  // position, view and offsets (lighting, P content)
-    bool need_material = false; // the hit's material (lighting, material contents)
+    bool lighting = false;       // lit colour or a lighting-dependent user buffer
+    bool need_surface = false;   // position, view and offsets (lighting, P content)
+    bool need_material = false;  // the hit's material (lighting, material contents)
     bool need_shading_normal = false;
     bool shadows = true;
     std::array<fb::UserContent, fb::kUserBufferCount> content{};
@@ -114,7 +114,8 @@ bool RayTracer::Impl::build(Diagnostics& diags) {
     const bool motion = world->motion;
     object_scenes.assign(scene.objects.size(), nullptr);
     std::vector<bool> used(scene.objects.size(), false);
-    for (const WorldInstance& wi : world->instances) used[static_cast<std::size_t>(wi.object)] = true;
+    for (const WorldInstance& wi : world->instances)
+        used[static_cast<std::size_t>(wi.object)] = true;
 
     for (std::size_t o = 0; o < scene.objects.size(); ++o) {
         const Mesh& mesh = scene.objects[o].mesh;
@@ -124,9 +125,9 @@ bool RayTracer::Impl::build(Diagnostics& diags) {
         const bool two_steps = motion && !mesh.motion.empty();
         rtcSetGeometryTimeStepCount(g, two_steps ? 2 : 1);
         for (unsigned step = 0; step < (two_steps ? 2u : 1u); ++step) {
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-                g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                mesh.positions.size()));
+            auto* v = static_cast<float*>(
+                rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT3,
+                                        3 * sizeof(float), mesh.positions.size()));
             if (!v) break;
             for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
                 glm::vec3 p = mesh.positions[i];
@@ -136,9 +137,9 @@ bool RayTracer::Impl::build(Diagnostics& diags) {
                 v[3 * i + 2] = p.z;
             }
         }
-        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-            mesh.triangles.size()));
+        auto* idx = static_cast<unsigned*>(
+            rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(unsigned), mesh.triangles.size()));
         if (idx) {
             for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
                 idx[3 * t] = mesh.triangles[t].x;
@@ -183,7 +184,8 @@ bool RayTracer::Impl::build(Diagnostics& diags) {
             const glm::dmat4& m = wi.world_from_object[step];
             float xfm[12];
             for (int c = 0; c < 4; ++c)
-                for (int r = 0; r < 3; ++r) xfm[3 * c + r] = static_cast<float>(m[c][r]);
+                for (int r = 0; r < 3; ++r)
+                    xfm[3 * c + r] = static_cast<float>(m[c][r]);
             rtcSetGeometryTransform(g, step, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
         }
         rtcSetGeometryMask(g, (wi.visible ? kMaskCamera : 0u) | (wi.shadow ? kMaskShadow : 0u));
@@ -198,7 +200,8 @@ bool RayTracer::Impl::build(Diagnostics& diags) {
     for (std::size_t m = 0; m < world->materials.size(); ++m) {
         const WorldMaterial& wm = world->materials[m];
         material_lights[m].assign(world->lights.size(), wm.all_lights ? 1 : 0);
-        for (int l : wm.lights) material_lights[m][static_cast<std::size_t>(l)] = 1;
+        for (int l : wm.lights)
+            material_lights[m][static_cast<std::size_t>(l)] = 1;
     }
 
     if (!errors.empty()) {
@@ -281,7 +284,8 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
         const float s2 = sx[i] * sx[i] + sy[i] * sy[i] + sz[i] * sz[i];
         const bool use = s2 > 0.0f && s2 < INFINITY;
         const float si = 1.0f / std::sqrt(use ? s2 : 1.0f);
-        float nx = use ? sx[i] * si : gx[i], ny = use ? sy[i] * si : gy[i], nz = use ? sz[i] * si : gz[i];
+        float nx = use ? sx[i] * si : gx[i], ny = use ? sy[i] * si : gy[i],
+              nz = use ? sz[i] * si : gz[i];
         const float flip = nx * gx[i] + ny * gy[i] + nz * gz[i] < 0.0f ? -1.0f : 1.0f;
         sx[i] = nx * flip, sy[i] = ny * flip, sz[i] = nz * flip;
     }
@@ -395,9 +399,8 @@ void RayTracer::Impl::shade_packet(const SampleRequest* req, int n, const RTCRay
                 sr.dir_x[i] = ls[i].to_light.x;
                 sr.dir_y[i] = ls[i].to_light.y;
                 sr.dir_z[i] = ls[i].to_light.z;
-                sr.tfar[i] = std::isinf(ls[i].distance)
-                                 ? std::numeric_limits<float>::infinity()
-                                 : ls[i].distance * (1.0f - 1e-5f) - L.eps;
+                sr.tfar[i] = std::isinf(ls[i].distance) ? std::numeric_limits<float>::infinity()
+                                                        : ls[i].distance * (1.0f - 1e-5f) - L.eps;
                 sr.time[i] = req[i].time;
                 sr.mask[i] = kMaskShadow;
                 sr.id[i] = static_cast<unsigned>(i);
@@ -469,7 +472,9 @@ void RayTracer::Impl::shade_packet(const SampleRequest* req, int n, const RTCRay
                     v[0] = v[1] = v[2] = s;
                     break;
                 }
-                case fb::UserContent::kP: v[0] = L.p.x, v[1] = L.p.y, v[2] = L.p.z; break;
+                case fb::UserContent::kP:
+                    v[0] = L.p.x, v[1] = L.p.y, v[2] = L.p.z;
+                    break;
                 case fb::UserContent::kUv: {
                     const Mesh& mesh = *instances[inst_id].mesh;
                     if (!mesh.uvs.empty()) {
@@ -485,7 +490,9 @@ void RayTracer::Impl::shade_packet(const SampleRequest* req, int n, const RTCRay
                     v[2] = 0.0f;
                     break;
                 }
-                case fb::UserContent::kNg: v[0] = L.ng.x, v[1] = L.ng.y, v[2] = L.ng.z; break;
+                case fb::UserContent::kNg:
+                    v[0] = L.ng.x, v[1] = L.ng.y, v[2] = L.ng.z;
+                    break;
                 case fb::UserContent::kInstance:
                     iv = instances[inst_id].id;
                     v[0] = static_cast<float>(iv);
@@ -494,15 +501,20 @@ void RayTracer::Impl::shade_packet(const SampleRequest* req, int n, const RTCRay
                     iv = rh.hit.primID[i] + 1;
                     v[0] = static_cast<float>(iv);
                     break;
-                case fb::UserContent::kTime: v[0] = req[i].time; break;
-                case fb::UserContent::kSamples: v[0] = 0.0f; break;  // filled by the resolve
+                case fb::UserContent::kTime:
+                    v[0] = req[i].time;
+                    break;
+                case fb::UserContent::kSamples:
+                    v[0] = 0.0f;
+                    break;  // filled by the resolve
             }
             if (block.user_integer(b)) {
                 block.user_u(b, slot) = iv;
             } else {
                 float* out = block.user(b, slot);
                 const int comps = block.user_components(b);
-                for (int c = 0; c < comps; ++c) out[c] = v[c];
+                for (int c = 0; c < comps; ++c)
+                    out[c] = v[c];
             }
         }
     }
@@ -545,48 +557,53 @@ void RayTracer::trace(const SampleRequest* requests, std::size_t n, const Camera
                             camera, block, counters);
 }
 
-std::size_t RayTracer::triangle_count() const { return impl_->triangles; }
+std::size_t RayTracer::triangle_count() const {
+    return impl_->triangles;
+}
 
 double RayTracer::raw_primary_rays_per_second(const CameraModel& camera, int spp) const {
     const int w = camera.width(), h = camera.height();
     const int side = std::max(1, static_cast<int>(std::lround(std::sqrt(spp))));
     const auto start = std::chrono::steady_clock::now();
     std::atomic<std::uint64_t> rays{0};
-    tbb::parallel_for(tbb::blocked_range<int>(0, (h + 3) / 4), [&](const tbb::blocked_range<int>& r) {
-        alignas(64) RTCRayHit16 rh;
-        alignas(64) int valid[kPacket];
-        RTCIntersectContext ctx;
-        std::uint64_t local = 0;
-        for (int by = r.begin(); by < r.end(); ++by) {
-            for (int bx = 0; bx < (w + 3) / 4; ++bx) {
-                for (int s = 0; s < side * side; ++s) {
-                    const float ox = (static_cast<float>(s % side) + 0.5f) / side;
-                    const float oy = (static_cast<float>(s / side) + 0.5f) / side;
-                    for (int i = 0; i < kPacket; ++i) {
-                        const int x = bx * 4 + i % 4, y = by * 4 + i / 4;
-                        valid[i] = x < w && y < h ? -1 : 0;
-                        glm::vec3 o, d;
-                        camera.ray(static_cast<float>(x) + ox, static_cast<float>(y) + oy, o, d);
-                        rh.ray.org_x[i] = o.x, rh.ray.org_y[i] = o.y, rh.ray.org_z[i] = o.z;
-                        rh.ray.dir_x[i] = d.x, rh.ray.dir_y[i] = d.y, rh.ray.dir_z[i] = d.z;
-                        rh.ray.tnear[i] = camera.clip_near();
-                        rh.ray.tfar[i] = camera.clip_far();
-                        rh.ray.time[i] = 0.0f;
-                        rh.ray.mask[i] = kMaskCamera;
-                        rh.ray.flags[i] = 0;
-                        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-                        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-                        local += valid[i] != 0;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, (h + 3) / 4), [&](const tbb::blocked_range<int>& r) {
+            alignas(64) RTCRayHit16 rh;
+            alignas(64) int valid[kPacket];
+            RTCIntersectContext ctx;
+            std::uint64_t local = 0;
+            for (int by = r.begin(); by < r.end(); ++by) {
+                for (int bx = 0; bx < (w + 3) / 4; ++bx) {
+                    for (int s = 0; s < side * side; ++s) {
+                        const float ox = (static_cast<float>(s % side) + 0.5f) / side;
+                        const float oy = (static_cast<float>(s / side) + 0.5f) / side;
+                        for (int i = 0; i < kPacket; ++i) {
+                            const int x = bx * 4 + i % 4, y = by * 4 + i / 4;
+                            valid[i] = x < w && y < h ? -1 : 0;
+                            glm::vec3 o, d;
+                            camera.ray(static_cast<float>(x) + ox, static_cast<float>(y) + oy, o,
+                                       d);
+                            rh.ray.org_x[i] = o.x, rh.ray.org_y[i] = o.y, rh.ray.org_z[i] = o.z;
+                            rh.ray.dir_x[i] = d.x, rh.ray.dir_y[i] = d.y, rh.ray.dir_z[i] = d.z;
+                            rh.ray.tnear[i] = camera.clip_near();
+                            rh.ray.tfar[i] = camera.clip_far();
+                            rh.ray.time[i] = 0.0f;
+                            rh.ray.mask[i] = kMaskCamera;
+                            rh.ray.flags[i] = 0;
+                            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+                            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+                            local += valid[i] != 0;
+                        }
+                        rtcInitIntersectContext(&ctx);
+                        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+                        rtcIntersect16(valid, impl_->top, &ctx, &rh);
                     }
-                    rtcInitIntersectContext(&ctx);
-                    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-                    rtcIntersect16(valid, impl_->top, &ctx, &rh);
                 }
             }
-        }
-        rays += local;
-    });
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            rays += local;
+        });
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return s > 0 ? static_cast<double>(rays.load()) / s : 0.0;
 }
 

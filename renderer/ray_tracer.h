@@ -27,7 +27,7 @@ struct TraceCounters {
 };
 
 class RayTracer {
-public:
+  public:
     /// Builds the Embree scene for `world`, computing per sample what `plan` needs.
     /// Returns nullptr with an error in `diags` if Embree fails.
     static std::unique_ptr<RayTracer> create(const World& world, const fb::Plan& plan,
@@ -50,7 +50,7 @@ public:
 
     struct Impl;
 
-private:
+  private:
     explicit RayTracer(std::unique_ptr<Impl> impl);
     std::unique_ptr<Impl> impl_;
 };

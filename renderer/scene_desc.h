@@ -93,11 +93,11 @@ struct Light {
     LightType type = LightType::kPoint;
     glm::vec3 color{1.0f};
     bool shadow = false;
-    float factor = 0.0f;     // fraction of light that passes through occluders
+    float factor = 0.0f;  // fraction of light that passes through occluders
     glm::vec3 origin{0.0f};
     glm::vec3 direction{0.0f, 0.0f, -1.0f};
-    float spread = 0.0f;     // cosine of the outer cone (spot)
-    float cone = 0.0f;       // cosine of the inner cone (spot)
+    float spread = 0.0f;  // cosine of the outer cone (spot)
+    float cone = 0.0f;    // cosine of the inner cone (spot)
     bool has_origin = false, has_direction = false, has_spread = false;
 };
 
@@ -114,8 +114,8 @@ struct Material {
     glm::vec3 diffuse{0.5f};
     glm::vec3 specular{0.0f};
     float exponent = 1.0f;
-    bool has_lights = false;            // a "lights" list was given
-    std::vector<std::string> lights;    // light instance names
+    bool has_lights = false;          // a "lights" list was given
+    std::vector<std::string> lights;  // light instance names
     std::vector<SourceLoc> light_locs;
     std::array<std::vector<float>, fb::kUserBufferCount> fb;  // "fb0".."fb7" constants
 };
@@ -123,10 +123,10 @@ struct Material {
 /// Triangle geometry of one object, in object space.
 struct Mesh {
     std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;    // per vertex; empty = geometric normals
-    std::vector<glm::vec2> uvs;        // per vertex; empty = none
-    std::vector<glm::vec3> motion;     // per vertex motion over 0..1; empty = static
-    std::vector<glm::uvec3> triangles; // counter-clockwise seen from the front
+    std::vector<glm::vec3> normals;     // per vertex; empty = geometric normals
+    std::vector<glm::vec2> uvs;         // per vertex; empty = none
+    std::vector<glm::vec3> motion;      // per vertex motion over 0..1; empty = static
+    std::vector<glm::uvec3> triangles;  // counter-clockwise seen from the front
     /// Per triangle: >= 0 an index into the instance's material list (tagged objects);
     /// kInstanceMaterial = the instance's material; <= kNamedMaterialBase - k: the scene's
     /// material number k (a polygon naming its material).
@@ -157,8 +157,8 @@ struct Instance {
     /// so p_element = transform * p_parent). Identity when none was given.
     glm::dmat4 transform{1.0};
     std::optional<glm::dmat4> motion_transform;  // the same at the end of the interval
-    std::vector<std::string> materials;  // `material "m"` (one) or `material [ … ]`
-    bool material_list = false;          // the bracket form was used
+    std::vector<std::string> materials;          // `material "m"` (one) or `material [ … ]`
+    bool material_list = false;                  // the bracket form was used
     SourceLoc material_loc;
     std::optional<std::uint32_t> tag;
     std::optional<bool> visible, shadow, trace;
@@ -195,7 +195,7 @@ struct Link {
 
 /// The whole scene. Elements are kept in definition order; maps give name -> index.
 struct SceneDesc {
-    std::filesystem::path path;       // the main scene file
+    std::filesystem::path path;  // the main scene file
     std::vector<Link> links;
     std::vector<Options> options;
     std::vector<Camera> cameras;
@@ -207,8 +207,16 @@ struct SceneDesc {
     std::vector<NamedShader> shaders;
     std::vector<RenderStatement> renders;
 
-    enum class Kind : std::uint8_t { kOptions, kCamera, kLight, kMaterial, kObject, kInstance,
-                                     kInstGroup, kShader };
+    enum class Kind : std::uint8_t {
+        kOptions,
+        kCamera,
+        kLight,
+        kMaterial,
+        kObject,
+        kInstance,
+        kInstGroup,
+        kShader
+    };
     struct Ref {
         Kind kind;
         std::size_t index;

@@ -64,14 +64,15 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
         diags.error(cam.resolution_loc, "resolution must be positive");
         return std::nullopt;
     }
-    f.plan = output::build_plan(f.statements, opt.user_buffers,
-                                options.filter.value_or(opt.filter));
+    f.plan =
+        output::build_plan(f.statements, opt.user_buffers, options.filter.value_or(opt.filter));
 
     SamplerSettings& s = f.sampler;
     s.min_level = options.samples ? options.samples->first : opt.samples_min;
     s.max_level = options.samples ? options.samples->second : opt.samples_max;
     s.contrast = options.contrast.value_or(opt.contrast);
-    s.refine_on_labels = f.plan.planned(fb::BufferId::kTag) || f.plan.planned(fb::BufferId::kCoverage);
+    s.refine_on_labels =
+        f.plan.planned(fb::BufferId::kTag) || f.plan.planned(fb::BufferId::kCoverage);
     s.pattern.jitter = opt.jitter;
     if (opt.motion && opt.shutter_close > opt.shutter_delay) {
         s.pattern.shutter_open = opt.shutter_delay;

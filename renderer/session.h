@@ -42,7 +42,7 @@ struct FrameReport {
     int width = 0;
     int height = 0;
     FrameStats stats;
-    double build_seconds = 0;  // World + Embree scene
+    double build_seconds = 0;                // World + Embree scene
     double raw_primary_rays_per_second = 0;  // with measure_raw_embree
     std::vector<std::filesystem::path> written;
     fb::FrameBufferSet buffers;  // only with keep_buffers

@@ -21,7 +21,7 @@ struct Inherited {
 };
 
 class Flattener {
-public:
+  public:
     Flattener(const SceneDesc& scene, World& world, Diagnostics& diags)
         : scene_(scene), world_(world), diags_(diags) {
         for (std::size_t i = 0; i < scene.materials.size(); ++i)
@@ -71,8 +71,8 @@ public:
             visit_group(scene_.instgroups[g->index], in, depth + 1);
         } else {
             diags_.error(inst.element_loc, "instance \"" + inst.name +
-                                               "\" refers to undefined element \"" +
-                                               inst.element + "\"");
+                                               "\" refers to undefined element \"" + inst.element +
+                                               "\"");
         }
     }
 
@@ -86,7 +86,7 @@ public:
         return light_instances_;
     }
 
-private:
+  private:
     static constexpr int kMaxDepth = 64;
 
     int resolve_material(const std::string& name, const SourceLoc& loc) {
@@ -105,7 +105,8 @@ private:
         w.world_from_object[1] = glm::inverse(in.element_from_world[1]);
         w.moving = in.element_from_world[0] != in.element_from_world[1];
         w.label = obj.tag ? *obj.tag : in.tag.value_or(0u);
-        for (const std::string& m : in.materials) w.materials.push_back(resolve_material(m, inst.material_loc));
+        for (const std::string& m : in.materials)
+            w.materials.push_back(resolve_material(m, inst.material_loc));
         if (w.materials.empty()) w.materials.push_back(world_.default_material);
         w.visible = obj.visible && in.visible;
         w.shadow = obj.shadow && in.shadow;
@@ -163,8 +164,8 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
     } else if (const auto* i = scene.find(render.root, Kind::kInstance)) {
         flat.visit_instance(scene.instances[i->index], root, 0);
     } else {
-        diags.error(render.arg_locs[0], "render: \"" + render.root +
-                                            "\" is not an instgroup or instance");
+        diags.error(render.arg_locs[0],
+                    "render: \"" + render.root + "\" is not an instgroup or instance");
         return std::nullopt;
     }
 
@@ -172,11 +173,10 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
     const auto* cam_inst = scene.find(render.camera_instance, Kind::kInstance);
     if (!cam_inst) {
         const bool is_camera = scene.find(render.camera_instance, Kind::kCamera) != nullptr;
-        diags.error(render.arg_locs[1],
-                    is_camera ? "render: \"" + render.camera_instance +
-                                    "\" is a camera, not an instance of one"
-                              : "render: undefined camera instance \"" + render.camera_instance +
-                                    "\"");
+        diags.error(render.arg_locs[1], is_camera ? "render: \"" + render.camera_instance +
+                                                        "\" is a camera, not an instance of one"
+                                                  : "render: undefined camera instance \"" +
+                                                        render.camera_instance + "\"");
         return std::nullopt;
     }
     const Instance& ci = scene.instances[cam_inst->index];
@@ -184,8 +184,8 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
                                      [&](const auto& c) { return c.instance == &ci; });
     if (placed == flat.cameras().end()) {
         if (!scene.find(ci.element, Kind::kCamera))
-            diags.error(render.arg_locs[1], "render: instance \"" + ci.name +
-                                                "\" does not hold a camera");
+            diags.error(render.arg_locs[1],
+                        "render: instance \"" + ci.name + "\" does not hold a camera");
         else
             diags.error(render.arg_locs[1], "render: camera instance \"" + ci.name +
                                                 "\" is not in the instance tree of \"" +

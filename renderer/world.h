@@ -40,11 +40,11 @@ struct WorldLight {
 
 /// An object placed in the world: one leaf of the instance tree.
 struct WorldInstance {
-    int object = -1;               // index into SceneDesc::objects
-    std::string name;              // the innermost instance's name
+    int object = -1;                  // index into SceneDesc::objects
+    std::string name;                 // the innermost instance's name
     glm::dmat4 world_from_object[2];  // at time 0 and at the end of the motion interval
-    bool moving = false;           // the two differ
-    std::uint32_t label = 0;       // object tag, else the nearest instance tag
+    bool moving = false;              // the two differ
+    std::uint32_t label = 0;          // object tag, else the nearest instance tag
     /// Material per slot: slot 0 = the instance's material (or its list's first);
     /// tagged objects index this list with their polygon labels.
     std::vector<int> materials;

@@ -32,16 +32,19 @@ std::string scene_text(const std::string& mesh, const std::string& outputs) {
            "    frame buffer 0 \"+rgba_fp\"\n"
            "    \"fb0 content\" \"albedo\"\n"
            "end options\n"
-           "light \"key\" \"mib_light_point\" ( \"color\" 1 1 1, \"shadow\" on ) origin 0 0 0 end light\n"
+           "light \"key\" \"mib_light_point\" ( \"color\" 1 1 1, \"shadow\" on ) origin 0 0 0 end "
+           "light\n"
            "instance \"key_i\" \"key\" transform 1 0 0 0 0 1 0 0 0 0 1 0 -3 -4 -2 1 end instance\n"
-           "material \"red\" \"mib_illum_phong\" ( \"ambient\" 0.05 0.05 0.05, \"ambience\" 1 1 1,\n"
+           "material \"red\" \"mib_illum_phong\" ( \"ambient\" 0.05 0.05 0.05, \"ambience\" 1 1 "
+           "1,\n"
            "    \"diffuse\" 0.7 0.2 0.2, \"specular\" 0.4 0.4 0.4, \"exponent\" 30 ) end material\n"
            "material \"grey\" \"mib_illum_lambert\" ( \"diffuse\" 0.6 0.6 0.6 ) end material\n"
            "camera \"cam\"\n" +
            outputs +
            "    focal 1\n    aperture 1\n    aspect 1.3333333\n    resolution 640 480\n"
            "end camera\n"
-           "instance \"cam_i\" \"cam\" transform 1 0 0 0 0 1 0 0 0 0 1 0 0 -0.2 -2.6 1 end instance\n"
+           "instance \"cam_i\" \"cam\" transform 1 0 0 0 0 1 0 0 0 0 1 0 0 -0.2 -2.6 1 end "
+           "instance\n"
            "object \"blob\" tag 2 file \"" +
            mesh +
            "\" end object\n"
@@ -106,12 +109,17 @@ int main(int argc, char** argv) {
     bool big = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--dir" && i + 1 < argc) dir = argv[++i];
-        else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-        else if (a == "--repeats" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
-        else if (a == "--small") big = false;
+        if (a == "--dir" && i + 1 < argc)
+            dir = argv[++i];
+        else if (a == "--threads" && i + 1 < argc)
+            threads = std::atoi(argv[++i]);
+        else if (a == "--repeats" && i + 1 < argc)
+            repeats = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--small")
+            big = false;
         else {
-            std::fprintf(stderr, "usage: fbbench [--dir DIR] [--threads N] [--repeats N] [--small]\n");
+            std::fprintf(stderr,
+                         "usage: fbbench [--dir DIR] [--threads N] [--repeats N] [--small]\n");
             return 2;
         }
     }
@@ -131,11 +139,13 @@ int main(int argc, char** argv) {
         const fs::path mesh = dir / ("blob" + std::string(size.name) + ".obj");
         std::size_t written = 0;
         std::string error;
-        if (!fs::exists(mesh) && !fbtrace::tools::write_blob_obj(mesh, size.triangles, written, error)) {
+        if (!fs::exists(mesh) &&
+            !fbtrace::tools::write_blob_obj(mesh, size.triangles, written, error)) {
             std::fprintf(stderr, "fbbench: %s\n", error.c_str());
             return 1;
         }
-        for (const auto& [label, outputs] : {std::pair{"all", kAllBuffers}, std::pair{"z,n,tag", kZnTag}}) {
+        for (const auto& [label, outputs] :
+             {std::pair{"all", kAllBuffers}, std::pair{"z,n,tag", kZnTag}}) {
             const fs::path scene = dir / ("bench" + std::string(size.name) + "-" +
                                           (outputs == kAllBuffers ? "all" : "zntag") + ".mi");
             std::ofstream(scene) << scene_text(mesh.filename().string(), outputs);
@@ -150,8 +160,7 @@ int main(int argc, char** argv) {
                             f.stats.rays.primary / s / 1e6, s, "");
                 if (level == 0 && outputs == kAllBuffers)
                     std::printf("%-5s parse %.3f s, build (world + BVH) %.3f s, %zu triangles\n",
-                                size.name, r.report.parse_seconds, f.build_seconds,
-                                size.triangles);
+                                size.name, r.report.parse_seconds, f.build_seconds, size.triangles);
             }
         }
     }

@@ -81,7 +81,7 @@ std::string list_types() {
 
 // A progress bar with percentage and ETA on stderr.
 class Progress {
-public:
+  public:
     explicit Progress(bool on) : on_(on), start_(std::chrono::steady_clock::now()) {}
     void update(int frame, int done, int total) {
         if (!on_) return;
@@ -104,7 +104,7 @@ public:
         std::fflush(stderr);
     }
 
-private:
+  private:
     bool on_;
     std::mutex mutex_;
     int frame_ = -1;
@@ -181,7 +181,8 @@ int main(int argc, char** argv) {
             i += 3;
         } else if (a == "--resolution") {
             int w = 0, h = 0;
-            if (!need(2) || !parse_int(args[i + 1], w) || !parse_int(args[i + 2], h) || w < 1 || h < 1)
+            if (!need(2) || !parse_int(args[i + 1], w) || !parse_int(args[i + 2], h) || w < 1 ||
+                h < 1)
                 return usage_error("--resolution needs two positive integers W H");
             options.resolution = {w, h};
             i += 2;
@@ -222,7 +223,8 @@ int main(int argc, char** argv) {
                          f.camera_instance.c_str(), f.width, f.height,
                          px > 0 ? static_cast<double>(f.stats.final_samples) / px : 0.0,
                          f.stats.seconds, f.build_seconds);
-            for (const auto& p : f.written) std::fprintf(stderr, "  wrote %s\n", p.c_str());
+            for (const auto& p : f.written)
+                std::fprintf(stderr, "  wrote %s\n", p.c_str());
         }
     }
     return static_cast<int>(code);

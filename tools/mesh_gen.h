@@ -10,7 +10,7 @@ namespace fbtrace::tools {
 /// A bumpy sphere of radius about 1 centred at the origin with smooth vertex normals and
 /// at least `triangles` triangles (a latitude/longitude grid). Returns false and sets `error`
 /// if the file cannot be written; `written` receives the exact triangle count.
-bool write_blob_obj(const std::filesystem::path& path, std::size_t triangles,
-                    std::size_t& written, std::string& error);
+bool write_blob_obj(const std::filesystem::path& path, std::size_t triangles, std::size_t& written,
+                    std::string& error);
 
 }  // namespace fbtrace::tools

@@ -19,8 +19,12 @@ std::string fbtrace_cmd(const std::string& args) {
     return test::shell_quote((test::binary_dir() / "fbtrace").string()) + " " + args;
 }
 
-fs::path bad(const std::string& name) { return test::source_dir() / "tests/renderer/mi/bad" / name; }
-fs::path demo() { return test::source_dir() / "scenes/demo.mi"; }
+fs::path bad(const std::string& name) {
+    return test::source_dir() / "tests/renderer/mi/bad" / name;
+}
+fs::path demo() {
+    return test::source_dir() / "scenes/demo.mi";
+}
 
 // Every file output statement of a scene (parsed with the real parser).
 std::vector<std::string> output_files(const fs::path& scene) {
@@ -31,20 +35,34 @@ std::vector<std::string> output_files(const fs::path& scene) {
     if (!desc) return files;
     for (const auto& cam : desc->cameras)
         for (const auto& st : cam.outputs)
-            if (st.kind == output::StatementKind::kFile && st.format != "null") files.push_back(st.file);
+            if (st.kind == output::StatementKind::kFile && st.format != "null")
+                files.push_back(st.file);
     return files;
 }
 
 TEST(Cli, MalformedScenesExitTwoWithLocatedErrorsAndWriteNothing) {
-    const std::vector<std::string> files = {
-        "number-expected.mi",      "missing-end.mi",          "missing-end-at-eof.mi",
-        "undefined-material.mi",   "undefined-object.mi",     "undefined-instance.mi",
-        "undefined-polygon-material.mi", "cycle-a.mi",        "missing-obj.mi",
-        "obj-nan.mi",              "obj-range.mi",            "obj-zero.mi",
-        "polygon-two-vertices.mi", "resolution-zero.mi",      "resolution-negative.mi",
-        "render-camera-not-instance.mi", "unterminated-string.mi", "light-not-instance.mi",
-        "bad-options.mi",          "bad-shader-params.mi",    "trilist-count.mi",
-        "several-errors.mi"};
+    const std::vector<std::string> files = {"number-expected.mi",
+                                            "missing-end.mi",
+                                            "missing-end-at-eof.mi",
+                                            "undefined-material.mi",
+                                            "undefined-object.mi",
+                                            "undefined-instance.mi",
+                                            "undefined-polygon-material.mi",
+                                            "cycle-a.mi",
+                                            "missing-obj.mi",
+                                            "obj-nan.mi",
+                                            "obj-range.mi",
+                                            "obj-zero.mi",
+                                            "polygon-two-vertices.mi",
+                                            "resolution-zero.mi",
+                                            "resolution-negative.mi",
+                                            "render-camera-not-instance.mi",
+                                            "unterminated-string.mi",
+                                            "light-not-instance.mi",
+                                            "bad-options.mi",
+                                            "bad-shader-params.mi",
+                                            "trilist-count.mi",
+                                            "several-errors.mi"};
     const std::regex located(R"((^|\n)[^\n:]+\.(mi|obj):[0-9]+:[0-9]+: error: )");
     for (const std::string& f : files) {
         test::TempDir out;
@@ -114,7 +132,8 @@ TEST(Cli, DemoWritesEveryFileItNames) {
     const auto files = output_files(demo());
     ASSERT_GE(files.size(), 10u);
     test::TempDir out;
-    const auto r = test::run(fbtrace_cmd(test::shell_quote(demo().string()) + " --quiet --resolution 96 64 --outdir " +
+    const auto r = test::run(fbtrace_cmd(test::shell_quote(demo().string()) +
+                                         " --quiet --resolution 96 64 --outdir " +
                                          test::shell_quote(out.path().string())));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     for (const std::string& f : files) {
@@ -142,8 +161,10 @@ TEST(Cli, DemoWritesEveryFileItNames) {
 TEST(Cli, OneAndTwoThreadsWriteIdenticalBytes) {
     test::TempDir a, b;
     const std::string common = test::shell_quote(demo().string()) + " --quiet --resolution 150 100";
-    const auto ra = test::run(fbtrace_cmd(common + " --threads 1 --outdir " + test::shell_quote(a.path().string())));
-    const auto rb = test::run(fbtrace_cmd(common + " --threads 2 --outdir " + test::shell_quote(b.path().string())));
+    const auto ra = test::run(
+        fbtrace_cmd(common + " --threads 1 --outdir " + test::shell_quote(a.path().string())));
+    const auto rb = test::run(
+        fbtrace_cmd(common + " --threads 2 --outdir " + test::shell_quote(b.path().string())));
     ASSERT_EQ(ra.exit_code, 0) << ra.err;
     ASSERT_EQ(rb.exit_code, 0) << rb.err;
     for (const std::string& f : output_files(demo()))

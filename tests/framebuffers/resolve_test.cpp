@@ -31,7 +31,9 @@ S hit(float z, std::uint32_t tag, float nz = 1) {
     return s;
 }
 
-S miss() { return S{}; }
+S miss() {
+    return S{};
+}
 
 // Resolves one 1×1 image whose only pixel holds `samples`, with every buffer planned.
 struct OnePixel {
@@ -39,7 +41,8 @@ struct OnePixel {
     FrameBufferSet out;
 
     OnePixel(const std::vector<S>& samples, bool coverage) {
-        for (BufferId b : {BufferId::kRgba, BufferId::kZ, BufferId::kN, BufferId::kM, BufferId::kTag}) {
+        for (BufferId b :
+             {BufferId::kRgba, BufferId::kZ, BufferId::kN, BufferId::kM, BufferId::kTag}) {
             plan.request(b, Interp::kLast, Precision::kFloat);
             plan.request(b, Interp::kInterpolate, Precision::kFloat);
         }
@@ -96,13 +99,14 @@ TEST(Resolve, DepthRules) {
     };
     const std::vector<Case> cases = {
         {{3, 1, 2}, 1, 2},
-        {{0, 0}, 0, 0},           // no hit: infinite depth is 0
+        {{0, 0}, 0, 0},  // no hit: infinite depth is 0
         {{0, 5}, 5, 5},
-        {{1e30f, 1}, 1, 5e29f},   // huge depths average without overflow
+        {{1e30f, 1}, 1, 5e29f},  // huge depths average without overflow
     };
     for (const Case& c : cases) {
         std::vector<S> s;
-        for (float z : c.depths) s.push_back(z > 0 ? hit(z, 1) : miss());
+        for (float z : c.depths)
+            s.push_back(z > 0 ? hit(z, 1) : miss());
         OnePixel p(s, false);
         EXPECT_FLOAT_EQ(p.f(BufferId::kZ, kMinus)[0], c.minus);
         EXPECT_FLOAT_EQ(p.f(BufferId::kZ, kPlus)[0], c.plus);
@@ -214,7 +218,8 @@ TEST(Resolve, PaddingCopiesNearestAndBridges) {
     grid.count[0] = 1;
     grid.begin[4] = static_cast<std::uint32_t>(first + 1);
     grid.count[4] = 1;
-    for (int x = 1; x < 4; ++x) grid.cell[static_cast<std::size_t>(x)] = {0, 0, 4, 0};
+    for (int x = 1; x < 4; ++x)
+        grid.cell[static_cast<std::size_t>(x)] = {0, 0, 4, 0};
     FrameBufferSet out(plan, 5, 1);
     Resolver resolver(plan);
     ResolveScratch scratch;

@@ -65,13 +65,15 @@ std::uint32_t label_at(const fb::FrameBufferSet& set, BufferId b, Interp m, int 
 }
 
 TEST(Render, PlaneAtDepthTwoGivesExactDepthNormalAndLabel) {
-    const std::string scene = std::string(kOptions) +
-                              camera("  output \"-z\" \"null\" \"z\"\n  output \"+z\" \"null\" \"z\"\n"
-                                     "  output \"-n\" \"null\" \"n\"\n  output \"tag\" \"null\" \"t\"\n") +
-                              square("plane", -2, 10, "tag 4294967295") +
-                              "instance \"plane_i\" \"plane\" end instance\n"
-                              "instgroup \"root\" \"cam_i\" \"plane_i\" end instgroup\n"
-                              "render \"root\" \"cam_i\" \"opt\"\n";
+    const std::string scene =
+        std::string(kOptions) +
+        camera(
+            "  output \"-z\" \"null\" \"z\"\n  output \"+z\" \"null\" \"z\"\n"
+            "  output \"-n\" \"null\" \"n\"\n  output \"tag\" \"null\" \"t\"\n") +
+        square("plane", -2, 10, "tag 4294967295") +
+        "instance \"plane_i\" \"plane\" end instance\n"
+        "instgroup \"root\" \"cam_i\" \"plane_i\" end instgroup\n"
+        "render \"root\" \"cam_i\" \"opt\"\n";
     Rendered r = render_text(scene);
     ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
     const auto& set = r.buffers();
@@ -89,9 +91,10 @@ TEST(Render, PlaneAtDepthTwoGivesExactDepthNormalAndLabel) {
 
 TEST(Render, LabelsAboveTwoToThe24Survive) {
     for (std::uint32_t label : {1u, 16777217u, 4000000001u, 4294967295u}) {
-        const std::string scene = std::string(kOptions) + camera("  output \"tag\" \"null\" \"t\"\n", 4, 4) +
-                                  square("plane", -2, 10) +
-                                  "instance \"plane_i\" \"plane\" tag " + std::to_string(label) +
+        const std::string scene = std::string(kOptions) +
+                                  camera("  output \"tag\" \"null\" \"t\"\n", 4, 4) +
+                                  square("plane", -2, 10) + "instance \"plane_i\" \"plane\" tag " +
+                                  std::to_string(label) +
                                   " end instance\n"
                                   "instgroup \"root\" \"cam_i\" \"plane_i\" end instgroup\n"
                                   "render \"root\" \"cam_i\" \"opt\"\n";
@@ -127,16 +130,15 @@ TEST(Render, MotionTransformGivesItsMotionVector) {
 }
 
 TEST(Render, VertexMotionVectorsGiveTheirMotion) {
-    const std::string scene =
-        "options \"opt\"\n  samples 0 0\n  motion on\nend options\n" +
-        camera("  output \"-m\" \"null\" \"m\"\n") +
-        "object \"card\"\n  group\n"
-        "    -1 -1 -4   1 -1 -4   1 1 -4   -1 1 -4   0.25 -0.5 0.125\n"
-        "    v 0 m 4  v 1 m 4  v 2 m 4  v 3 m 4\n"
-        "    c 0 1 2 3\n  end group\nend object\n"
-        "instance \"card_i\" \"card\" end instance\n"
-        "instgroup \"root\" \"cam_i\" \"card_i\" end instgroup\n"
-        "render \"root\" \"cam_i\" \"opt\"\n";
+    const std::string scene = "options \"opt\"\n  samples 0 0\n  motion on\nend options\n" +
+                              camera("  output \"-m\" \"null\" \"m\"\n") +
+                              "object \"card\"\n  group\n"
+                              "    -1 -1 -4   1 -1 -4   1 1 -4   -1 1 -4   0.25 -0.5 0.125\n"
+                              "    v 0 m 4  v 1 m 4  v 2 m 4  v 3 m 4\n"
+                              "    c 0 1 2 3\n  end group\nend object\n"
+                              "instance \"card_i\" \"card\" end instance\n"
+                              "instgroup \"root\" \"cam_i\" \"card_i\" end instgroup\n"
+                              "render \"root\" \"cam_i\" \"opt\"\n";
     Rendered r = render_text(scene);
     ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
     const auto& set = r.buffers();
@@ -156,7 +158,8 @@ TEST(Render, StaticSceneHasNullMotion) {
                               "render \"root\" \"cam_i\" \"opt\"\n";
     Rendered r = render_text(scene);
     ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
-    for (int c = 0; c < 3; ++c) EXPECT_EQ(at(r.buffers(), BufferId::kM, Interp::kLast, 5, 5, c), 0.0f);
+    for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(at(r.buffers(), BufferId::kM, Interp::kLast, 5, 5, c), 0.0f);
 }
 
 // Row-vector 4×4 product, written out here so the test does not share the renderer's maths.
@@ -167,13 +170,15 @@ M4 mul(const M4& a, const M4& b) {
     M4 r{};
     for (int i = 0; i < 4; ++i)
         for (int j = 0; j < 4; ++j)
-            for (int k = 0; k < 4; ++k) r.m[i][j] += a.m[i][k] * b.m[k][j];
+            for (int k = 0; k < 4; ++k)
+                r.m[i][j] += a.m[i][k] * b.m[k][j];
     return r;
 }
 std::string mi(const M4& a) {
     std::string s;
     for (const auto& row : a.m)
-        for (double v : row) s += std::to_string(v) + " ";
+        for (double v : row)
+            s += std::to_string(v) + " ";
     return s;
 }
 
@@ -189,7 +194,8 @@ TEST(Render, NestedInstgroupsPlaceObjectsByComposedTransforms) {
     const double p[4] = {1, -0.5, -6, 1};
     double q[4] = {0, 0, 0, 0};
     for (int j = 0; j < 4; ++j)
-        for (int k = 0; k < 4; ++k) q[j] += p[k] * obj_from_world.m[k][j];
+        for (int k = 0; k < 4; ++k)
+            q[j] += p[k] * obj_from_world.m[k][j];
     ASSERT_NEAR(q[0], 0, 1e-12);
     ASSERT_NEAR(q[1], 0, 1e-12);
     ASSERT_NEAR(q[2], 0, 1e-12);
@@ -197,10 +203,12 @@ TEST(Render, NestedInstgroupsPlaceObjectsByComposedTransforms) {
     const std::string scene =
         std::string(kOptions) +
         camera("  output \"-z\" \"null\" \"z\"\n  output \"tag\" \"null\" \"t\"\n", 64, 64) +
-        square("sq", 0, 0.25, "tag 9") +
-        "instance \"inner\" \"sq\" transform " + mi(inner) + " end instance\n"
+        square("sq", 0, 0.25, "tag 9") + "instance \"inner\" \"sq\" transform " + mi(inner) +
+        " end instance\n"
         "instgroup \"group\" \"inner\" end instgroup\n"
-        "instance \"outer\" \"group\" transform " + mi(outer) + " end instance\n"
+        "instance \"outer\" \"group\" transform " +
+        mi(outer) +
+        " end instance\n"
         "instgroup \"root\" \"cam_i\" \"outer\" end instgroup\n"
         "render \"root\" \"cam_i\" \"opt\"\n";
     Rendered r = render_text(scene);
