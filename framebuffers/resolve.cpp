@@ -55,6 +55,86 @@ Majority find_majority(const SampleBlock& block, std::uint32_t begin, std::uint3
     return best;
 }
 
+// SPEC.md §1 rules over the samples [b, b + n) of one pixel. `major` is the majority label
+// when coverage is planned (0: none); the `-` rules are coupled to it.
+float lowest_depth(const SampleBlock& block, std::uint32_t b, std::uint32_t n,
+                   std::uint32_t major) {
+    float best = std::numeric_limits<float>::infinity();
+    for (std::uint32_t i = b; i < b + n; ++i)
+        if (block.z(i) > 0.0f && (major == 0 || block.tag(i) == major))
+            best = std::min(best, block.z(i));
+    return best == std::numeric_limits<float>::infinity() ? 0.0f : best;
+}
+
+float average_depth(const SampleBlock& block, std::uint32_t b, std::uint32_t n) {
+    double sum = 0;
+    std::uint32_t hits = 0;
+    for (std::uint32_t i = b; i < b + n; ++i)
+        if (block.z(i) > 0.0f) {
+            sum += block.z(i);
+            ++hits;
+        }
+    return hits ? static_cast<float>(sum / hits) : 0.0f;
+}
+
+void last_normal(const SampleBlock& block, std::uint32_t b, std::uint32_t n, std::uint32_t major,
+                 float* r) {
+    r[0] = r[1] = r[2] = 0.0f;
+    for (std::uint32_t i = b + n; i-- > b;)
+        if (!is_null(block.n(i)) && (major == 0 || block.tag(i) == major)) {
+            std::copy(block.n(i), block.n(i) + 3, r);
+            return;
+        }
+}
+
+// The average of the non-null normals, renormalised; a lone normal keeps its bits; if they
+// cancel (length below 1e-6 per normal) the last non-null normal (ours).
+void average_normal(const SampleBlock& block, std::uint32_t b, std::uint32_t n, float* r) {
+    double s[3] = {0, 0, 0};
+    std::uint32_t k = 0;
+    const float* last_any = nullptr;
+    for (std::uint32_t i = b; i < b + n; ++i) {
+        const float* v = block.n(i);
+        if (is_null(v)) continue;
+        for (int c = 0; c < 3; ++c)
+            s[c] += v[c];
+        last_any = v;
+        ++k;
+    }
+    r[0] = r[1] = r[2] = 0.0f;
+    if (!last_any) return;
+    const double len = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    if (k == 1 || len < 1e-6 * k) {
+        std::copy(last_any, last_any + 3, r);
+        return;
+    }
+    for (int c = 0; c < 3; ++c)
+        r[c] = static_cast<float>(s[c] / len);
+}
+
+void last_motion(const SampleBlock& block, std::uint32_t b, std::uint32_t n, std::uint32_t major,
+                 float* r) {
+    std::uint32_t pick = b + n - 1;
+    if (major != 0)
+        for (std::uint32_t i = b; i < b + n; ++i)
+            if (block.tag(i) == major) pick = i;
+    std::copy(block.m(pick), block.m(pick) + 3, r);
+}
+
+void average_motion(const SampleBlock& block, std::uint32_t b, std::uint32_t n, float* r) {
+    double s[3] = {0, 0, 0};
+    std::uint32_t k = 0;
+    for (std::uint32_t i = b; i < b + n; ++i) {
+        const float* v = block.m(i);
+        if (is_null(v)) continue;
+        for (int c = 0; c < 3; ++c)
+            s[c] += v[c];
+        ++k;
+    }
+    for (int c = 0; c < 3; ++c)
+        r[c] = k ? static_cast<float>(s[c] / k) : 0.0f;
+}
+
 }  // namespace
 
 PixelRect expand(const PixelRect& r, int n, int w, int h) {
@@ -62,13 +142,13 @@ PixelRect expand(const PixelRect& r, int n, int w, int h) {
             std::min(h, r.y1 + n)};
 }
 
-void PixelGrid::reset(const PixelRect& r) {
+void PixelGrid::reset(const PixelRect& r, bool with_cells) {
     rect = r;
     const std::size_t n =
         static_cast<std::size_t>(r.width()) * static_cast<std::size_t>(r.height());
-    begin.assign(n, 0);
+    begin.resize(n);  // read only where count > 0
     count.assign(n, 0);
-    cell.assign(n, LatticeCell{});
+    if (with_cells) cell.assign(n, LatticeCell{});
 }
 
 Resolver::Resolver(const Plan& plan) : plan_(plan), filter_(plan.filter) {}
@@ -76,11 +156,7 @@ Resolver::Resolver(const Plan& plan) : plan_(plan), filter_(plan.filter) {}
 void Resolver::resolve(const PixelGrid& grid, const SampleBlock& block, const PixelRect& tile,
                        int pad, FrameBufferSet& out, ResolveScratch& scratch) const {
     if (pad == 0) {
-        const Target target{&out, 0, 0};
-        for (int y = tile.y0; y < tile.y1; ++y)
-            for (int x = tile.x0; x < tile.x1; ++x)
-                if (grid.count[grid.index(x, y)] > 0)
-                    resolve_sampled(grid, block, x, y, target, scratch);
+        resolve_region(grid, block, tile, {&out, 0, 0}, scratch);
         return;
     }
     // Unsampled pixels copy or bridge from sampled pixels up to `pad` away: resolve those
@@ -90,64 +166,86 @@ void Resolver::resolve(const PixelGrid& grid, const SampleBlock& block, const Pi
         scratch.zone.planes().size() != out.planes().size())
         scratch.zone = FrameBufferSet(plan_, zone.width(), zone.height());
     scratch.zone_rect = zone;
-    scratch.sampled.assign(static_cast<std::size_t>(zone.width()) * zone.height(), 0);
-    const Target target{&scratch.zone, zone.x0, zone.y0};
-    for (int y = zone.y0; y < zone.y1; ++y) {
-        for (int x = zone.x0; x < zone.x1; ++x) {
-            if (!grid.rect.contains(x, y) || grid.count[grid.index(x, y)] == 0) continue;
-            resolve_sampled(grid, block, x, y, target, scratch);
-            scratch.sampled[static_cast<std::size_t>(y - zone.y0) * zone.width() + (x - zone.x0)] =
-                1;
-        }
-    }
     const int zw = zone.width();
+    scratch.sampled.assign(static_cast<std::size_t>(zw) * zone.height(), 0);
+    const PixelRect inner{std::max(zone.x0, grid.rect.x0), std::max(zone.y0, grid.rect.y0),
+                          std::min(zone.x1, grid.rect.x1), std::min(zone.y1, grid.rect.y1)};
+    for (int y = inner.y0; y < inner.y1; ++y)
+        for (int x = inner.x0; x < inner.x1; ++x)
+            if (grid.count[grid.index(x, y)] > 0)
+                scratch.sampled[static_cast<std::size_t>(y - zone.y0) * zw + (x - zone.x0)] = 1;
+    resolve_region(grid, block, inner, {&scratch.zone, zone.x0, zone.y0}, scratch);
     for (int y = tile.y0; y < tile.y1; ++y) {
         for (int x = tile.x0; x < tile.x1; ++x) {
             const std::size_t zi = static_cast<std::size_t>(y - zone.y0) * zw + (x - zone.x0);
-            if (scratch.sampled[zi]) {
-                for (std::size_t p = 0; p < out.planes().size(); ++p) {
-                    const Plane& src = scratch.zone.planes()[p];
-                    Plane& dst = out.planes()[p];
-                    const std::size_t s = src.index(zw, x - zone.x0, y - zone.y0);
-                    const std::size_t d = dst.index(out.width(), x, y);
-                    for (int c = 0; c < dst.components; ++c) {
-                        if (dst.integer)
-                            dst.u[d + c] = src.u[s + c];
-                        else
-                            dst.f[d + c] = src.f[s + c];
-                    }
-                }
-            } else {
+            if (!scratch.sampled[zi]) {
                 pad_pixel(scratch, x, y, grid.cell[grid.index(x, y)], out);
+                continue;
+            }
+            for (std::size_t p = 0; p < out.planes().size(); ++p) {
+                const Plane& src = scratch.zone.planes()[p];
+                Plane& dst = out.planes()[p];
+                const std::size_t si = src.index(zw, x - zone.x0, y - zone.y0);
+                const std::size_t di = dst.index(out.width(), x, y);
+                for (int c = 0; c < dst.components; ++c) {
+                    if (dst.integer)
+                        dst.u[di + c] = src.u[si + c];
+                    else
+                        dst.f[di + c] = src.f[si + c];
+                }
             }
         }
     }
 }
 
-void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, int x, int y,
-                               const Target& target, ResolveScratch& scratch) const {
-    const std::size_t gi = grid.index(x, y);
-    const std::uint32_t begin = grid.begin[gi];
-    const std::uint32_t count = grid.count[gi];
-    const std::uint32_t last = begin + count - 1;
+void Resolver::resolve_region(const PixelGrid& grid, const SampleBlock& block,
+                              const PixelRect& region, const Target& target,
+                              ResolveScratch& scratch) const {
     FrameBufferSet& set = *target.set;
-    const int tx = x - target.origin_x;
-    const int ty = y - target.origin_y;
-
-    if (count == 1 && filter_.is_pixel_box()) {
-        resolve_single(block, begin, set.planes(), set.width(), tx, ty);
-        return;
-    }
-
-    Majority major;
+    const int rw = region.width();
+    auto region_index = [&](int x, int y) {
+        return static_cast<std::size_t>(y - region.y0) * static_cast<std::size_t>(rw) +
+               static_cast<std::size_t>(x - region.x0);
+    };
+    // The majority object of every pixel, once, for coverage and the coupled `-` buffers.
     const bool coverage = plan_.planned(BufferId::kCoverage);
-    if (coverage) major = find_majority(block, begin, count, scratch.labels);
-    // mental ray's guarantee: with coverage, `-` values come from the majority object.
-    const bool coupled = coverage && major.label != 0;
-    auto in_major = [&](std::uint32_t i) { return !coupled || block.tag(i) == major.label; };
-
+    if (coverage) {
+        scratch.majority.assign(static_cast<std::size_t>(rw) * region.height(), {});
+        for (int y = region.y0; y < region.y1; ++y)
+            for (int x = region.x0; x < region.x1; ++x) {
+                const std::size_t gi = grid.index(x, y);
+                if (grid.count[gi] == 0) continue;
+                const Majority m =
+                    find_majority(block, grid.begin[gi], grid.count[gi], scratch.labels);
+                scratch.majority[region_index(x, y)] = {m.label, m.coverage};
+            }
+    }
+    // Visits every sampled pixel of the region:
+    // fn(x, y, first sample, sample count, plane offset, majority label or 0).
+    auto each = [&](const Plane& plane, auto&& fn) {
+        const std::size_t comps = static_cast<std::size_t>(plane.components);
+        for (int y = region.y0; y < region.y1; ++y) {
+            const std::size_t g0 = grid.index(region.x0, y);
+            const std::uint32_t* count = &grid.count[g0];
+            const std::uint32_t* begin = &grid.begin[g0];
+            const ResolveScratch::PixelMajority* major =
+                coverage ? &scratch.majority[region_index(region.x0, y)] : nullptr;
+            std::size_t o =
+                plane.index(set.width(), region.x0 - target.origin_x, y - target.origin_y);
+            for (int x = region.x0, k = 0; x < region.x1; ++x, ++k, o += comps) {
+                if (count[k] == 0) continue;
+                fn(x, y, begin[k], count[k], o, major ? major[k].label : 0u);
+            }
+        }
+    };
     // Filtered average of `comps` floats per sample read by `get`.
-    auto filtered = [&](int comps, auto get, float* result) {
+    auto filtered = [&](int x, int y, std::uint32_t begin, std::uint32_t count, int comps, auto get,
+                        float* result) {
+        if (count == 1 && filter_.is_pixel_box()) {  // the sample is the pixel
+            const float* v = get(begin);
+            std::copy(v, v + comps, result);
+            return;
+        }
         double sum[4] = {0, 0, 0, 0};
         double wsum = 0;
         double wabs = 0;
@@ -178,7 +276,7 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
         if (filter_.is_pixel_box() || wsum <= 1e-4 * wabs || wsum <= 0.0) {
             for (int c = 0; c < comps; ++c)
                 sum[c] = 0;
-            for (std::uint32_t i = begin; i <= last; ++i) {
+            for (std::uint32_t i = begin; i < begin + count; ++i) {
                 const float* v = get(i);
                 for (int c = 0; c < comps; ++c)
                     sum[c] += v[c];
@@ -188,180 +286,95 @@ void Resolver::resolve_sampled(const PixelGrid& grid, const SampleBlock& block, 
         for (int c = 0; c < comps; ++c)
             result[c] = static_cast<float>(sum[c] / wsum);
     };
+    using u32 = std::uint32_t;
 
     for (Plane& plane : set.planes()) {
-        const std::size_t o = plane.index(set.width(), tx, ty);
         const bool plus = plane.mode == Interp::kInterpolate;
         switch (plane.buffer) {
-            case BufferId::kRgba: {
-                if (plus) {
-                    filtered(
-                        4, [&](std::uint32_t i) { return block.rgba(i); }, &plane.f[o]);
-                } else {
-                    const float* v = block.rgba(last);
-                    std::copy(v, v + 4, &plane.f[o]);
-                }
-                break;
-            }
-            case BufferId::kZ: {
-                float result = 0.0f;
-                if (plus) {
-                    double sum = 0;
-                    std::uint32_t hits = 0;
-                    for (std::uint32_t i = begin; i <= last; ++i)
-                        if (block.z(i) > 0.0f) {
-                            sum += block.z(i);
-                            ++hits;
-                        }
-                    if (hits) result = static_cast<float>(sum / hits);
-                } else {
-                    float best = std::numeric_limits<float>::infinity();
-                    for (std::uint32_t i = begin; i <= last; ++i)
-                        if (block.z(i) > 0.0f && in_major(i)) best = std::min(best, block.z(i));
-                    if (best != std::numeric_limits<float>::infinity()) result = best;
-                }
-                plane.f[o] = result;
-                break;
-            }
-            case BufferId::kN: {
-                float* r = &plane.f[o];
-                r[0] = r[1] = r[2] = 0.0f;
-                const float* last_non_null = nullptr;
-                for (std::uint32_t i = begin; i <= last; ++i)
-                    if (!is_null(block.n(i)) && in_major(i)) last_non_null = block.n(i);
-                if (plus) {
-                    double s[3] = {0, 0, 0};
-                    std::uint32_t k = 0;
-                    const float* last_any = nullptr;
-                    for (std::uint32_t i = begin; i <= last; ++i) {
-                        const float* v = block.n(i);
-                        if (is_null(v)) continue;
-                        for (int c = 0; c < 3; ++c)
-                            s[c] += v[c];
-                        last_any = v;
-                        ++k;
-                    }
-                    const double len = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-                    if (k == 1) {  // a lone normal is already unit: keep its bits
-                        std::copy(last_any, last_any + 3, r);
-                    } else if (k > 0 && len >= 1e-6 * k) {
-                        for (int c = 0; c < 3; ++c)
-                            r[c] = static_cast<float>(s[c] / len);
-                    } else if (last_any) {  // cancelled: the last non-null normal (ours)
-                        std::copy(last_any, last_any + 3, r);
-                    }
-                } else if (last_non_null) {
-                    std::copy(last_non_null, last_non_null + 3, r);
-                }
-                break;
-            }
-            case BufferId::kM: {
-                float* r = &plane.f[o];
-                if (plus) {
-                    double s[3] = {0, 0, 0};
-                    std::uint32_t k = 0;
-                    for (std::uint32_t i = begin; i <= last; ++i) {
-                        const float* v = block.m(i);
-                        if (is_null(v)) continue;
-                        for (int c = 0; c < 3; ++c)
-                            s[c] += v[c];
-                        ++k;
-                    }
-                    for (int c = 0; c < 3; ++c)
-                        r[c] = k ? static_cast<float>(s[c] / k) : 0.0f;
-                } else {
-                    std::uint32_t pick = last;
-                    if (coupled)
-                        for (std::uint32_t i = begin; i <= last; ++i)
-                            if (block.tag(i) == major.label) pick = i;
-                    std::copy(block.m(pick), block.m(pick) + 3, r);
-                }
-                break;
-            }
-            case BufferId::kTag: {
-                std::uint32_t result = 0;
-                if (plus) {
-                    for (std::uint32_t i = begin; i <= last; ++i)
-                        result = std::max(result, block.tag(i));
-                } else {
-                    result = coupled ? major.label : block.tag(last);
-                }
-                plane.u[o] = result;
-                break;
-            }
-            case BufferId::kCoverage:
-                plane.f[o] = major.coverage;
-                break;
-            default: {  // user buffers fb0..fb7
-                const int b = user_index(plane.buffer);
-                if (plan_.user[b].content == UserContent::kSamples) {
-                    if (plane.integer) {
-                        plane.u[o] = count;
-                    } else {
-                        for (int c = 0; c < plane.components; ++c)
-                            plane.f[o + c] = c == 0 ? static_cast<float>(count) : 0.0f;
-                    }
-                    break;
-                }
-                if (plane.integer) {
-                    std::uint32_t result = 0;
-                    if (plus)
-                        for (std::uint32_t i = begin; i <= last; ++i)
-                            result = std::max(result, block.user_u(b, i));
-                    else
-                        result = block.user_u(b, last);
-                    plane.u[o] = result;
-                } else if (plus) {
-                    filtered(
-                        plane.components, [&](std::uint32_t i) { return block.user(b, i); },
-                        &plane.f[o]);
-                } else {
-                    const float* v = block.user(b, last);
-                    std::copy(v, v + plane.components, &plane.f[o]);
-                }
-                break;
-            }
-        }
-    }
-}
-
-// One sample and a box no wider than the pixel: every rule of SPEC.md §1 gives the sample.
-void Resolver::resolve_single(const SampleBlock& block, std::uint32_t i, std::vector<Plane>& planes,
-                              int width, int tx, int ty) const {
-    for (Plane& plane : planes) {
-        const std::size_t o = plane.index(width, tx, ty);
-        switch (plane.buffer) {
             case BufferId::kRgba:
-                std::copy(block.rgba(i), block.rgba(i) + 4, &plane.f[o]);
+                if (plus) {
+                    each(plane, [&](int x, int y, u32 b, u32 n, std::size_t o, u32) {
+                        filtered(
+                            x, y, b, n, 4, [&](u32 i) { return block.rgba(i); }, &plane.f[o]);
+                    });
+                } else {
+                    each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32) {
+                        const float* v = block.rgba(b + n - 1);
+                        std::copy(v, v + 4, &plane.f[o]);
+                    });
+                }
                 break;
             case BufferId::kZ:
-                plane.f[o] = block.z(i);
+                each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32 major) {
+                    plane.f[o] =
+                        plus ? average_depth(block, b, n) : lowest_depth(block, b, n, major);
+                });
                 break;
             case BufferId::kN:
-                std::copy(block.n(i), block.n(i) + 3, &plane.f[o]);
+                each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32 major) {
+                    if (plus)
+                        average_normal(block, b, n, &plane.f[o]);
+                    else
+                        last_normal(block, b, n, major, &plane.f[o]);
+                });
                 break;
             case BufferId::kM:
-                std::copy(block.m(i), block.m(i) + 3, &plane.f[o]);
+                each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32 major) {
+                    if (plus)
+                        average_motion(block, b, n, &plane.f[o]);
+                    else
+                        last_motion(block, b, n, major, &plane.f[o]);
+                });
                 break;
             case BufferId::kTag:
-                plane.u[o] = block.tag(i);
+                each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32 major) {
+                    u32 r = 0;
+                    if (plus)
+                        for (u32 i = b; i < b + n; ++i)
+                            r = std::max(r, block.tag(i));
+                    else
+                        r = major != 0 ? major : block.tag(b + n - 1);
+                    plane.u[o] = r;
+                });
                 break;
             case BufferId::kCoverage:
-                plane.f[o] = block.tag(i) != 0 ? 1.0f : 0.0f;
+                each(plane, [&](int x, int y, u32, u32, std::size_t o, u32) {
+                    plane.f[o] = scratch.majority[region_index(x, y)].coverage;
+                });
                 break;
-            default: {
-                const int b = user_index(plane.buffer);
-                if (plan_.user[b].content == UserContent::kSamples) {
-                    if (plane.integer) {
-                        plane.u[o] = 1;
-                    } else {
-                        for (int c = 0; c < plane.components; ++c)
-                            plane.f[o + c] = c == 0 ? 1.0f : 0.0f;
-                    }
-                } else if (plane.integer) {
-                    plane.u[o] = block.user_u(b, i);
+            default: {  // user buffers fb0..fb7
+                const int ub = user_index(plane.buffer);
+                const int comps = plane.components;
+                if (plan_.user[ub].content == UserContent::kSamples) {
+                    each(plane, [&](int, int, u32, u32 n, std::size_t o, u32) {
+                        if (plane.integer) {
+                            plane.u[o] = n;
+                            return;
+                        }
+                        for (int c = 0; c < comps; ++c)
+                            plane.f[o + c] = c == 0 ? static_cast<float>(n) : 0.0f;
+                    });
+                } else if (plane.integer) {  // labels: `+` is the maximum, never an average
+                    each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32) {
+                        u32 r = 0;
+                        if (plus)
+                            for (u32 i = b; i < b + n; ++i)
+                                r = std::max(r, block.user_u(ub, i));
+                        else
+                            r = block.user_u(ub, b + n - 1);
+                        plane.u[o] = r;
+                    });
+                } else if (plus) {
+                    each(plane, [&](int x, int y, u32 b, u32 n, std::size_t o, u32) {
+                        filtered(
+                            x, y, b, n, comps, [&](u32 i) { return block.user(ub, i); },
+                            &plane.f[o]);
+                    });
                 } else {
-                    std::copy(block.user(b, i), block.user(b, i) + plane.components, &plane.f[o]);
+                    each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32) {
+                        const float* v = block.user(ub, b + n - 1);
+                        std::copy(v, v + comps, &plane.f[o]);
+                    });
                 }
                 break;
             }

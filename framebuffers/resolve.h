@@ -36,9 +36,10 @@ struct PixelGrid {
     PixelRect rect;
     std::vector<std::uint32_t> begin;
     std::vector<std::uint32_t> count;
-    std::vector<LatticeCell> cell;  // meaningful where count == 0
+    std::vector<LatticeCell> cell;  // meaningful where count == 0; only with_cells
 
-    void reset(const PixelRect& r);
+    /// Covers `r` with no samples; `with_cells` when some pixels may stay unsampled.
+    void reset(const PixelRect& r, bool with_cells);
     std::size_t index(int x, int y) const {
         return static_cast<std::size_t>(y - rect.y0) * static_cast<std::size_t>(rect.width()) +
                static_cast<std::size_t>(x - rect.x0);
@@ -56,6 +57,11 @@ struct ResolveScratch {
         double depth_sum;
     };
     std::vector<LabelCount> labels;
+    struct PixelMajority {
+        std::uint32_t label = 0;
+        float coverage = 0.0f;
+    };
+    std::vector<PixelMajority> majority;  // per pixel of the region being resolved
 };
 
 /// Applies a plan's rules. Stateless apart from the filter table; one per render.
@@ -77,10 +83,8 @@ class Resolver {
         FrameBufferSet* set;
         int origin_x, origin_y;
     };
-    void resolve_sampled(const PixelGrid& grid, const SampleBlock& block, int x, int y,
-                         const Target& target, ResolveScratch& scratch) const;
-    void resolve_single(const SampleBlock& block, std::uint32_t sample, std::vector<Plane>& planes,
-                        int width, int tx, int ty) const;
+    void resolve_region(const PixelGrid& grid, const SampleBlock& block, const PixelRect& region,
+                        const Target& target, ResolveScratch& scratch) const;
     void pad_pixel(const ResolveScratch& scratch, int x, int y, const LatticeCell& cell,
                    FrameBufferSet& out) const;
 

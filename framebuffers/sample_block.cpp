@@ -18,13 +18,6 @@ void SampleBlock::configure(const SampleChannels& channels, const Plan& plan) {
     grow(1024);
 }
 
-std::size_t SampleBlock::append(std::size_t n) {
-    const std::size_t first = size_;
-    if (size_ + n > capacity_) grow(std::max(size_ + n, capacity_ * 2));
-    size_ += n;
-    return first;
-}
-
 void SampleBlock::grow(std::size_t n) {
     capacity_ = n;
     x_.resize(n);

@@ -22,7 +22,12 @@ class SampleBlock {
     void clear() { size_ = 0; }
     /// Appends `n` samples whose columns the caller must fill (every configured column of
     /// every sample, hit or not); returns the index of the first.
-    std::size_t append(std::size_t n);
+    std::size_t append(std::size_t n) {
+        const std::size_t first = size_;
+        if (size_ + n > capacity_) grow(size_ + n > 2 * capacity_ ? size_ + n : 2 * capacity_);
+        size_ += n;
+        return first;
+    }
     std::size_t size() const { return size_; }
 
     const SampleChannels& channels() const { return channels_; }

@@ -95,7 +95,7 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
     ctx.sets.assign(npix * static_cast<std::size_t>(ctx.levels), -1);
     ctx.block.clear();
     ctx.requests.clear();
-    ctx.grid.reset(zone);
+    ctx.grid.reset(zone, min < 0);
 
     auto request_set = [&](int x, int y, int k) {
         std::int32_t& first = ctx.set(x, y, k);
@@ -228,9 +228,19 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
             std::swap(cur, next);
         }
     } else {
+        // Every pixel starts at level min: one block of slots, requests written in place.
+        const int n = 1 << (2 * min);
+        const std::size_t total = static_cast<std::size_t>(zone.width()) * zone.height() * n;
+        auto slot = static_cast<std::uint32_t>(ctx.block.append(total));
+        ctx.requests.resize(total);
+        SampleRequest* req = ctx.requests.data();
         for_each_blocked(zone, [&](int x, int y) {
-            request_set(x, y, min);
+            ctx.set(x, y, min) = static_cast<std::int32_t>(slot);
             ctx.level[ctx.at(x, y)] = static_cast<std::int8_t>(min);
+            for (int i = 0; i < n; ++i) {
+                const SamplePosition p = sample_position(x, y, min, i, settings_.pattern);
+                *req++ = {p.x, p.y, p.time, slot++};
+            }
         });
         flush();
     }

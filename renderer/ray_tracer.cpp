@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "framebuffers/pixel_filter.h"
 #include "renderer/shading.h"
 
 namespace fbtrace::render {
@@ -33,7 +34,7 @@ struct InstanceData {
     std::uint32_t id = 0;  // instance number + 1 for the `instance` content
 };
 
-glm::vec3 bary(const std::vector<glm::vec3>& v, const glm::uvec3& tri, float u, float w) {
+inline glm::vec3 bary(const std::vector<glm::vec3>& v, const glm::uvec3& tri, float u, float w) {
     return (1.0f - u - w) * v[tri.x] + u * v[tri.y] + w * v[tri.z];
 }
 
@@ -72,6 +73,7 @@ struct RayTracer::Impl {
     bool need_surface = false;   // position, view and offsets (lighting, P content)
     bool need_material = false;  // the hit's material (lighting, material contents)
     bool need_shading_normal = false;
+    bool need_positions = true;  // sample positions, for filters wider than a pixel
     bool shadows = true;
     std::array<fb::UserContent, fb::kUserBufferCount> content{};
     std::vector<InstanceData> instances;
@@ -270,31 +272,35 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
         glm::vec3 sn = g;
         if (need_shading_normal && !inst.mesh->normals.empty()) {
             const glm::uvec3 tri = inst.mesh->triangles[rh.hit.primID[i]];
-            sn = nm * bary(inst.mesh->normals, tri, rh.hit.u[i], rh.hit.v[i]);
+            const glm::vec3 v = nm * bary(inst.mesh->normals, tri, rh.hit.u[i], rh.hit.v[i]);
+            // A null or non-finite interpolated normal falls back to the geometric one.
+            const float v2 = glm::dot(v, v);
+            if (v2 > 0.0f && v2 < INFINITY) sn = v;
         }
         sx[i] = sn.x, sy[i] = sn.y, sz[i] = sn.z;
     }
-    // Stage 2, branch-free over the packet: face the ray and normalise. A shading normal that
-    // is null or not finite falls back to the geometric one; it is turned to Ng's side.
+    // Stage 2, arithmetic only so the compiler can vectorise it: normalise both normals, turn
+    // the geometric one to face the ray and the shading one to its side. Misses stay null.
     for (int i = 0; i < kPacket; ++i) {
         const float d = gx[i] * rh.ray.dir_x[i] + gy[i] * rh.ray.dir_y[i] + gz[i] * rh.ray.dir_z[i];
-        const float g2 = gx[i] * gx[i] + gy[i] * gy[i] + gz[i] * gz[i];
-        const float gi = (d > 0.0f ? -1.0f : 1.0f) / std::sqrt(g2 > 0.0f ? g2 : 1.0f);
-        gx[i] *= gi, gy[i] *= gi, gz[i] *= gi;
-        const float s2 = sx[i] * sx[i] + sy[i] * sy[i] + sz[i] * sz[i];
-        const bool use = s2 > 0.0f && s2 < INFINITY;
-        const float si = 1.0f / std::sqrt(use ? s2 : 1.0f);
-        float nx = use ? sx[i] * si : gx[i], ny = use ? sy[i] * si : gy[i],
-              nz = use ? sz[i] * si : gz[i];
-        const float flip = nx * gx[i] + ny * gy[i] + nz * gz[i] < 0.0f ? -1.0f : 1.0f;
-        sx[i] = nx * flip, sy[i] = ny * flip, sz[i] = nz * flip;
+        const float g2 = std::max(gx[i] * gx[i] + gy[i] * gy[i] + gz[i] * gz[i], 1e-30f);
+        const float ginv = 1.0f / std::sqrt(g2);
+        const float gs = std::copysign(ginv, -d);  // d = 0 grazes: either side will do
+        gx[i] *= gs, gy[i] *= gs, gz[i] *= gs;
+        const float s2 = std::max(sx[i] * sx[i] + sy[i] * sy[i] + sz[i] * sz[i], 1e-30f);
+        const float sinv = 1.0f / std::sqrt(s2);
+        const float side = sx[i] * gx[i] + sy[i] * gy[i] + sz[i] * gz[i];
+        const float ss = std::copysign(sinv, side);
+        sx[i] *= ss, sy[i] *= ss, sz[i] *= ss;
     }
 
     // Stage 3: the columns every plan may ask for.
     for (int i = 0; i < n; ++i) {
         const std::uint32_t slot = req[i].slot;
-        block.x(slot) = req[i].x;
-        block.y(slot) = req[i].y;
+        if (need_positions) {
+            block.x(slot) = req[i].x;
+            block.y(slot) = req[i].y;
+        }
         float* rgba = block.rgba(slot);
         rgba[0] = rgba[1] = rgba[2] = 0.0f;
         rgba[3] = hit[i];
@@ -546,6 +552,7 @@ std::unique_ptr<RayTracer> RayTracer::create(const World& world, const fb::Plan&
     for (int b = 0; b < fb::kUserBufferCount; ++b)
         if (impl->ch.user[b]) impl->active_user_.push_back(b);
     impl->need_shading_normal = impl->ch.n || impl->lighting;
+    impl->need_positions = !fb::PixelFilter(plan.filter).is_pixel_box();
     if (!impl->build(diags)) return nullptr;
     return std::unique_ptr<RayTracer>(new RayTracer(std::move(impl)));
 }

@@ -41,14 +41,15 @@ inline SamplePosition sample_position(int px, int py, int level, int index,
     float jx = 0.0f, jy = 0.0f, jt = 0.5f;
     const bool blur = p.shutter_close > p.shutter_open;
     if (p.jitter > 0.0f || blur) {
-        // One hash gives three 21-bit uniforms: x and y offsets and the time.
+        // One hash of the spread-out key gives three 21-bit uniforms: x, y and time.
         const std::uint64_t key =
-            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(px)) << 32) ^
-            static_cast<std::uint32_t>(py);
-        const std::uint64_t h =
-            mix64(key ^ mix64((static_cast<std::uint64_t>(level) << 40) ^
-                              (static_cast<std::uint64_t>(index) << 8) ^
-                              (static_cast<std::uint64_t>(p.frame_seed) << 48)));
+            static_cast<std::uint64_t>(static_cast<std::uint32_t>(px)) * 0x9e3779b97f4a7c15ULL ^
+            static_cast<std::uint64_t>(static_cast<std::uint32_t>(py)) * 0xc2b2ae3d27d4eb4fULL ^
+            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(index)) |
+             static_cast<std::uint64_t>(level) << 24 |
+             static_cast<std::uint64_t>(p.frame_seed) << 32) *
+                0x165667b19e3779f9ULL;
+        const std::uint64_t h = mix64(key);
         constexpr float k21 = 1.0f / 2097152.0f;
         jx = (static_cast<float>(h & 0x1fffff) * k21 - 0.5f) * p.jitter;
         jy = (static_cast<float>((h >> 21) & 0x1fffff) * k21 - 0.5f) * p.jitter;

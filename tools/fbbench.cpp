@@ -85,6 +85,7 @@ Result run(const fs::path& scene, int level, int threads, int repeats) {
         SessionOptions options;
         options.samples = {level, level};
         options.threads = threads;
+        options.measure_raw_embree = true;
         Diagnostics diags;
         SessionReport report;
         if (fbtrace::render::run_session(scene, options, diags, &report) != ExitCode::kOk ||
@@ -133,8 +134,8 @@ int main(int argc, char** argv) {
 
     std::printf("fbbench: 640x480, best of %d runs, %s threads\n", repeats,
                 threads ? std::to_string(threads).c_str() : "all");
-    std::printf("%-5s %-8s %5s %12s %12s %12s %10s %10s\n", "mesh", "buffers", "spp", "Msamples/s",
-                "Mrays/s", "Mprimary/s", "render s", "raw Embree");
+    std::printf("%-5s %-8s %5s %11s %9s %11s %9s %12s %7s\n", "mesh", "buffers", "spp",
+                "Msamples/s", "Mrays/s", "Mprimary/s", "render s", "raw Mrays/s", "ratio");
     for (const Size& size : sizes) {
         const fs::path mesh = dir / ("blob" + std::string(size.name) + ".obj");
         std::size_t written = 0;
@@ -154,10 +155,12 @@ int main(int argc, char** argv) {
                 if (!r.ok) return 1;
                 const auto& f = r.report.frames[0];
                 const double s = f.stats.seconds;
-                std::printf("%-5s %-8s %5d %12.2f %12.2f %12.2f %10.4f %10s\n", size.name, label,
-                            1 << (2 * level), f.stats.final_samples / s / 1e6,
-                            (f.stats.rays.primary + f.stats.rays.shadow) / s / 1e6,
-                            f.stats.rays.primary / s / 1e6, s, "");
+                const double primary = f.stats.rays.primary / s;
+                std::printf("%-5s %-8s %5d %11.2f %9.2f %11.2f %9.4f %12.2f %7.2f\n", size.name,
+                            label, 1 << (2 * level), f.stats.final_samples / s / 1e6,
+                            (f.stats.rays.primary + f.stats.rays.shadow) / s / 1e6, primary / 1e6,
+                            s, f.raw_primary_rays_per_second / 1e6,
+                            primary / f.raw_primary_rays_per_second);
                 if (level == 0 && outputs == kAllBuffers)
                     std::printf("%-5s parse %.3f s, build (world + BVH) %.3f s, %zu triangles\n",
                                 size.name, r.report.parse_seconds, f.build_seconds, size.triangles);

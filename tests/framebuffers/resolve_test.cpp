@@ -62,7 +62,7 @@ struct OnePixel {
             block.tag(k) = s.tag;
         }
         PixelGrid grid;
-        grid.reset({0, 0, 1, 1});
+        grid.reset({0, 0, 1, 1}, false);
         grid.begin[0] = static_cast<std::uint32_t>(first);
         grid.count[0] = static_cast<std::uint32_t>(samples.size());
         out = FrameBufferSet(plan, 1, 1);
@@ -213,7 +213,7 @@ TEST(Resolve, PaddingCopiesNearestAndBridges) {
         block.tag(k) = tag[i];
     }
     PixelGrid grid;
-    grid.reset({0, 0, 5, 1});
+    grid.reset({0, 0, 5, 1}, true);
     grid.begin[0] = static_cast<std::uint32_t>(first);
     grid.count[0] = 1;
     grid.begin[4] = static_cast<std::uint32_t>(first + 1);
