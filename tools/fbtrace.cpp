@@ -68,7 +68,7 @@ bool parse_float(const std::string& s, float& out) {
 }
 
 std::string list_types() {
-    std::string out = "type        comp  bits  contents\n";
+    std::string out = "type        comp  bits  buffer\n";
     for (const auto& d : fbtrace::fb::data_types()) {
         char line[128];
         std::snprintf(line, sizeof line, "%-10s  %4d  %4d  %s\n", std::string(d.name).c_str(),

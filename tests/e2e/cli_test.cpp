@@ -128,6 +128,15 @@ TEST(Cli, InformationalCommands) {
     EXPECT_NE(r.out.find("rgba_16"), std::string::npos);
 }
 
+TEST(Cli, ReadmeFormatTableMatchesTheRegistry) {
+    const auto r = test::run(fbtrace_cmd("--list-formats"));
+    ASSERT_EQ(r.exit_code, 0);
+    const std::string readme = test::read_text(test::source_dir() / "README.md");
+    const std::string block = "<!-- formats:begin -->\n```\n" + r.out + "```\n<!-- formats:end -->";
+    EXPECT_NE(readme.find(block), std::string::npos)
+        << "README.md's format table is stale: run tools/readme-formats";
+}
+
 TEST(Cli, DemoWritesEveryFileItNames) {
     const auto files = output_files(demo());
     ASSERT_GE(files.size(), 10u);
