@@ -21,7 +21,14 @@ std::optional<std::string> read_text_file(const std::filesystem::path& path, std
         reason = errno ? std::strerror(errno) : "cannot open";
         return std::nullopt;
     }
+    // One allocation of the file's size (large meshes: growing by appends copies and faults
+    // in several times the file), then whatever else the file still holds.
     std::string text;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (!ec && size > 0) {
+        text.resize(static_cast<std::size_t>(size));
+        text.resize(std::fread(text.data(), 1, text.size(), f.get()));
+    }
     char buf[65536];
     for (;;) {
         const std::size_t n = std::fread(buf, 1, sizeof buf, f.get());
