@@ -180,6 +180,44 @@ TEST(Cli, OneAndTwoThreadsWriteIdenticalBytes) {
         EXPECT_EQ(test::read_bytes(a / f), test::read_bytes(b / f)) << f;
 }
 
+TEST(Cli, LabelsSurviveIntoTheTagFileExactly) {
+    // Two squares with labels above 2^24, written to a tt file and read back.
+    test::TempDir dir;
+    std::string scene =
+        "options \"o\" samples 0 0 end options\n"
+        "camera \"c\" output \"tag\" \"tt\" \"l.tt\" output \"fb0\" \"tt\" \"i.tt\"\n"
+        "  focal 1 aperture 1 aspect 2 resolution 8 4 end camera\n"
+        "instance \"ci\" \"c\" end instance\n";
+    const char* tags[2] = {"4294967295", "16777217"};
+    for (int k = 0; k < 2; ++k) {
+        const std::string x0 = k == 0 ? "-5" : "0", x1 = k == 0 ? "0" : "5";
+        scene += "object \"o" + std::to_string(k) + "\" tag " + tags[k] + " group " + x0 +
+                 " -5 -2 " + x1 + " -5 -2 " + x1 + " 5 -2 " + x0 +
+                 " 5 -2 v 0 v 1 v 2 v 3 c 0 1 2 3 end group end object\n"
+                 "instance \"i" +
+                 std::to_string(k) + "\" \"o" + std::to_string(k) + "\" end instance\n";
+    }
+    scene = scene.replace(scene.find("options \"o\""), 11,
+                          "options \"o\" frame buffer 0 \"-tag\" \"fb0 content\" \"instance\"");
+    scene += "instgroup \"r\" \"ci\" \"i0\" \"i1\" end instgroup render \"r\" \"ci\" \"o\"\n";
+    test::write_text(dir / "s.mi", scene);
+    const auto r =
+        test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + " --quiet --outdir " +
+                              test::shell_quote(dir.path().string())));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : {"l.tt", "i.tt"}) {
+        const auto bytes = test::read_bytes(dir / f);
+        const output::FormatDesc* tt = output::find_format("tt");
+        std::string error;
+        const auto image = tt->read(bytes, (dir / f).string(), error);
+        ASSERT_TRUE(image) << error;
+        const bool labels = std::string(f) == "l.tt";
+        EXPECT_EQ(image->uint_at(1, 2, 0), labels ? 4294967295u : 1u)
+            << f;  // left half: placed object 1
+        EXPECT_EQ(image->uint_at(6, 1, 0), labels ? 16777217u : 2u) << f;  // right half: object 2
+    }
+}
+
 TEST(Cli, UnwritableOutputFolderExitsOneNamingTheStatement) {
     test::TempDir dir;
     const auto r = test::run(fbtrace_cmd(test::shell_quote(demo().string()) +

@@ -311,3 +311,127 @@ TEST(Render, ThreadCountDoesNotChangeTheBuffers) {
 
 }  // namespace
 }  // namespace fbtrace::render
+
+namespace fbtrace::render {
+namespace {
+
+// A Lambert plane at z = -2 seen by the 32×32 camera at the origin, lit by `light` (placed at
+// the origin by an identity instance); `extra` adds objects. One sample per pixel at the
+// pixel centre.
+std::string lit_plane(const std::string& light, const std::string& extra = "",
+                      const std::string& extra_members = "") {
+    return "options \"opt\"\n  samples 0 0\nend options\n" +
+           camera("  output \"rgba_fp\" \"null\" \"c\"\n") + "light \"l\" " + light +
+           " end light\n"
+           "instance \"l_i\" \"l\" end instance\n"
+           "material \"m\" \"mib_illum_lambert\" ( \"diffuse\" 0.5 0.5 0.5 ) end material\n" +
+           square("plane", -2, 10) +
+           "instance \"plane_i\" \"plane\" material \"m\" end instance\n" + extra +
+           "instgroup \"root\" \"cam_i\" \"l_i\" \"plane_i\" " + extra_members +
+           " end instgroup\nrender \"root\" \"cam_i\" \"opt\"\n";
+}
+
+// The film position of pixel p's centre (aperture 1, 32 pixels).
+double film(int p) {
+    return (p + 0.5) / 32.0 - 0.5;
+}
+
+TEST(Shading, PointLightFollowsLambertsCosine) {
+    Rendered r = render_text(lit_plane("\"mib_light_point\" ( \"color\" 1 1 1 ) origin 0 0 0"));
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    for (int y : {0, 9, 16, 31})
+        for (int x : {0, 5, 16, 30}) {
+            // Hit point (2fx, 2fy, -2); the light at the origin: cos = 2 / |P|.
+            const double fx = film(x), fy = film(y);
+            const double expected = 0.5 * 2.0 / std::sqrt(4 * fx * fx + 4 * fy * fy + 4);
+            EXPECT_NEAR(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, x, y, 0), expected,
+                        1e-5)
+                << x << "," << y;
+            EXPECT_FLOAT_EQ(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, x, y, 3), 1.0f);
+        }
+}
+
+TEST(Shading, InfiniteLightIsUniform) {
+    Rendered r =
+        render_text(lit_plane("\"mib_light_infinite\" ( \"color\" 1 1 1 ) direction 0 0 -1"));
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    for (int x : {0, 16, 31})
+        EXPECT_NEAR(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, x, 7, 1), 0.5, 1e-6);
+}
+
+TEST(Shading, SpotLightIsDarkOutsideItsSpread) {
+    // spread cos 0.99 (8.1°): on the plane at depth 2 the lit disc has radius 2·tan(8.1°) =
+    // 0.285, i.e. film radius 0.143: pixels near the centre are lit, the corners are dark.
+    Rendered r = render_text(lit_plane(
+        "\"mib_light_spot\" ( \"color\" 1 1 1, \"cone\" 0.995 ) origin 0 0 0 direction 0 0 -1 "
+        "spread 0.99"));
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    EXPECT_GT(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, 16, 16, 0), 0.45f);
+    EXPECT_EQ(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, 0, 0, 0), 0.0f);
+    EXPECT_EQ(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, 31, 16, 0), 0.0f);
+}
+
+TEST(Shading, OccluderCastsAShadowEvenWhenInvisible) {
+    const std::string occluder = square("blocker", -1, 0.1, "visible off") +
+                                 "instance \"blocker_i\" \"blocker\" end instance\n";
+    Rendered r =
+        render_text(lit_plane("\"mib_light_point\" ( \"color\" 1 1 1, \"shadow\" on ) origin 0 0 0",
+                              occluder, "\"blocker_i\""),
+                    {});
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    // The blocker (half-size 0.1 at depth 1) shadows film |x| < 0.1: pixels 13..18.
+    EXPECT_EQ(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, 16, 16, 0), 0.0f);
+    EXPECT_EQ(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, 16, 16, 3), 1.0f);  // seen
+    EXPECT_GT(at(r.buffers(), BufferId::kRgba, Interp::kInterpolate, 5, 16, 0), 0.4f);   // lit
+}
+
+TEST(Camera, OrthographicDepthIsTheDistanceToThePlane) {
+    // focal infinity: parallel rays; aperture 2 is the film width in scene units.
+    const std::string scene = std::string(kOptions) +
+                              "camera \"cam\"\n  output \"-z\" \"null\" \"z\"\n  output \"tag\" "
+                              "\"null\" \"t\"\n  focal infinity\n  aperture 2\n  aspect 1\n"
+                              "  resolution 20 20\nend camera\n"
+                              "instance \"cam_i\" \"cam\" end instance\n" +
+                              square("sq", -3, 0.5, "tag 4") +
+                              "instance \"sq_i\" \"sq\" end instance\n"
+                              "instgroup \"root\" \"cam_i\" \"sq_i\" end instgroup\n"
+                              "render \"root\" \"cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    // The square spans x, y in [-0.5, 0.5): raster 5..14 of 20 at every depth.
+    for (int x = 0; x < 20; ++x) {
+        const bool inside = x >= 5 && x < 15;
+        EXPECT_EQ(label_at(r.buffers(), BufferId::kTag, Interp::kLast, x, 10), inside ? 4u : 0u)
+            << x;
+        EXPECT_NEAR(at(r.buffers(), BufferId::kZ, Interp::kLast, x, 10), inside ? 3.0f : 0.0f,
+                    1e-6f);
+    }
+}
+
+TEST(Sampler, SamplelockKeepsPositionsFromFrameToFrame) {
+    auto frames = [&](const std::string& lock) {
+        std::string scene =
+            "options \"opt\"\n  samples 0 0\n  jitter 1\n  samplelock " + lock + "\nend options\n";
+        for (int f : {1, 2})
+            scene += "camera \"cam" + std::to_string(f) +
+                     "\"\n  output \"+rgba\" \"null\" \"c\"\n"
+                     "  focal 1\n  aperture 1\n  resolution 16 16\n  frame " +
+                     std::to_string(f) + "\nend camera\ninstance \"ci" + std::to_string(f) +
+                     "\" \"cam" + std::to_string(f) + "\" end instance\n";
+        scene +=
+            "object \"tri\"\n  group\n    -1 -1 -2  1 -0.7 -2  0.2 1 -2\n    v 0 v 1 v 2\n"
+            "    c 0 1 2\n  end group\nend object\n"
+            "instance \"tri_i\" \"tri\" end instance\n"
+            "instgroup \"root\" \"ci1\" \"ci2\" \"tri_i\" end instgroup\n"
+            "render \"root\" \"ci1\" \"opt\"\nrender \"root\" \"ci2\" \"opt\"\n";
+        Rendered r = render_text(scene);
+        EXPECT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+        EXPECT_EQ(r.report.frames.size(), 2u);
+        return r.buffers(0).planes()[0].f == r.buffers(1).planes()[0].f;
+    };
+    EXPECT_TRUE(frames("on"));
+    EXPECT_FALSE(frames("off"));
+}
+
+}  // namespace
+}  // namespace fbtrace::render
