@@ -37,11 +37,12 @@ PixelFilter::PixelFilter(const FilterDesc& desc) : desc_(desc) {
     const float r = std::max(rx_, ry_);
     halo_ = std::max(0, static_cast<int>(std::ceil(r + 0.5f)) - 1);
     pixel_box_ = desc.kind == FilterKind::kBox && desc.width <= 1.0f && desc.height <= 1.0f;
+    for (int i = 0; i <= kTable; ++i)
+        table_[i] = profile(static_cast<float>(i) / kTable);
 }
 
-float PixelFilter::weight_1d(float d, float r) const {
-    if (d < -r || d >= r) return 0.0f;
-    const float t = std::fabs(d) / r;  // 0 at the centre, 1 at the support's edge
+float PixelFilter::profile(float t) const {
+    // t: 0 at the centre, 1 at the support's edge.
     switch (desc_.kind) {
         case FilterKind::kBox:
             return 1.0f;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace fbtrace::fb {
 namespace {
@@ -198,6 +199,60 @@ void Resolver::resolve(const PixelGrid& grid, const SampleBlock& block, const Pi
     }
 }
 
+template <class Comps, class Get>
+void Resolver::splat(const PixelGrid& grid, const SampleBlock& block, const PixelRect& region,
+                     Comps, Get get, ResolveScratch& scratch) const {
+    constexpr int comps = Comps::value;
+    constexpr int stride = comps + 2;
+    const int h = filter_.halo();
+    const int rw = region.width();
+    const PixelRect src{
+        std::max(grid.rect.x0, region.x0 - h), std::max(grid.rect.y0, region.y0 - h),
+        std::min(grid.rect.x1, region.x1 + h), std::min(grid.rect.y1, region.y1 + h)};
+    std::vector<float>& wx = scratch.filter_wx;
+    std::vector<float>& wy = scratch.filter_wy;
+    wx.resize(static_cast<std::size_t>(2 * h + 1));
+    wy.resize(static_cast<std::size_t>(2 * h + 1));
+    double* __restrict acc = scratch.filter_sums.data();
+    for (int qy = src.y0; qy < src.y1; ++qy) {
+        const int py0 = std::max(region.y0, qy - h), py1 = std::min(region.y1, qy + h + 1);
+        for (int qx = src.x0; qx < src.x1; ++qx) {
+            const int px0 = std::max(region.x0, qx - h), px1 = std::min(region.x1, qx + h + 1);
+            const std::size_t qi = grid.index(qx, qy);
+            const std::uint32_t b = grid.begin[qi], e = b + grid.count[qi];
+            for (std::uint32_t i = b; i < e; ++i) {
+                for (int py = py0; py < py1; ++py)
+                    wy[static_cast<std::size_t>(py - py0)] =
+                        filter_.weight_1d_y(block.y(i) - (static_cast<float>(py) + 0.5f));
+                for (int px = px0; px < px1; ++px)
+                    wx[static_cast<std::size_t>(px - px0)] =
+                        filter_.weight_1d_x(block.x(i) - (static_cast<float>(px) + 0.5f));
+                double v[comps];
+                const float* sv = get(i);
+                for (int c = 0; c < comps; ++c)
+                    v[c] = sv[c];
+                for (int py = py0; py < py1; ++py) {
+                    const float wyv = wy[static_cast<std::size_t>(py - py0)];
+                    if (wyv == 0.0f) continue;
+                    double* __restrict row = acc + (static_cast<std::size_t>(py - region.y0) *
+                                                        static_cast<std::size_t>(rw) +
+                                                    static_cast<std::size_t>(px0 - region.x0)) *
+                                                       stride;
+                    for (int px = px0; px < px1; ++px, row += stride) {
+                        const float w = wx[static_cast<std::size_t>(px - px0)] * wyv;
+                        if (w == 0.0f) continue;
+                        const double dw = w;
+                        for (int c = 0; c < comps; ++c)
+                            row[c] += dw * v[c];
+                        row[comps] += dw;
+                        row[comps + 1] += std::fabs(dw);
+                    }
+                }
+            }
+        }
+    }
+}
+
 void Resolver::resolve_region(const PixelGrid& grid, const SampleBlock& block,
                               const PixelRect& region, const Target& target,
                               ResolveScratch& scratch) const {
@@ -220,6 +275,7 @@ void Resolver::resolve_region(const PixelGrid& grid, const SampleBlock& block,
                 scratch.majority[region_index(x, y)] = {m.label, m.coverage};
             }
     }
+    using u32 = std::uint32_t;
     // Visits every sampled pixel of the region:
     // fn(x, y, first sample, sample count, plane offset, majority label or 0).
     auto each = [&](const Plane& plane, auto&& fn) {
@@ -239,64 +295,67 @@ void Resolver::resolve_region(const PixelGrid& grid, const SampleBlock& block,
         }
     };
     // Filtered average of `comps` floats per sample read by `get`.
-    auto filtered = [&](int x, int y, std::uint32_t begin, std::uint32_t count, int comps, auto get,
-                        float* result) {
-        if (count == 1 && filter_.is_pixel_box()) {  // the sample is the pixel
-            const float* v = get(begin);
-            std::copy(v, v + comps, result);
-            return;
-        }
-        double sum[4] = {0, 0, 0, 0};
-        double wsum = 0;
-        double wabs = 0;
+    // The filtered average of the `comps` floats per sample that `get` reads, into `plane`
+    // for every sampled pixel of the region. Each sample is splatted into the pixels whose
+    // support holds it, visiting source pixels in raster order and their samples in order:
+    // every pixel then sums its contributions in the same order as a per-pixel gather would,
+    // so the result does not depend on how the image is cut into tiles. A weight sum near zero
+    // (negative lobes cancelling, or no sample inside the support) falls back to the pixel's
+    // own plain average.
+    auto filter_plane = [&](Plane& plane, int comps, auto get) {
+        const int stride = comps + 2;  // components, weight sum, sum of |weight|
+        const std::size_t n = static_cast<std::size_t>(rw) * region.height();
+        std::vector<double>& acc = scratch.filter_sums;
         if (!filter_.is_pixel_box()) {
-            const int h = filter_.halo();
-            const float cx = static_cast<float>(x) + 0.5f;
-            const float cy = static_cast<float>(y) + 0.5f;
-            const int y0 = std::max(grid.rect.y0, y - h), y1 = std::min(grid.rect.y1, y + h + 1);
-            const int x0 = std::max(grid.rect.x0, x - h), x1 = std::min(grid.rect.x1, x + h + 1);
-            for (int ny = y0; ny < y1; ++ny) {
-                for (int nx = x0; nx < x1; ++nx) {
-                    const std::size_t ni = grid.index(nx, ny);
-                    const std::uint32_t b = grid.begin[ni], e = b + grid.count[ni];
-                    for (std::uint32_t i = b; i < e; ++i) {
-                        const float w = filter_.weight(block.x(i) - cx, block.y(i) - cy);
-                        if (w == 0.0f) continue;
-                        const float* v = get(i);
-                        for (int c = 0; c < comps; ++c)
-                            sum[c] += static_cast<double>(w) * v[c];
-                        wsum += w;
-                        wabs += std::fabs(w);
-                    }
-                }
+            acc.assign(n * static_cast<std::size_t>(stride), 0.0);
+            switch (comps) {
+                case 1:
+                    splat(grid, block, region, std::integral_constant<int, 1>{}, get, scratch);
+                    break;
+                case 2:
+                    splat(grid, block, region, std::integral_constant<int, 2>{}, get, scratch);
+                    break;
+                case 3:
+                    splat(grid, block, region, std::integral_constant<int, 3>{}, get, scratch);
+                    break;
+                default:
+                    splat(grid, block, region, std::integral_constant<int, 4>{}, get, scratch);
+                    break;
             }
         }
-        // A weight sum near zero (negative lobes cancelling, or no sample inside the
-        // support): fall back to the pixel's own plain average.
-        if (filter_.is_pixel_box() || wsum <= 1e-4 * wabs || wsum <= 0.0) {
-            for (int c = 0; c < comps; ++c)
-                sum[c] = 0;
-            for (std::uint32_t i = begin; i < begin + count; ++i) {
+        each(plane, [&](int x, int y, u32 begin, u32 count, std::size_t o, u32) {
+            float* result = &plane.f[o];
+            if (!filter_.is_pixel_box()) {
+                const double* a = &acc[region_index(x, y) * static_cast<std::size_t>(stride)];
+                const double wsum = a[comps];
+                if (wsum > 1e-4 * a[comps + 1] && wsum > 0.0) {
+                    for (int c = 0; c < comps; ++c)
+                        result[c] = static_cast<float>(a[c] / wsum);
+                    return;
+                }
+            }
+            if (count == 1) {  // the sample is the pixel
+                const float* v = get(begin);
+                std::copy(v, v + comps, result);
+                return;
+            }
+            double sum[4] = {0, 0, 0, 0};
+            for (u32 i = begin; i < begin + count; ++i) {
                 const float* v = get(i);
                 for (int c = 0; c < comps; ++c)
                     sum[c] += v[c];
             }
-            wsum = count;
-        }
-        for (int c = 0; c < comps; ++c)
-            result[c] = static_cast<float>(sum[c] / wsum);
+            for (int c = 0; c < comps; ++c)
+                result[c] = static_cast<float>(sum[c] / count);
+        });
     };
-    using u32 = std::uint32_t;
 
     for (Plane& plane : set.planes()) {
         const bool plus = plane.mode == Interp::kInterpolate;
         switch (plane.buffer) {
             case BufferId::kRgba:
                 if (plus) {
-                    each(plane, [&](int x, int y, u32 b, u32 n, std::size_t o, u32) {
-                        filtered(
-                            x, y, b, n, 4, [&](u32 i) { return block.rgba(i); }, &plane.f[o]);
-                    });
+                    filter_plane(plane, 4, [&](u32 i) { return block.rgba(i); });
                 } else {
                     each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32) {
                         const float* v = block.rgba(b + n - 1);
@@ -365,11 +424,7 @@ void Resolver::resolve_region(const PixelGrid& grid, const SampleBlock& block,
                         plane.u[o] = r;
                     });
                 } else if (plus) {
-                    each(plane, [&](int x, int y, u32 b, u32 n, std::size_t o, u32) {
-                        filtered(
-                            x, y, b, n, comps, [&](u32 i) { return block.user(ub, i); },
-                            &plane.f[o]);
-                    });
+                    filter_plane(plane, comps, [&](u32 i) { return block.user(ub, i); });
                 } else {
                     each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32) {
                         const float* v = block.user(ub, b + n - 1);

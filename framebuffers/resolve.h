@@ -61,7 +61,9 @@ struct ResolveScratch {
         std::uint32_t label = 0;
         float coverage = 0.0f;
     };
-    std::vector<PixelMajority> majority;  // per pixel of the region being resolved
+    std::vector<PixelMajority> majority;      // per pixel of the region being resolved
+    std::vector<double> filter_sums;          // per pixel: weighted sums, weight sum, |weight| sum
+    std::vector<float> filter_wx, filter_wy;  // one sample's weights per column and row
 };
 
 /// Applies a plan's rules. Stateless apart from the filter table; one per render.
@@ -83,6 +85,10 @@ class Resolver {
         FrameBufferSet* set;
         int origin_x, origin_y;
     };
+    // Adds every sample's weighted components into scratch.filter_sums (see resolve_region).
+    template <class Comps, class Get>
+    void splat(const PixelGrid& grid, const SampleBlock& block, const PixelRect& region, Comps,
+               Get get, ResolveScratch& scratch) const;
     void resolve_region(const PixelGrid& grid, const SampleBlock& block, const PixelRect& region,
                         const Target& target, ResolveScratch& scratch) const;
     void pad_pixel(const ResolveScratch& scratch, int x, int y, const LatticeCell& cell,

@@ -29,6 +29,8 @@ class SampleBlock {
         return first;
     }
     std::size_t size() const { return size_; }
+    /// Samples the columns can hold without growing.
+    std::size_t capacity() const { return capacity_; }
 
     const SampleChannels& channels() const { return channels_; }
     int user_components(int buffer) const { return user_components_[buffer]; }

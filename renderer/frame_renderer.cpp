@@ -48,6 +48,8 @@ struct FrameRenderer::Tile {
     TraceCounters counters;
     std::uint64_t samples = 0;
     std::uint64_t final_samples = 0;
+    double tile_seconds = 0;
+    double resolve_seconds = 0;
     bool configured = false;
 
     std::size_t at(int x, int y) const {
@@ -296,13 +298,22 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
             ctx.final_samples += c;
             if (counts) (*counts)[static_cast<std::size_t>(y) * camera_.width() + x] = c;
         }
-    if (out) resolver_.resolve(ctx.grid, ctx.block, tile, pad_, *out, ctx.scratch);
+    if (out) {
+        const auto resolve_start = std::chrono::steady_clock::now();
+        resolver_.resolve(ctx.grid, ctx.block, tile, pad_, *out, ctx.scratch);
+        ctx.resolve_seconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - resolve_start).count();
+    }
 }
 
 FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
-                                 const std::function<void(int, int)>& progress) const {
+                                 const std::function<void(int, int)>& progress,
+                                 const fb::PixelRect* region) const {
     const auto start = std::chrono::steady_clock::now();
-    const fb::PixelRect& win = settings_.window;
+    fb::PixelRect win = settings_.window;
+    if (region)
+        win = {std::max(win.x0, region->x0), std::max(win.y0, region->y0),
+               std::min(win.x1, region->x1), std::min(win.y1, region->y1)};
     // Fewer pixels per tile at high sample counts keeps a tile's samples in cache.
     int ts = settings_.tile_size;
     if (settings_.max_level >= 3) ts = std::max(8, ts / 2);
@@ -322,7 +333,11 @@ FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
                 ctx.configured = true;
             }
             for (std::size_t t = r.begin(); t != r.end(); ++t) {
+                const auto tile_start = std::chrono::steady_clock::now();
                 render_tile(tiles[t], ctx, &out, nullptr);
+                ctx.tile_seconds +=
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - tile_start)
+                        .count();
                 const int d = ++done;
                 if (progress) progress(d, static_cast<int>(tiles.size()));
             }
@@ -334,6 +349,8 @@ FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
         stats.final_samples += ctx.final_samples;
         stats.rays.primary += ctx.counters.primary;
         stats.rays.shadow += ctx.counters.shadow;
+        stats.tile_seconds += ctx.tile_seconds;
+        stats.resolve_seconds += ctx.resolve_seconds;
     }
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return stats;

@@ -34,6 +34,8 @@ struct FrameStats {
     std::uint64_t final_samples = 0;  // samples that the tiles' pixels hold
     TraceCounters rays;
     double seconds = 0;
+    double tile_seconds = 0;     // thread-seconds spent in tiles (sampling, tracing, resolve)
+    double resolve_seconds = 0;  // of which the frame-buffer resolve (thread-seconds)
 };
 
 class FrameRenderer {
@@ -43,8 +45,10 @@ class FrameRenderer {
 
     /// Renders every tile into `out` (sized to the camera's resolution) on the current TBB
     /// arena. `progress(done, total)` is called from worker threads after each tile.
-    FrameStats render(fb::FrameBufferSet& out,
-                      const std::function<void(int, int)>& progress = {}) const;
+    /// `region`, if given, limits the render to those pixels (the rest of `out` is left as
+    /// it is): regions rendered apart give exactly the pixels a whole render gives.
+    FrameStats render(fb::FrameBufferSet& out, const std::function<void(int, int)>& progress = {},
+                      const fb::PixelRect* region = nullptr) const;
 
     /// Per-pixel count of final samples (tests): the same sampling, without shading output.
     std::vector<std::uint32_t> sample_counts() const;

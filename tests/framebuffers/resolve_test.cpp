@@ -253,3 +253,245 @@ TEST(PixelFilter, BoxCountsBorderSamplesOnce) {
 
 }  // namespace
 }  // namespace fbtrace::fb
+
+namespace fbtrace::fb {
+namespace {
+
+// The rules of SPEC.md §1, one row per (buffer, mode) and exclusion, on one pixel.
+struct Rule {
+    const char* name;
+    BufferId buffer;
+    Interp mode;
+    bool coverage;
+    std::vector<S> samples;
+    std::vector<float> expect;  // float planes
+    std::uint32_t label = 0;    // integer planes
+};
+
+S with_n(S s, float x, float y, float z) {
+    s.n[0] = x, s.n[1] = y, s.n[2] = z;
+    return s;
+}
+S with_m(S s, float x, float y, float z) {
+    s.m[0] = x, s.m[1] = y, s.m[2] = z;
+    return s;
+}
+S with_rgba(S s, float r, float g, float b, float a) {
+    s.rgba[0] = r, s.rgba[1] = g, s.rgba[2] = b, s.rgba[3] = a;
+    return s;
+}
+
+const std::vector<Rule>& rules() {
+    static const std::vector<Rule> table = {
+        {"-rgba is the last sample",
+         BufferId::kRgba,
+         kMinus,
+         false,
+         {with_rgba(hit(1, 1), 1, 0, 0, 1), with_rgba(hit(1, 1), 0, 1, 0, 1)},
+         {0, 1, 0, 1}},
+        {"+rgba is the average (box 1)",
+         BufferId::kRgba,
+         kPlus,
+         false,
+         {with_rgba(hit(1, 1), 1, 0, 0, 1), miss()},
+         {0.5f, 0, 0, 0.5f}},
+        {"-z is the lowest hit depth",
+         BufferId::kZ,
+         kMinus,
+         false,
+         {hit(3, 1), miss(), hit(2, 1)},
+         {2}},
+        {"-z of no hits is 0", BufferId::kZ, kMinus, false, {miss(), miss()}, {0}},
+        {"+z averages hits only", BufferId::kZ, kPlus, false, {hit(1, 1), miss(), hit(3, 1)}, {2}},
+        {"-n is the last non-null normal",
+         BufferId::kN,
+         kMinus,
+         false,
+         {with_n(hit(1, 1), 1, 0, 0), miss()},
+         {1, 0, 0}},
+        {"+n skips null normals",
+         BufferId::kN,
+         kPlus,
+         false,
+         {with_n(hit(1, 1), 0, 1, 0), miss(), with_n(hit(1, 1), 0, 1, 0)},
+         {0, 1, 0}},
+        {"+n of opposite normals falls back",
+         BufferId::kN,
+         kPlus,
+         false,
+         {with_n(hit(1, 1), 0, 0, 1), with_n(hit(1, 1), 0, 0, -1)},
+         {0, 0, -1}},
+        {"-m is the last sample's vector, null or not",
+         BufferId::kM,
+         kMinus,
+         false,
+         {with_m(hit(1, 1), 1, 2, 3), hit(1, 1)},
+         {0, 0, 0}},
+        {"+m averages non-null vectors",
+         BufferId::kM,
+         kPlus,
+         false,
+         {with_m(hit(1, 1), 1, 0, 0), hit(1, 1), with_m(hit(1, 1), 3, 0, 0)},
+         {2, 0, 0}},
+        {"-tag is the last label", BufferId::kTag, kMinus, false, {hit(1, 9), hit(1, 4)}, {}, 4},
+        {"-tag of a miss is 0", BufferId::kTag, kMinus, false, {hit(1, 9), miss()}, {}, 0},
+        {"+tag is the maximum label",
+         BufferId::kTag,
+         kPlus,
+         false,
+         {hit(1, 9), hit(1, 4294967295u), hit(1, 4)},
+         {},
+         4294967295u},
+        {"coverage of the majority label",
+         BufferId::kCoverage,
+         kMinus,
+         true,
+         {hit(1, 2), hit(1, 2), hit(1, 5), miss()},
+         {0.5f}},
+        {"coverage ignores label 0",
+         BufferId::kCoverage,
+         kMinus,
+         true,
+         {hit(1, 0), hit(1, 0), hit(1, 5), miss()},
+         {0.25f}},
+        {"coverage tie: smaller mean depth",
+         BufferId::kTag,
+         kMinus,
+         true,
+         {hit(4, 2), hit(1, 5)},
+         {},
+         5},
+        {"coverage tie, equal depth: smaller label",
+         BufferId::kTag,
+         kMinus,
+         true,
+         {hit(1, 8), hit(1, 6)},
+         {},
+         6},
+        {"coverage couples -z to the majority",
+         BufferId::kZ,
+         kMinus,
+         true,
+         {hit(1, 3), hit(5, 8), hit(6, 8)},
+         {5}},
+        {"coverage leaves +z alone",
+         BufferId::kZ,
+         kPlus,
+         true,
+         {hit(1, 3), hit(5, 8), hit(6, 8)},
+         {4}},
+        {"coverage couples -n",
+         BufferId::kN,
+         kMinus,
+         true,
+         {with_n(hit(2, 8), 0, 1, 0), with_n(hit(1, 3), 1, 0, 0), with_n(hit(2, 8), 0, 1, 0)},
+         {0, 1, 0}},
+        {"coverage couples -m",
+         BufferId::kM,
+         kMinus,
+         true,
+         {with_m(hit(2, 8), 4, 0, 0), with_m(hit(1, 8), 5, 0, 0), with_m(hit(1, 3), 9, 0, 0)},
+         {5, 0, 0}},
+    };
+    return table;
+}
+
+TEST(ResolveRules, EveryRuleOfTheTable) {
+    for (const Rule& rule : rules()) {
+        OnePixel p(rule.samples, rule.coverage);
+        const Plane* plane = p.out.find(rule.buffer, rule.mode);
+        ASSERT_NE(plane, nullptr) << rule.name;
+        if (plane->integer) {
+            EXPECT_EQ(plane->u[0], rule.label) << rule.name;
+        } else {
+            ASSERT_EQ(static_cast<std::size_t>(plane->components), rule.expect.size()) << rule.name;
+            for (std::size_t c = 0; c < rule.expect.size(); ++c)
+                EXPECT_FLOAT_EQ(plane->f[c], rule.expect[c]) << rule.name << " [" << c << "]";
+        }
+    }
+}
+
+// User buffers: a float buffer filters (+) or takes the last sample (-); a label buffer takes
+// the maximum (+) or the last (-); `samples` counts.
+TEST(ResolveRules, UserBuffers) {
+    Plan plan;
+    plan.user[0] = {true, DataTypeId::kRgbaFp, Interp::kInterpolate, UserContent::kAlbedo};
+    plan.user[1] = {true, DataTypeId::kTag, Interp::kLast, UserContent::kInstance};
+    plan.user[2] = {true, DataTypeId::kAFp, Interp::kInterpolate, UserContent::kSamples};
+    plan.request(BufferId::kRgba, kPlus, Precision::k8);
+    for (int b = 0; b < 3; ++b)
+        for (Interp m : {kMinus, kPlus})
+            plan.request(user_buffer(b), m, Precision::kFloat);
+    SampleBlock block;
+    block.configure(plan.channels(), plan);
+    const std::size_t first = block.append(3);
+    const float values[3] = {1, 2, 6};
+    const std::uint32_t ids[3] = {7, 4000000000u, 5};
+    for (std::size_t i = 0; i < 3; ++i) {
+        const std::size_t k = first + i;
+        block.x(k) = block.y(k) = 0.5f;
+        std::fill_n(block.rgba(k), 4, 0.0f);
+        std::fill_n(block.user(0, k), 4, values[i]);
+        block.user_u(1, k) = ids[i];
+        block.user(2, k)[0] = 0.0f;
+    }
+    PixelGrid grid;
+    grid.reset({0, 0, 1, 1}, false);
+    grid.begin[0] = static_cast<std::uint32_t>(first);
+    grid.count[0] = 3;
+    FrameBufferSet out(plan, 1, 1);
+    ResolveScratch scratch;
+    Resolver(plan).resolve(grid, block, {0, 0, 1, 1}, 0, out, scratch);
+    EXPECT_FLOAT_EQ(out.find(user_buffer(0), kPlus)->f[0], 3.0f);
+    EXPECT_FLOAT_EQ(out.find(user_buffer(0), kMinus)->f[0], 6.0f);
+    EXPECT_EQ(out.find(user_buffer(1), kPlus)->u[0], 4000000000u);
+    EXPECT_EQ(out.find(user_buffer(1), kMinus)->u[0], 5u);
+    EXPECT_FLOAT_EQ(out.find(user_buffer(2), kPlus)->f[0], 3.0f);
+}
+
+// A pixel whose filter weights sum to less than zero (lanczos's negative lobes outweigh its
+// own samples) falls back to the plain average of its own samples.
+TEST(ResolveRules, ZeroOrNegativeFilterWeightSumFallsBack) {
+    Plan plan;
+    plan.filter = {FilterKind::kLanczos, 4, 4};
+    plan.request(BufferId::kRgba, kPlus, Precision::kFloat);
+    SampleBlock block;
+    block.configure(plan.channels(), plan);
+    PixelGrid grid;
+    grid.reset({0, 0, 5, 5}, false);
+    // The centre pixel (2, 2): one sample near its corner, value 1. Its four 1.5-away
+    // neighbours (in the middle of pixels (0|4, 2) and (2, 0|4) ... at dx = ±1.5) hold value 9
+    // with weight sinc(1.5)·sinc(0.75) < 0 each.
+    auto add = [&](int px, int py, float x, float y, float v, int n) {
+        const std::size_t first = block.append(static_cast<std::size_t>(n));
+        const std::size_t gi = grid.index(px, py);
+        grid.begin[gi] = static_cast<std::uint32_t>(first);
+        grid.count[gi] = static_cast<std::uint32_t>(n);
+        for (int i = 0; i < n; ++i) {
+            const std::size_t k = first + static_cast<std::size_t>(i);
+            block.x(k) = x;
+            block.y(k) = y;
+            std::fill_n(block.rgba(k), 4, v);
+        }
+    };
+    add(2, 2, 2.99f, 2.99f, 1.0f, 1);
+    add(1, 2, 1.0f, 2.5f, 9.0f, 8);
+    add(3, 2, 4.0f, 2.5f, 9.0f, 8);
+    add(2, 1, 2.5f, 1.0f, 9.0f, 8);
+    add(2, 3, 2.5f, 4.0f, 9.0f, 8);
+    FrameBufferSet out(plan, 5, 5);
+    ResolveScratch scratch;
+    Resolver(plan).resolve(grid, block, {2, 2, 3, 3}, 0, out, scratch);
+    const Plane* p = out.find(BufferId::kRgba, kPlus);
+    EXPECT_FLOAT_EQ(p->f[p->index(5, 2, 2)], 1.0f);
+}
+
+TEST(ResolveRules, InfiniteColourStaysInfiniteInFloat) {
+    S a = hit(1, 1);
+    a.rgba[1] = INFINITY;
+    OnePixel p({a, hit(1, 1)}, false);
+    EXPECT_TRUE(std::isinf(p.f(BufferId::kRgba, kPlus)[1]));
+}
+
+}  // namespace
+}  // namespace fbtrace::fb

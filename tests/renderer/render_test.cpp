@@ -2,8 +2,10 @@
 // and sample counts are known exactly.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <set>
 #include <string>
 
 #include "renderer/session.h"
@@ -431,6 +433,119 @@ TEST(Sampler, SamplelockKeepsPositionsFromFrameToFrame) {
     };
     EXPECT_TRUE(frames("on"));
     EXPECT_FALSE(frames("off"));
+}
+
+}  // namespace
+}  // namespace fbtrace::render
+
+namespace fbtrace::render {
+namespace {
+
+// Two quads meeting at film x = 0.0625, the centre of pixel column 4 of an 8-pixel image:
+// label 7 at depth `zl` on the left, label `right_label` at depth `zr` on the right.
+std::string split_scene(double zl, double zr, int right_label, bool with_right = true) {
+    auto quad = [](const std::string& name, double x0, double x1, double z, int tag) {
+        auto f = [](double v) { return std::to_string(v); };
+        return "object \"" + name + "\" tag " + std::to_string(tag) + "\n  group\n    " + f(x0) +
+               " -10 " + f(-z) + "  " + f(x1) + " -10 " + f(-z) + "  " + f(x1) + " 10 " + f(-z) +
+               "  " + f(x0) + " 10 " + f(-z) +
+               "\n    v 0 v 1 v 2 v 3\n    c 0 1 2 3\n  end group\nend object\n"
+               "instance \"" +
+               name + "_i\" \"" + name + "\" end instance\n";
+    };
+    return "options \"opt\"\n  samples 2 2\n  jitter 0\nend options\n" +
+           camera(
+               "  output \"coverage\" \"null\" \"c\"\n  output \"-tag\" \"null\" \"t\"\n"
+               "  output \"+z\" \"null\" \"z\"\n  output \"-z\" \"null\" \"z\"\n",
+               8, 8) +
+           quad("left", -20, 0.0625 * zl, zl, 7) +
+           (with_right ? quad("right", 0.0625 * zr, 20, zr, right_label) : "") +
+           "instgroup \"root\" \"cam_i\" \"left_i\"" + (with_right ? " \"right_i\"" : "") +
+           " end instgroup\nrender \"root\" \"cam_i\" \"opt\"\n";
+}
+
+TEST(Coverage, EdgeThroughPixelCentresGivesExactlyOneHalfAndTheTieRule) {
+    {  // equal counts: the nearer object wins
+        Rendered r = render_text(split_scene(2, 3, 3));
+        ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+        for (int y = 0; y < 8; ++y) {
+            EXPECT_EQ(at(r.buffers(), BufferId::kCoverage, Interp::kLast, 4, y), 0.5f);
+            EXPECT_EQ(label_at(r.buffers(), BufferId::kTag, Interp::kLast, 4, y), 7u);
+            // coupled: -z is the depth of the majority object
+            EXPECT_NEAR(at(r.buffers(), BufferId::kZ, Interp::kLast, 4, y), 2.0f, 1e-5f);
+            EXPECT_EQ(at(r.buffers(), BufferId::kCoverage, Interp::kLast, 2, y), 1.0f);
+        }
+    }
+    {  // equal counts and depths: the smaller label wins
+        Rendered r = render_text(split_scene(2, 2, 3));
+        ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+        EXPECT_EQ(at(r.buffers(), BufferId::kCoverage, Interp::kLast, 4, 3), 0.5f);
+        EXPECT_EQ(label_at(r.buffers(), BufferId::kTag, Interp::kLast, 4, 3), 3u);
+    }
+}
+
+TEST(Coverage, PlaneHalfOverBackgroundKeepsItsDepthInPlusZ) {
+    Rendered r = render_text(split_scene(2, 3, 3, /*with_right=*/false));
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    for (int y = 0; y < 8; ++y) {
+        EXPECT_EQ(at(r.buffers(), BufferId::kCoverage, Interp::kLast, 4, y), 0.5f);
+        EXPECT_NEAR(at(r.buffers(), BufferId::kZ, Interp::kInterpolate, 4, y), 2.0f, 2e-6f);
+        EXPECT_EQ(at(r.buffers(), BufferId::kZ, Interp::kInterpolate, 6, y), 0.0f);
+    }
+}
+
+// At samples -2 0 every pixel gets a value, and the `-` buffers hold only values that were
+// really sampled: with jitter 0 the coarse samples are the pixel-centre samples of a full
+// samples 0 0 render, so every `-` value must occur in that render.
+TEST(Coverage, UndersampledMinusBuffersHoldSampledValues) {
+    auto scene = [](const std::string& samples) {
+        return "options \"opt\"\n  samples " + samples + "\n  jitter 0\nend options\n" +
+               camera(
+                   "  output \"-z\" \"null\" \"z\"\n  output \"-tag\" \"null\" \"t\"\n"
+                   "  output \"-n\" \"null\" \"n\"\n  output \"+z\" \"null\" \"z\"\n",
+                   45, 29) +
+               "object \"ground\" tag 1\n  group\n    -50 -1 5  50 -1 5  50 -1 -60  -50 -1 -60\n"
+               "    v 0 v 1 v 2 v 3\n    c 0 1 2 3\n  end group\nend object\n"
+               "instance \"ground_i\" \"ground\" end instance\n"
+               "object \"wall\" tag 2\n  group\n    -50 -50 -30  50 -50 -30  50 50 -30  -50 50 "
+               "-30\n"
+               "    v 0 v 1 v 2 v 3\n    c 0 1 2 3\n  end group\nend object\n"
+               "instance \"wall_i\" \"wall\" end instance\n" +
+               square("card", -3, 0.4, "tag 3") +
+               "instance \"card_i\" \"card\" transform 0.8 0.6 0 0  -0.6 0.8 0 0  0 0 1 0  0.2 0 0 "
+               "1 "
+               "end instance\n"
+               "instgroup \"root\" \"cam_i\" \"ground_i\" \"wall_i\" \"card_i\" end instgroup\n"
+               "render \"root\" \"cam_i\" \"opt\"\n";
+    };
+    Rendered coarse = render_text(scene("-2 0"));
+    Rendered full = render_text(scene("0 0"));
+    ASSERT_EQ(coarse.code, ExitCode::kOk) << coarse.diags.format();
+    ASSERT_EQ(full.code, ExitCode::kOk) << full.diags.format();
+    const auto& c = coarse.buffers();
+    const auto& f = full.buffers();
+    std::set<float> depths;
+    std::set<std::uint32_t> labels;
+    std::set<std::array<float, 3>> normals;
+    for (int y = 0; y < 29; ++y)
+        for (int x = 0; x < 45; ++x) {
+            depths.insert(at(f, BufferId::kZ, Interp::kLast, x, y));
+            labels.insert(label_at(f, BufferId::kTag, Interp::kLast, x, y));
+            normals.insert({at(f, BufferId::kN, Interp::kLast, x, y, 0),
+                            at(f, BufferId::kN, Interp::kLast, x, y, 1),
+                            at(f, BufferId::kN, Interp::kLast, x, y, 2)});
+        }
+    for (int y = 0; y < 29; ++y)
+        for (int x = 0; x < 45; ++x) {
+            const float z = at(c, BufferId::kZ, Interp::kLast, x, y);
+            EXPECT_GT(z, 0.0f) << x << "," << y;  // everything is covered: every pixel filled
+            EXPECT_TRUE(depths.count(z)) << x << "," << y;
+            EXPECT_GT(at(c, BufferId::kZ, Interp::kInterpolate, x, y), 0.0f);
+            EXPECT_TRUE(labels.count(label_at(c, BufferId::kTag, Interp::kLast, x, y)));
+            EXPECT_TRUE(normals.count({at(c, BufferId::kN, Interp::kLast, x, y, 0),
+                                       at(c, BufferId::kN, Interp::kLast, x, y, 1),
+                                       at(c, BufferId::kN, Interp::kLast, x, y, 2)}));
+        }
 }
 
 }  // namespace
