@@ -550,3 +550,106 @@ TEST(Coverage, UndersampledMinusBuffersHoldSampledValues) {
 
 }  // namespace
 }  // namespace fbtrace::render
+
+namespace fbtrace::render {
+namespace {
+
+TEST(UserBuffers, EveryContentHoldsWhatItNames) {
+    const std::string scene =
+        "options \"opt\"\n  samples 1 1\n  jitter 0\n"
+        "  frame buffer 0 \"+rgba_fp\"\n  \"fb0 content\" \"material\"\n"
+        "  frame buffer 1 \"-rgb_fp\"\n  \"fb1 content\" \"P\"\n"
+        "  frame buffer 2 \"-n\"\n  \"fb2 content\" \"Ng\"\n"
+        "  frame buffer 3 \"-tag\"\n  \"fb3 content\" \"instance\"\n"
+        "  frame buffer 4 \"-tag\"\n  \"fb4 content\" \"primitive\"\n"
+        "  frame buffer 5 \"+a_fp\"\n  \"fb5 content\" \"samples\"\n"
+        "  frame buffer 6 \"+rgba_fp\"\n  \"fb6 content\" \"albedo\"\n"
+        "  frame buffer 7 \"-vta\"\n  \"fb7 content\" \"uv\"\n"
+        "end options\n" +
+        camera(
+            "  output \"fb0\" \"null\" \"a\"\n  output \"fb1\" \"null\" \"b\"\n"
+            "  output \"fb2\" \"null\" \"c\"\n  output \"fb3\" \"null\" \"d\"\n"
+            "  output \"fb4\" \"null\" \"e\"\n  output \"fb5\" \"null\" \"f\"\n"
+            "  output \"fb6\" \"null\" \"g\"\n  output \"fb7\" \"null\" \"h\"\n",
+            8, 8) +
+        "material \"m\" \"mib_illum_lambert\" ( \"diffuse\" 0.1 0.2 0.3, \"fb0\" 0.25 0.5 0.75 1 "
+        ") end material\n"
+        "object \"plane\"\n  group\n    -9 -9 -2  9 -9 -2  9 9 -2  -9 9 -2  0.25 0.75 0\n"
+        "    v 0 t 4  v 1 t 4  v 2 t 4  v 3 t 4\n    c 0 1 2 3\n  end group\nend object\n"
+        "instance \"plane_i\" \"plane\" material \"m\" end instance\n"
+        "instgroup \"root\" \"cam_i\" \"plane_i\" end instgroup\n"
+        "render \"root\" \"cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    const auto& b = r.buffers();
+    auto user = [&](int n, fb::Interp m) { return b.find(fb::user_buffer(n), m); };
+    const int x = 2, y = 5;
+    const std::size_t i = static_cast<std::size_t>(y * 8 + x);
+    const fb::Plane* material = user(0, Interp::kInterpolate);
+    EXPECT_FLOAT_EQ(material->f[4 * i + 1], 0.5f);
+    EXPECT_FLOAT_EQ(material->f[4 * i + 2], 0.75f);
+    // P: the last of the 2x2 samples sits at raster (x + 0.75, y + 0.75), depth 2.
+    const fb::Plane* p = user(1, Interp::kLast);
+    EXPECT_NEAR(p->f[3 * i + 0], 2 * ((x + 0.75) / 8 - 0.5), 1e-5);
+    EXPECT_NEAR(p->f[3 * i + 1], 2 * ((y + 0.75) / 8 - 0.5), 1e-5);
+    EXPECT_NEAR(p->f[3 * i + 2], -2.0, 1e-5);
+    const fb::Plane* ng = user(2, Interp::kLast);
+    EXPECT_EQ(ng->f[3 * i + 2], 1.0f);
+    EXPECT_EQ(user(3, Interp::kLast)->u[i], 1u);  // the first placed object
+    const std::uint32_t prim = user(4, Interp::kLast)->u[i];
+    EXPECT_TRUE(prim == 1u || prim == 2u) << prim;               // the quad's two triangles, + 1
+    EXPECT_FLOAT_EQ(user(5, Interp::kInterpolate)->f[i], 4.0f);  // samples 1 1: 4 per pixel
+    const fb::Plane* albedo = user(6, Interp::kInterpolate);
+    EXPECT_FLOAT_EQ(albedo->f[4 * i + 0], 0.1f);
+    EXPECT_FLOAT_EQ(albedo->f[4 * i + 2], 0.3f);
+    const fb::Plane* uv = user(7, Interp::kLast);
+    EXPECT_FLOAT_EQ(uv->f[2 * i + 0], 0.25f);
+    EXPECT_FLOAT_EQ(uv->f[2 * i + 1], 0.75f);
+}
+
+TEST(UserBuffers, LightingContentsAndTime) {
+    const std::string scene =
+        "options \"opt\"\n  samples 0 0\n  motion on\n  shutter 0.25 0.75\n"
+        "  frame buffer 0 \"-rgb_fp\"\n  \"fb0 content\" \"diffuse\"\n"
+        "  frame buffer 1 \"-rgb_fp\"\n  \"fb1 content\" \"specular\"\n"
+        "  frame buffer 2 \"-a_fp\"\n  \"fb2 content\" \"shadow\"\n"
+        "  frame buffer 3 \"-a_fp\"\n  \"fb3 content\" \"time\"\n"
+        "end options\n" +
+        camera(
+            "  output \"fb0\" \"null\" \"a\"\n  output \"fb1\" \"null\" \"b\"\n"
+            "  output \"fb2\" \"null\" \"c\"\n  output \"fb3\" \"null\" \"d\"\n",
+            16, 16) +
+        "light \"l\" \"mib_light_infinite\" ( \"color\" 1 1 1, \"shadow\" on ) direction 0 0 -1 "
+        "end light\n"
+        "instance \"l_i\" \"l\" end instance\n"
+        "material \"m\" \"mib_illum_phong\" ( \"diffuse\" 0.5 0.5 0.5, \"specular\" 0.2 0.2 0.2, "
+        "\"exponent\" 10 ) end material\n" +
+        square("plane", -2, 10) + "instance \"plane_i\" \"plane\" material \"m\" end instance\n" +
+        square("blocker", -1, 0.2, "visible off") +
+        "instance \"blocker_i\" \"blocker\" end instance\n"
+        "instgroup \"root\" \"cam_i\" \"l_i\" \"plane_i\" \"blocker_i\" end instgroup\n"
+        "render \"root\" \"cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    const auto& b = r.buffers();
+    auto at_user = [&](int n, int x, int y, int c) {
+        const fb::Plane* p = b.find(fb::user_buffer(n), Interp::kLast);
+        return p->f[p->index(16, x, y) + static_cast<std::size_t>(c)];
+    };
+    // Lit pixel (1, 1): the light comes straight down the view axis (cos = 1).
+    EXPECT_NEAR(at_user(0, 1, 1, 0), 0.5f, 1e-6f);
+    EXPECT_GT(at_user(1, 1, 1, 0), 0.0f);
+    EXPECT_FLOAT_EQ(at_user(2, 1, 1, 0), 1.0f);
+    // Centre pixel: in the blocker's shadow.
+    EXPECT_EQ(at_user(0, 8, 8, 0), 0.0f);
+    EXPECT_EQ(at_user(2, 8, 8, 0), 0.0f);
+    // Sample times lie in the shutter interval.
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) {
+            EXPECT_GE(at_user(3, x, y, 0), 0.25f);
+            EXPECT_LT(at_user(3, x, y, 0), 0.75f);
+        }
+}
+
+}  // namespace
+}  // namespace fbtrace::render
