@@ -30,7 +30,8 @@ bool ByteSink::open_file(const std::filesystem::path& path) {
     if (dir.empty()) dir = ".";
     std::string leaf = ".";
     leaf += path.filename().string();
-    leaf += ".tmp.XXXXXX";
+    leaf += ".tmp.";
+    leaf.append(6, 'X');  // mkstemp's template
     std::string pattern = (dir / leaf).string();
     std::vector<char> name(pattern.begin(), pattern.end());
     name.push_back('\0');

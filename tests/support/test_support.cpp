@@ -24,7 +24,8 @@ std::filesystem::path binary_dir() {
 }
 
 TempDir::TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "fbtrace-test-XXXXXX").string();
+    std::string pattern = (std::filesystem::temp_directory_path() / "fbtrace-test-").string();
+    pattern.append(6, 'X');  // mkdtemp's template
     std::vector<char> buf(pattern.begin(), pattern.end());
     buf.push_back('\0');
     if (!mkdtemp(buf.data())) throw std::runtime_error("mkdtemp failed");
