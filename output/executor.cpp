@@ -1,8 +1,12 @@
 // Executor: runs validated output statements in order on the resolved frame buffers.
 #include "output/executor.h"
 
+#include <exception>
+
+#include "framebuffers/data_type.h"
 #include "output/byte_sink.h"
 #include "output/message.h"
+#include "output/shader_call.h"
 
 namespace fbtrace::output {
 
@@ -64,6 +68,81 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
     return true;
 }
 
+// What a running shader's host callbacks reach.
+struct HostContext {
+    Diagnostics* diags;
+    SourceLoc loc;
+    std::string shader;
+};
+
+void host_report(void* context, int32_t severity, const char* message) {
+    auto* c = static_cast<HostContext*>(context);
+    std::string text = "output shader " + in_quotes(c->shader) + ": " + (message ? message : "");
+    if (severity >= FB_SEVERITY_ERROR)
+        c->diags->error(c->loc, std::move(text));
+    else if (severity == FB_SEVERITY_WARNING)
+        c->diags->warning(c->loc, std::move(text));
+    else
+        c->diags->note(c->loc, std::move(text));
+}
+
+int32_t host_should_abort(void*) {
+    return 0;
+}
+
+bool run_shader(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
+                const ExecuteSettings& settings, Diagnostics& diags) {
+    const ShaderCall& call = *rs.call;
+    const FbShaderDesc& d = *call.shader->desc;
+    // Every buffer of the frame as a view; the statement's own type list as targets.
+    std::vector<FbImage> images;
+    std::vector<std::string> names;  // data types of user buffers, alive during the run
+    for (fb::Plane& p : buffers.planes()) {
+        FbImage im{};
+        im.kind = fb::index_of(p.buffer);
+        im.interpolate = p.mode == fb::Interp::kInterpolate ? 1 : 0;
+        im.component = p.integer ? FB_COMPONENT_UINT32 : FB_COMPONENT_FLOAT32;
+        im.components = p.components;
+        im.width = buffers.width();
+        im.height = buffers.height();
+        im.pixel_stride = static_cast<ptrdiff_t>(p.components) * 4;
+        im.row_stride = im.pixel_stride * buffers.width();
+        im.data = p.integer ? static_cast<void*>(p.u.data()) : static_cast<void*>(p.f.data());
+        if (fb::is_user_buffer(p.buffer)) {
+            const fb::UserBufferDecl& u = settings.user[fb::user_index(p.buffer)];
+            im.data_type = fb::data_type(u.type).name.data();
+            im.content = fb::name_of(u.content).data();
+        }
+        images.push_back(im);
+    }
+    std::vector<int32_t> targets;
+    for (const TypeItem& item : rs.items) {
+        const fb::Plane* plane = buffers.find(item.buffer, item.mode);
+        for (std::size_t i = 0; i < buffers.planes().size(); ++i)
+            if (&buffers.planes()[i] == plane) targets.push_back(static_cast<int32_t>(i));
+    }
+    FbImages view{static_cast<int32_t>(images.size()), images.data(),
+                  static_cast<int32_t>(targets.size()), targets.data()};
+    const FbParams params{static_cast<int32_t>(call.params.size()), call.params.data()};
+    HostContext context{&diags, rs.statement.loc, d.name};
+    const FbHost host{FB_SHADER_ABI_VERSION, &context,         host_report,
+                      host_should_abort,     &settings.camera, settings.frame};
+    int32_t status = FB_STATUS_ERROR;
+    try {
+        status = d.run(&host, &view, &params);
+    } catch (const std::exception& e) {
+        host_report(&context, FB_SEVERITY_ERROR, e.what());
+    } catch (...) {
+        host_report(&context, FB_SEVERITY_ERROR, "threw an exception");
+    }
+    if (status == FB_STATUS_OK) return true;
+    diags.error(rs.statement.loc, "output shader " + in_quotes(d.name) + " (" +
+                                      call.shader->library + ") " +
+                                      (status == FB_STATUS_ABORTED ? "was aborted" : "failed") +
+                                      "; later statements see the buffers as it left them");
+    return false;
+}
+
 }  // namespace
 
 ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::FrameBufferSet& buffers,
@@ -71,10 +150,8 @@ ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::Fram
     ExecuteResult result;
     for (const ResolvedStatement& rs : statements) {
         if (rs.statement.kind == StatementKind::kShader) {
-            if (settings.output_shaders)
-                diags.warn_once("output shader", rs.statement.loc,
-                                "output shader " + in_quotes(rs.statement.shader) +
-                                    " skipped: this version runs no output shaders");
+            if (!settings.output_shaders || !rs.call) continue;  // `output off`
+            if (!run_shader(rs, buffers, settings, diags)) result.ok = false;
             continue;
         }
         if (rs.statement.kind != StatementKind::kFile) continue;

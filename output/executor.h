@@ -9,6 +9,7 @@
 #include "framebuffers/convert.h"
 #include "framebuffers/diagnostics.h"
 #include "framebuffers/frame_buffer_set.h"
+#include "output/fbtrace_shader.h"
 #include "output/validate.h"
 
 namespace fbtrace::output {
@@ -17,6 +18,9 @@ struct ExecuteSettings {
     std::filesystem::path outdir;  // relative file names resolve here; empty: current folder
     fb::ConvertOptions convert;
     bool output_shaders = true;  // options `output on|off`
+    fb::UserBufferDecls user;    // types and contents of fb0..fb7, for shaders
+    FbCamera camera{};           // the rendering camera, for shaders
+    int frame = 0;
 };
 
 struct ExecuteResult {
@@ -24,9 +28,11 @@ struct ExecuteResult {
     std::vector<std::filesystem::path> written;
 };
 
-/// Runs `statements` in order on `buffers`. Each file is written to a temporary name in its
-/// folder and renamed, so a failure leaves no partial file and earlier files intact; the
-/// failure is reported with the statement's location and the next statement still runs.
+/// Runs `statements` in order on `buffers`. Shader statements (resolved by
+/// resolve_shader_calls) run their shader on every buffer, in place; with `output off` they are
+/// skipped. Each file is written to a temporary name in its folder and renamed, so a failure
+/// leaves no partial file and earlier files intact; a failure is reported with the statement's
+/// location and the next statement still runs.
 ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::FrameBufferSet& buffers,
                       const ExecuteSettings& settings, Diagnostics& diags);
 

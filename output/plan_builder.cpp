@@ -1,6 +1,8 @@
 // Plan building: which frame buffers the validated output statements need (SPEC.md §1).
 #include "output/plan_builder.h"
 
+#include "output/shader_call.h"
+
 #include <algorithm>
 #include <array>
 
@@ -43,6 +45,10 @@ fb::Plan build_plan(const std::vector<ResolvedStatement>& statements,
             plan.request(item.buffer, item.mode, fb::data_type(item.type).precision);
             if (needs_lighting(item, user)) plan.lighting = true;
         }
+        // A shader's own buffers (its declared type list) exist for it too.
+        if (s.call)
+            for (const TypeItem& item : s.call->needs)
+                plan.request(item.buffer, item.mode, fb::data_type(item.type).precision);
     }
     // RGBA always exists (seed); `+` is its default.
     if (!plan.planned(fb::BufferId::kRgba))

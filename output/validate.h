@@ -2,6 +2,7 @@
 // frame buffers (SPEC.md §3), before anything is rendered.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "framebuffers/diagnostics.h"
@@ -12,11 +13,14 @@
 namespace fbtrace::output {
 
 /// A file or shader statement after validation, in execution order.
+struct ShaderCall;
+
 struct ResolvedStatement {
-    OutputStatement statement;           // as the scene wrote it (kind kFile or kShader)
-    std::vector<TypeItem> items;         // its type list; a file statement without one gets
-                                         // the format's default type
-    const FormatDesc* format = nullptr;  // file statements: the registry row
+    OutputStatement statement;               // as the scene wrote it (kind kFile or kShader)
+    std::vector<TypeItem> items;             // its type list; a file statement without one gets
+                                             // the format's default type
+    const FormatDesc* format = nullptr;      // file statements: the registry row
+    std::shared_ptr<const ShaderCall> call;  // shader statements: see resolve_shader_calls()
 };
 
 /// Checks every statement in order and reports every error, not just the first. File

@@ -10,6 +10,8 @@
 
 #include "output/executor.h"
 #include "output/plan_builder.h"
+#include "output/shader_call.h"
+#include "output/shader_registry.h"
 #include "output/validate.h"
 #include "renderer/camera_model.h"
 #include "renderer/mi/parser.h"
@@ -47,7 +49,23 @@ fb::PixelRect scaled_window(const Camera& c, int w, int h) {
 }
 
 // Builds the world, validates the outputs and makes the plan of one render statement.
+// The camera's statements with `= "named"` shader statements replaced by what the scene's
+// `shader "named" "declaration" ( … )` statement says.
+std::vector<output::OutputStatement> with_named_shaders(const SceneDesc& scene, const Camera& cam) {
+    std::vector<output::OutputStatement> out = cam.outputs;
+    for (output::OutputStatement& st : out) {
+        if (st.kind != output::StatementKind::kShader || !st.named_shader) continue;
+        if (const auto* ref = scene.find(st.shader, SceneDesc::Kind::kShader)) {
+            const NamedShader& named = scene.shaders[ref->index];
+            st.shader = named.declaration;
+            st.params = named.params;
+        }
+    }
+    return out;
+}
+
 std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
+                                     const output::ShaderRegistry& shaders,
                                      const SessionOptions& options, Diagnostics& diags) {
     const RenderStatement& rs = scene.renders[index];
     auto world = World::build(scene, rs, diags);
@@ -56,7 +74,11 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
     f.render_index = index;
     const Options& opt = *world->options;
     const Camera& cam = *world->camera.desc;
-    if (!output::validate_statements(cam.outputs, opt.user_buffers, diags, f.statements))
+    const bool valid = output::validate_statements(with_named_shaders(scene, cam), opt.user_buffers,
+                                                   diags, f.statements);
+    if (!output::resolve_shader_calls(f.statements, shaders, opt.user_buffers, options.strict,
+                                      diags) ||
+        !valid)
         return std::nullopt;
     f.width = options.resolution ? options.resolution->first : cam.width;
     f.height = options.resolution ? options.resolution->second : cam.height;
@@ -90,7 +112,8 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
 
 // Parses and prepares every frame; nullopt after reporting if anything is wrong.
 struct Prepared {
-    std::unique_ptr<SceneDesc> scene;  // frames point into it: it must not move
+    std::unique_ptr<SceneDesc> scene;                 // frames point into it: it must not move
+    std::unique_ptr<output::ShaderRegistry> shaders;  // frames' shader calls point into it
     std::vector<PreparedFrame> frames;
 };
 
@@ -107,21 +130,19 @@ std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
         diags.error({path.string(), 0, 0}, "the scene has no render statement");
         return std::nullopt;
     }
-    for (const Link& link : scene->links) {
-        if (options.safe)
-            diags.warn_once("link refused", link.loc,
-                            "--safe: library \"" + link.path + "\" not loaded");
-        else
-            diags.warn_once("link", link.loc,
-                            "library \"" + link.path +
-                                "\" not loaded: this version runs no native output shaders");
-    }
     Prepared p;
     p.scene = std::make_unique<SceneDesc>(std::move(*scene));
+    p.shaders = std::make_unique<output::ShaderRegistry>();
+    const output::LinkPolicy policy{options.safe, options.strict};
+    for (const Link& link : p.scene->links)
+        p.shaders->link(link.path,
+                        link.loc.file.empty() ? path.parent_path()
+                                              : std::filesystem::path(link.loc.file).parent_path(),
+                        link.loc, policy, diags);
     // Validate every frame before rendering any, so all errors come together.
     bool ok = true;
     for (std::size_t i = 0; i < p.scene->renders.size(); ++i) {
-        auto f = prepare(*p.scene, i, options, diags);
+        auto f = prepare(*p.scene, i, *p.shaders, options, diags);
         if (!f) {
             ok = false;
             continue;
@@ -130,6 +151,28 @@ std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
     }
     if (!ok || diags.has_errors()) return std::nullopt;
     return p;
+}
+
+// The camera as output shaders see it (output/fbtrace_shader.h).
+FbCamera shader_camera(const WorldCamera& camera, int width, int height) {
+    FbCamera c{};
+    const glm::dmat4 inverse = glm::inverse(camera.world_from_camera);
+    for (int col = 0; col < 4; ++col)
+        for (int row = 0; row < 4; ++row) {
+            c.world_from_camera[col * 4 + row] = camera.world_from_camera[col][row];
+            c.camera_from_world[col * 4 + row] = inverse[col][row];
+        }
+    const Camera& d = *camera.desc;
+    c.focal = d.focal;
+    c.aperture = d.aperture;
+    c.aspect = d.aspect;
+    // As the renderer's CameraModel: offsets scale with a --resolution override.
+    c.offset_x = d.offset_x * width / d.width;
+    c.offset_y = d.offset_y * height / d.height;
+    c.orthographic = d.orthographic ? 1 : 0;
+    c.width = width;
+    c.height = height;
+    return c;
 }
 
 std::unique_ptr<tbb::global_control> thread_limit(int threads) {
@@ -167,6 +210,9 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
         exec.outdir = options.outdir;
         exec.convert = f.world.options->convert;
         exec.output_shaders = f.world.options->output_shaders;
+        exec.user = f.world.options->user_buffers;
+        exec.camera = shader_camera(f.world.camera, f.width, f.height);
+        exec.frame = f.world.camera.desc->frame;
         const output::ExecuteResult result = output::execute(f.statements, buffers, exec, diags);
         if (!result.ok) code = ExitCode::kFailed;
 
@@ -187,6 +233,23 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
         }
     }
     return code;
+}
+
+std::string shader_table(const std::filesystem::path* scene, const SessionOptions& options,
+                         Diagnostics& diags) {
+    output::ShaderRegistry registry;
+    if (scene) {
+        mi::ParseOptions po;
+        po.include_path = options.include_path;
+        auto desc = mi::parse_scene_file(*scene, po, diags);
+        if (desc) {
+            const output::LinkPolicy policy{options.safe, options.strict};
+            for (const Link& link : desc->links)
+                registry.link(link.path, std::filesystem::path(link.loc.file).parent_path(),
+                              link.loc, policy, diags);
+        }
+    }
+    return registry.table();
 }
 
 std::vector<std::uint32_t> sample_counts_for_scene(const std::filesystem::path& scene,

@@ -62,6 +62,11 @@ enum class ExitCode { kOk = 0, kFailed = 1, kBadInput = 2 };
 ExitCode run_session(const std::filesystem::path& scene, const SessionOptions& options,
                      Diagnostics& diags, SessionReport* report = nullptr);
 
+/// The output shaders a run can call: the built-ins, plus the libraries `scene` links (if
+/// given), as `fbtrace --list-shaders` prints them.
+std::string shader_table(const std::filesystem::path* scene, const SessionOptions& options,
+                         Diagnostics& diags);
+
 /// The final sample count of every pixel of the first frame (bottom row first), sampled as a
 /// render would but without output (tests of the sampler's levels and refinement).
 std::vector<std::uint32_t> sample_counts_for_scene(const std::filesystem::path& scene,

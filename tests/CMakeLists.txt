@@ -37,3 +37,27 @@ if(E2E_TESTS)
     fbtrace_test(fbtrace_e2e_tests "fbtrace_renderer;fbtrace_test_support" e2e ${E2E_TESTS})
     add_dependencies(fbtrace_e2e_tests fbtrace)
 endif()
+
+# Output shader libraries written in plain C (output/shaders/examples), each its own .so as a
+# user would build it: the example, the same built for a wrong ABI version, and a library
+# without the entry point.
+function(fbtrace_c_shader target output source)
+    add_library(${target} MODULE ${source})
+    set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${output}
+        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests/shaders C_STANDARD 99
+        C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/output)
+    target_link_libraries(${target} PRIVATE fbtrace_warnings)
+    foreach(t ${ARGN})
+        target_compile_definitions(${target} PRIVATE ${t})
+    endforeach()
+endfunction()
+set(FB_EXAMPLES ${PROJECT_SOURCE_DIR}/output/shaders/examples)
+fbtrace_c_shader(fbtrace_example_depth_tint depth_tint ${FB_EXAMPLES}/depth_tint.c)
+fbtrace_c_shader(fbtrace_example_depth_tint_abi99 depth_tint_abi99 ${FB_EXAMPLES}/depth_tint.c
+                 EXAMPLE_ABI_VERSION=99)
+fbtrace_c_shader(fbtrace_example_not_a_shader not_a_shader ${FB_EXAMPLES}/not_a_shader.c)
+if(E2E_TESTS)
+    add_dependencies(fbtrace_e2e_tests fbtrace_example_depth_tint fbtrace_example_depth_tint_abi99
+                     fbtrace_example_not_a_shader)
+endif()

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <string>
@@ -26,7 +27,8 @@ constexpr const char* kUsage =
     "usage: fbtrace SCENE.mi [--outdir DIR] [--threads N] [--samples MIN MAX]\n"
     "                        [--contrast R G B A] [--filter NAME W H] [--resolution W H]\n"
     "                        [--include DIR] [--safe] [--strict] [--quiet] [--progress]\n"
-    "       fbtrace --list-formats | --list-types | --list-shaders | --version | --help\n";
+    "       fbtrace --list-formats | --list-types | --list-shaders [SCENE.mi] | --version |\n"
+    "               --help\n";
 
 constexpr const char* kHelp =
     "Renders every `render` statement of a mental ray .mi scene and runs the camera's output\n"
@@ -46,7 +48,8 @@ constexpr const char* kHelp =
     "  --progress           show a progress bar on stderr even when it is not a terminal\n"
     "  --list-formats       print the file formats and the data types each accepts\n"
     "  --list-types         print the data types\n"
-    "  --list-shaders       print the built-in output shaders\n"
+    "  --list-shaders [SCENE.mi]  print the output shaders (with a scene: and those of the\n"
+    "                       libraries it links), their buffers and parameters\n"
     "  --version            print the version\n"
     "\n"
     "Exit codes: 0 success, 1 a render or output failed, 2 bad usage or bad input.\n";
@@ -143,8 +146,15 @@ int main(int argc, char** argv) {
             std::cout << list_types();
             return 0;
         } else if (a == "--list-shaders") {
-            std::cout << "no built-in output shaders in this version\n";
-            return 0;
+            // Built-ins, and with a scene after it the libraries that scene links.
+            Diagnostics diags;
+            const std::filesystem::path scene_path =
+                i + 1 < args.size() && args[i + 1].rfind('-', 0) != 0 ? args[i + 1] : "";
+            const std::string table = fbtrace::render::shader_table(
+                scene_path.empty() ? nullptr : &scene_path, options, diags);
+            std::cerr << diags.format();
+            std::cout << table;
+            return diags.has_errors() ? 2 : 0;
         } else if (a == "--outdir") {
             if (!need(1)) return usage_error("--outdir needs a folder");
             options.outdir = args[++i];
@@ -211,7 +221,6 @@ int main(int argc, char** argv) {
     options.progress = [&](int frame, int done, int total) { progress.update(frame, done, total); };
 
     Diagnostics diags;
-    diags.set_warnings_are_errors(options.strict);
     fbtrace::render::SessionReport report;
     const ExitCode code = fbtrace::render::run_session(scene, options, diags, &report);
     std::cerr << diags.format();

@@ -1,0 +1,336 @@
+// End-to-end tests of output statements and output shaders through build/fbtrace: the
+// manual's filter example, a C shader library linked at run time, refusals, --safe and
+// --strict, validation, and failures that must not damage other statements' files.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "output/formats/format.h"
+#include "tests/support/test_support.h"
+
+namespace fbtrace {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path shader_dir() {
+    return test::binary_dir() / "tests/shaders";
+}
+
+std::string fbtrace_cmd(const std::string& args, const std::string& env = "") {
+    std::string cmd = env;
+    if (!cmd.empty()) cmd += ' ';
+    cmd += test::shell_quote((test::binary_dir() / "fbtrace").string());
+    cmd += ' ';
+    cmd += args;
+    return cmd;
+}
+
+test::RunResult render(const fs::path& scene, const fs::path& out, const std::string& extra = "",
+                       const std::string& env = "") {
+    return test::run(fbtrace_cmd(test::shell_quote(scene.string()) + " --quiet --outdir " +
+                                     test::shell_quote(out.string()) + " " + extra,
+                                 env));
+}
+
+// Reads a file with fbtrace's own reader for its format.
+fb::TypedImage read_image(const fs::path& p) {
+    const auto bytes = test::read_bytes(p);
+    const output::FormatDesc* f = output::detect_format(bytes, p.string());
+    EXPECT_NE(f, nullptr) << p;
+    std::string error;
+    auto im = f && f->read ? f->read(bytes, p.string(), error) : std::nullopt;
+    EXPECT_TRUE(im) << p << ": " << error;
+    return im ? *im : fb::TypedImage{};
+}
+
+// No temporary file may be left in `dir`.
+void expect_no_temporaries(const fs::path& dir) {
+    for (const auto& e : fs::directory_iterator(dir))
+        EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+}
+
+// A plane at depth 5 covering the view (label 7) with a 16×12 camera; `outputs` and `extra`
+// (links, options lines) make the test.
+std::string plane_scene(const std::string& outputs, const std::string& links = "",
+                        const std::string& options = "") {
+    return links + "options \"opt\"\n  samples 0 0\n  frame buffer 1 \"-rgba_fp\"\n" + options +
+           "end options\n"
+           "light \"l\" \"mib_light_infinite\" ( \"color\" 1 1 1 ) direction 0 0 -1 end light\n"
+           "instance \"l_i\" \"l\" end instance\n"
+           "material \"m\" \"mib_illum_lambert\" ( \"diffuse\" 0.5 0.6 0.7 ) end material\n"
+           "camera \"cam\"\n" +
+           outputs +
+           "  focal 1 aperture 1 aspect 1.3333333 resolution 16 12\nend camera\n"
+           "instance \"cam_i\" \"cam\" end instance\n"
+           "object \"plane\" tag 7 group -20 -20 -5  20 -20 -5  20 20 -5  -20 20 -5 "
+           "v 0 v 1 v 2 v 3 c 0 1 2 3 end group end object\n"
+           "instance \"plane_i\" \"plane\" material \"m\" end instance\n"
+           "instgroup \"root\" \"cam_i\" \"l_i\" \"plane_i\" end instgroup\n"
+           "render \"root\" \"cam_i\" \"opt\"\n";
+}
+
+const char* kTint =
+    "  output \"rgba_fp\" \"ct\" \"plain.ct\"\n"
+    "  output \"fb1\" \"depth_tint\" ( \"near\" 2, \"far\" 8, \"color\" 0 0.3 1 )\n"
+    "  output \"rgba_fp\" \"ct\" \"tinted.ct\"\n"
+    "  output \"fb1\" \"ct\" \"ids.ct\"\n";
+
+TEST(OutputShaders, TheManualsFilterExampleWritesFilesThatDifferExactlyByTheFilter) {
+    test::TempDir out;
+    const auto r =
+        render(test::source_dir() / "scenes/shaders/filter.mi", out.path(), "--resolution 60 40");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const fb::TypedImage a = read_image(out / "unfiltered.ct");
+    const fb::TypedImage b = read_image(out / "filtered.ct");
+    ASSERT_EQ(a.type, fb::DataTypeId::kRgbaFp);
+    ASSERT_EQ(a.width, 60);
+    ASSERT_EQ(b.width, 60);
+    bool differs = false;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x)
+            for (int c = 0; c < 4; ++c) {
+                double s = 0;  // the 3×3 box, clamped at the borders
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx)
+                        s += a.float_at(std::clamp(x + dx, 0, a.width - 1),
+                                        std::clamp(y + dy, 0, a.height - 1), c);
+                ASSERT_NEAR(b.float_at(x, y, c), s / 9, 2e-6) << x << "," << y << "," << c;
+                differs = differs || a.float_at(x, y, c) != b.float_at(x, y, c);
+            }
+    EXPECT_TRUE(differs);
+}
+
+TEST(OutputShaders, ACShaderLibraryReadsZAndTagAndWritesRgbaAndAUserBuffer) {
+    for (const bool via_path : {true, false}) {
+        test::TempDir dir;
+        std::string env;
+        std::string link = "link \"depth_tint.so\"\n";
+        if (via_path) {
+            env = "FBTRACE_SHADER_PATH=" + test::shell_quote(shader_dir().string());
+        } else {  // relative to the scene's folder
+            fs::copy_file(shader_dir() / "depth_tint.so", dir / "depth_tint.so");
+            link = "link \"./depth_tint.so\"\n";
+        }
+        test::write_text(dir / "s.mi", plane_scene(kTint, link));
+        const auto r = render(dir / "s.mi", dir.path(), "", env);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const fb::TypedImage plain = read_image(dir / "plain.ct");
+        const fb::TypedImage tinted = read_image(dir / "tinted.ct");
+        const fb::TypedImage ids = read_image(dir / "ids.ct");
+        // Depth 5 between near 2 and far 8: half way to the tint (0, 0.3, 1) times alpha 1.
+        const float tint[3] = {0.0f, 0.3f, 1.0f};
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(tinted.float_at(5, 5, c), 0.5 * plain.float_at(5, 5, c) + 0.5 * tint[c],
+                        1e-5);
+        EXPECT_EQ(ids.float_at(5, 5, 0), 7.0f);          // the label
+        EXPECT_NEAR(ids.float_at(5, 5, 1), 5.0f, 1e-5);  // the depth
+    }
+}
+
+TEST(OutputShaders, ALibraryBuiltForAnotherAbiIsRefusedNamingBothVersions) {
+    test::TempDir dir;
+    test::write_text(dir / "s.mi", plane_scene(kTint, "link \"depth_tint_abi99.so\"\n"));
+    const auto r = render(dir / "s.mi", dir.path(), "",
+                          "FBTRACE_SHADER_PATH=" + test::shell_quote(shader_dir().string()));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("s.mi:1:1: error: shader library"), std::string::npos) << r.err;
+    EXPECT_NE(
+        r.err.find("depth_tint_abi99.so\" was built for fbtrace shader ABI version 99, but this "
+                   "fbtrace has version 1"),
+        std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir / "plain.ct"));
+}
+
+TEST(OutputShaders, ForeignAndMissingLibrariesWarnAndStrictMakesThemErrors) {
+    for (const std::string lib : {"not_a_shader.so", "no_such_library.so"}) {
+        test::TempDir dir;
+        test::write_text(dir / "s.mi", plane_scene("  output \"+rgba\" \"ct\" \"a.ct\"\n",
+                                                   "link \"" + lib + "\"\n"));
+        const std::string env = "FBTRACE_SHADER_PATH=" + test::shell_quote(shader_dir().string());
+        const auto r = render(dir / "s.mi", dir.path(), "", env);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_NE(r.err.find("s.mi:1:1: warning:"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(lib == "not_a_shader.so" ? "is not an fbtrace shader library"
+                                                      : "cannot find shader library"),
+                  std::string::npos)
+            << r.err;
+        EXPECT_TRUE(fs::exists(dir / "a.ct"));
+        const auto strict = render(dir / "s.mi", dir.path(), "--strict", env);
+        EXPECT_EQ(strict.exit_code, 2) << strict.err;
+        EXPECT_NE(strict.err.find("s.mi:1:1: error:"), std::string::npos) << strict.err;
+    }
+}
+
+TEST(OutputShaders, SafeLoadsNoLibraryAndUnknownShadersAreSkipped) {
+    test::TempDir dir;
+    test::write_text(dir / "s.mi", plane_scene(kTint, "link \"depth_tint.so\"\n"));
+    const std::string env = "FBTRACE_SHADER_PATH=" + test::shell_quote(shader_dir().string());
+    const auto r = render(dir / "s.mi", dir.path(), "--safe", env);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("--safe: library \"depth_tint.so\" is not loaded"), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("unknown output shader \"depth_tint\"; the statement is skipped"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(test::read_bytes(dir / "plain.ct"), test::read_bytes(dir / "tinted.ct"));
+    const auto strict = render(dir / "s.mi", dir.path(), "--safe --strict", env);
+    EXPECT_EQ(strict.exit_code, 2) << strict.err;
+}
+
+TEST(OutputShaders, StrictTurnsAnUnknownShaderIntoExitTwo) {
+    test::TempDir dir;
+    test::write_text(dir / "s.mi",
+                     plane_scene("  output \"+rgba\" \"mayaShaderGlow\" ( \"glow\" 1 )\n"
+                                 "  output \"+rgba\" \"ct\" \"a.ct\"\n"));
+    auto r = render(dir / "s.mi", dir.path());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("s.mi:9:3: warning: unknown output shader \"mayaShaderGlow\""),
+              std::string::npos)
+        << r.err;
+    r = render(dir / "s.mi", dir.path(), "--strict");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("s.mi:9:3: error: unknown output shader"), std::string::npos) << r.err;
+}
+
+TEST(OutputShaders, EveryValidationErrorIsReportedTogetherBeforeRendering) {
+    test::TempDir dir;
+    test::write_text(dir / "s.mi",
+                     plane_scene("  output \"+rgba\" \"ct\" \"first.ct\"\n"
+                                 "  output \"+rgba\" \"depth_fade\" ( \"tfar\" \"far away\" )\n"
+                                 "  output \"+rgba\" \"depth_fade\" ( \"tmid\" 3 )\n"
+                                 "  output \"+rgba\" \"contour\" ( \"color\" 1 0 )\n"
+                                 "  output \"fb5\" \"ct\" \"fb5.ct\"\n"
+                                 "  output \"z\" \"nosuch\" \"z.x\"\n"
+                                 "  output \"rgba\" \"zt\" \"z.zt\"\n"));
+    const auto r = render(dir / "s.mi", dir.path());
+    EXPECT_EQ(r.exit_code, 2);
+    for (const char* m :
+         {"parameter \"tfar\" of output shader \"depth_fade\" takes a number",
+          "output shader \"depth_fade\" has no parameter \"tmid\" (parameters: tnear, tfar)",
+          "parameter \"color\" of output shader \"contour\" takes a color", "fb5",
+          "unknown format \"nosuch\"", "\"zt\" does not accept type \"rgba\" (accepted: z)"})
+        EXPECT_NE(r.err.find(m), std::string::npos) << m << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir / "first.ct"));
+}
+
+TEST(OutputShaders, OutputOffSkipsShaders) {
+    test::TempDir dir;
+    test::write_text(dir / "s.mi",
+                     plane_scene("  output \"rgba_fp\" \"ct\" \"plain.ct\"\n"
+                                 "  output \"+rgba\" \"exposure_gamma\" ( \"exposure\" 2 )\n"
+                                 "  output \"rgba_fp\" \"ct\" \"after.ct\"\n",
+                                 "", "  output off\n"));
+    const auto r = render(dir / "s.mi", dir.path());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(test::read_bytes(dir / "plain.ct"), test::read_bytes(dir / "after.ct"));
+}
+
+// Failures: each statement that fails is reported at its line, exits 1, leaves no temporary
+// file, and does not touch the files of the statements before and after it.
+TEST(OutputShaders, AShaderErrorFailsOnlyItsStatement) {
+    test::TempDir dir;
+    test::write_text(dir / "s.mi",
+                     plane_scene("  output \"+rgba\" \"ct\" \"before.ct\"\n"
+                                 "  output \"+rgba\" \"depth_fade\" ( \"tnear\" 5, \"tfar\" 5 )\n"
+                                 "  output \"+rgba\" \"ct\" \"after.ct\"\n"));
+    const auto r = render(dir / "s.mi", dir.path());
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(
+        r.err.find(
+            "s.mi:10:3: error: output shader \"depth_fade\": tfar must be greater than tnear"),
+        std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("s.mi:10:3: error: output shader \"depth_fade\" (built-in) failed"),
+              std::string::npos)
+        << r.err;
+    EXPECT_TRUE(fs::exists(dir / "before.ct"));
+    EXPECT_TRUE(fs::exists(dir / "after.ct"));
+    expect_no_temporaries(dir.path());
+}
+
+TEST(OutputShaders, AnUnwritableTargetFailsOnlyItsStatement) {
+    test::TempDir dir;
+    // A folder that does not exist, and one nobody may write to (for root, /proc refuses).
+    const std::string blocked =
+        geteuid() == 0 ? "/proc/self/blocked.ct" : (dir / "ro/blocked.ct").string();
+    if (geteuid() != 0) {
+        fs::create_directory(dir / "ro");
+        fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    }
+    test::write_text(dir / "s.mi", plane_scene("  output \"+rgba\" \"ct\" \"before.ct\"\n"
+                                               "  output \"+rgba\" \"ct\" \"missing/folder/x.ct\"\n"
+                                               "  output \"+rgba\" \"ct\" \"" +
+                                               blocked +
+                                               "\"\n"
+                                               "  output \"+rgba\" \"ct\" \"after.ct\"\n"));
+    test::write_text(dir / "before.ct", "an earlier render");
+    const auto r = render(dir / "s.mi", dir.path());
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("s.mi:10:3: error:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("missing/folder/x.ct"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("s.mi:11:3: error:"), std::string::npos) << r.err;
+    EXPECT_NE(test::read_text(dir / "before.ct"), "an earlier render");  // rewritten, whole
+    EXPECT_TRUE(fs::exists(dir / "after.ct"));
+    expect_no_temporaries(dir.path());
+}
+
+TEST(OutputShaders, AFileSizeLimitHitMidWriteLeavesNoPartialFile) {
+    test::TempDir dir;
+    // 16×12 rgba_fp is 3080 bytes; a 400×300 rgba_fp ct (1.9 MB) exceeds a 512 KB limit.
+    test::write_text(dir / "s.mi", plane_scene("  output \"+rgba\" \"ct\" \"small.ct\"\n"
+                                               "  output \"rgba_fp\" \"ct\" \"big.ct\"\n"
+                                               "  output \"z\" \"zt\" \"small.zt\"\n"));
+    test::write_text(dir / "big.ct", "the previous big.ct");
+    const auto r =
+        test::run("ulimit -f 1024; " + fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) +
+                                                   " --quiet --resolution 400 300 --outdir " +
+                                                   test::shell_quote(dir.path().string())));
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("s.mi:10:3: error:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("big.ct: cannot write"), std::string::npos) << r.err;
+    EXPECT_EQ(test::read_text(dir / "big.ct"), "the previous big.ct");  // untouched
+    EXPECT_TRUE(fs::exists(dir / "small.ct"));
+    EXPECT_TRUE(fs::exists(dir / "small.zt"));
+    expect_no_temporaries(dir.path());
+}
+
+TEST(OutputShaders, ListShadersShowsNamesBuffersParametersAndLinkedLibraries) {
+    auto r = test::run(fbtrace_cmd("--list-shaders"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* s : {"depth_fade  buffers \"+rgba,-z\"", "glow", "dof", "motion_blur",
+                          "motion_vectors", "label_matte", "contour", "filter", "exposure_gamma",
+                          "\"labels\" integer array, default [1]"})
+        EXPECT_NE(r.out.find(s), std::string::npos) << s;
+    test::TempDir dir;
+    test::write_text(dir / "s.mi", plane_scene(kTint, "link \"depth_tint.so\"\n"));
+    r = test::run(fbtrace_cmd("--list-shaders " + test::shell_quote((dir / "s.mi").string()),
+                              "FBTRACE_SHADER_PATH=" + test::shell_quote(shader_dir().string())));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("depth_tint  buffers \"-z,-tag\""), std::string::npos) << r.out;
+}
+
+TEST(OutputShaders, EveryBuiltinHasAScene) {
+    for (const char* name : {"depth_fade", "glow", "dof", "motion_blur", "motion_vectors",
+                             "label_matte", "contour", "filter", "exposure_gamma"}) {
+        test::TempDir out;
+        const fs::path scene = test::source_dir() / "scenes/shaders" / (std::string(name) + ".mi");
+        ASSERT_TRUE(fs::exists(scene)) << scene;
+        std::string quoted = "\"";
+        quoted += name;
+        quoted += '"';
+        EXPECT_NE(test::read_text(scene).find(quoted), std::string::npos);
+        const auto r = render(scene, out.path(), "--resolution 48 32");
+        EXPECT_EQ(r.exit_code, 0) << name << "\n" << r.err;
+        EXPECT_FALSE(fs::is_empty(out.path())) << name;
+    }
+}
+
+}  // namespace
+}  // namespace fbtrace
