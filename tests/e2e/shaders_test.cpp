@@ -316,6 +316,33 @@ TEST(OutputShaders, ListShadersShowsNamesBuffersParametersAndLinkedLibraries) {
     EXPECT_NE(r.out.find("depth_tint  buffers \"-z,-tag\""), std::string::npos) << r.out;
 }
 
+TEST(OutputStatements, NamedShadersBareOutputAndFramebufferBlocks) {
+    test::TempDir dir;
+    // `= "named"` runs the shader statement's declaration with its parameters; a bare `output`
+    // drops the statements before it; a framebuffer block with a filename is written after the
+    // output statements.
+    std::string scene = plane_scene(
+        "  output \"+rgba\" \"ct\" \"dropped.ct\"\n"
+        "  output\n"
+        "  framebuffer \"main\" datatype \"rgba_fp\" filename \"block.ct\" filetype \"ct\" primary "
+        "on\n"
+        "  output \"rgba_fp\" \"ct\" \"plain.ct\"\n"
+        "  output \"+rgba\" = \"fade\"\n"
+        "  output \"rgba_fp\" \"ct\" \"faded.ct\"\n",
+        "shader \"fade\" \"depth_fade\" ( \"tnear\" 4, \"tfar\" 6 )\n");
+    test::write_text(dir / "s.mi", scene);
+    const auto r = render(dir / "s.mi", dir.path());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "dropped.ct"));
+    const fb::TypedImage plain = read_image(dir / "plain.ct");
+    const fb::TypedImage faded = read_image(dir / "faded.ct");
+    const fb::TypedImage block = read_image(dir / "block.ct");
+    // Depth 5 is half way from tnear 4 to tfar 6.
+    EXPECT_NEAR(faded.float_at(3, 3, 3), 0.5 * plain.float_at(3, 3, 3), 1e-6);
+    // The block comes after every statement: it sees the faded colour.
+    EXPECT_EQ(block.float_at(3, 3, 3), faded.float_at(3, 3, 3));
+}
+
 TEST(OutputShaders, EveryBuiltinHasAScene) {
     for (const char* name : {"depth_fade", "glow", "dof", "motion_blur", "motion_vectors",
                              "label_matte", "contour", "filter", "exposure_gamma"}) {
