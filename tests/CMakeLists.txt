@@ -18,6 +18,7 @@ file(GLOB OUT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/output/*_test.
 file(GLOB REN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/*_test.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/renderer/mi/*_test.cpp)
 file(GLOB E2E_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
+file(GLOB HARD_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hard/*_test.cpp)
 
 add_library(fbtrace_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_link_libraries(fbtrace_test_support PUBLIC fbtrace_output GTest::gtest PRIVATE fbtrace_warnings)
@@ -36,6 +37,9 @@ endif()
 if(E2E_TESTS)
     fbtrace_test(fbtrace_e2e_tests "fbtrace_renderer;fbtrace_test_support" e2e ${E2E_TESTS})
     add_dependencies(fbtrace_e2e_tests fbtrace)
+endif()
+if(HARD_TESTS)
+    fbtrace_test(fbtrace_hard_tests "fbtrace_renderer;fbtrace_test_support" hard ${HARD_TESTS})
 endif()
 
 # Output shader libraries written in plain C (output/shaders/examples), each its own .so as a

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "renderer/session.h"
-#include "tests/support/test_support.h"
+#include "tests/support/render_support.h"
 
 namespace fbtrace::render {
 namespace {
@@ -17,54 +17,14 @@ namespace {
 using fb::BufferId;
 using fb::Interp;
 
-// Renders `scene` (text) with the given options, keeping the buffers.
-struct Rendered {
-    ExitCode code;
-    Diagnostics diags;
-    SessionReport report;
-    const fb::FrameBufferSet& buffers(std::size_t frame = 0) const {
-        return report.frames.at(frame).buffers;
-    }
-};
-
-Rendered render_text(const std::string& scene, SessionOptions options = {}) {
-    test::TempDir dir;
-    test::write_text(dir / "scene.mi", scene);
-    options.keep_buffers = true;
-    options.outdir = dir.path();
-    Rendered r;
-    r.code = run_session(dir / "scene.mi", options, r.diags, &r.report);
-    return r;
-}
-
-// A camera at the origin looking down −Z (identity instance), 32×32, aperture 1, focal 1.
-std::string camera(const std::string& outputs, int w = 32, int h = 32) {
-    return "camera \"cam\"\n" + outputs + "  focal 1\n  aperture 1\n  aspect " +
-           std::to_string(static_cast<double>(w) / h) + "\n  resolution " + std::to_string(w) +
-           " " + std::to_string(h) +
-           "\nend camera\n"
-           "instance \"cam_i\" \"cam\" end instance\n";
-}
-
-// A square in the plane z = `z`, half-size `s`, counter-clockwise seen from +Z.
-std::string square(const std::string& name, double z, double s, const std::string& extra = "") {
-    const std::string zs = std::to_string(z), a = std::to_string(s), b = std::to_string(-s);
-    return "object \"" + name + "\" " + extra + "\n  group\n    " + b + " " + b + " " + zs + "  " +
-           a + " " + b + " " + zs + "  " + a + " " + a + " " + zs + "  " + b + " " + a + " " + zs +
-           "\n    v 0 v 1 v 2 v 3\n    c 0 1 2 3\n  end group\nend object\n";
-}
+using test::at;
+using test::camera;
+using test::label_at;
+using test::render_text;
+using test::Rendered;
+using test::square;
 
 const char* kOptions = "options \"opt\"\n  samples 0 0\nend options\n";
-
-float at(const fb::FrameBufferSet& set, BufferId b, Interp m, int x, int y, int c = 0) {
-    const fb::Plane* p = set.find(b, m);
-    return p->f[p->index(set.width(), x, y) + static_cast<std::size_t>(c)];
-}
-
-std::uint32_t label_at(const fb::FrameBufferSet& set, BufferId b, Interp m, int x, int y) {
-    const fb::Plane* p = set.find(b, m);
-    return p->u[p->index(set.width(), x, y)];
-}
 
 TEST(Render, PlaneAtDepthTwoGivesExactDepthNormalAndLabel) {
     const std::string scene =
@@ -316,6 +276,15 @@ TEST(Render, ThreadCountDoesNotChangeTheBuffers) {
 
 namespace fbtrace::render {
 namespace {
+
+using fb::BufferId;
+using fb::Interp;
+using test::at;
+using test::camera;
+using test::label_at;
+using test::render_text;
+using test::Rendered;
+using test::square;
 
 // A Lambert plane at z = -2 seen by the 32×32 camera at the origin, lit by `light` (placed at
 // the origin by an identity instance); `extra` adds objects. One sample per pixel at the
