@@ -12,3 +12,15 @@ target_link_libraries(fbgen-mesh PRIVATE fbtrace_mesh_gen fbtrace_warnings)
 
 add_executable(fbbench fbbench.cpp)
 target_link_libraries(fbbench PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)
+
+add_executable(fbspeed fbspeed.cpp)
+target_link_libraries(fbspeed PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)
+
+add_library(fbtrace_image_io STATIC image_io.cpp)
+target_include_directories(fbtrace_image_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fbtrace_image_io PUBLIC fbtrace_output PRIVATE fbtrace_warnings)
+
+add_executable(fbconvert fbconvert.cpp)
+target_link_libraries(fbconvert PRIVATE fbtrace_image_io fbtrace_warnings)
+add_executable(fbdiff fbdiff.cpp)
+target_link_libraries(fbdiff PRIVATE fbtrace_image_io fbtrace_warnings)

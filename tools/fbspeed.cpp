@@ -1,0 +1,308 @@
+// fbspeed: speed against error. Renders the benchmark scenes at sample settings from
+// `samples -2 0` to `samples 3 3`, fixed and adaptive, with each pixel filter; measures the
+// render time and every buffer's error against a `samples 4 4` reference with the same filter;
+// writes a Markdown report with the table, the fitted convergence slopes and the best setting
+// per time budget, a CSV, and a gnuplot script for the log-log plot (tools/speed-vs-error runs
+// it all and regenerates docs/speed-vs-error.md).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "renderer/session.h"
+#include "tools/mesh_gen.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using fbtrace::Diagnostics;
+using fbtrace::fb::BufferId;
+using fbtrace::fb::Interp;
+
+std::string scene_text(const std::string& mesh, const std::string& filter) {
+    return "options \"opt\"\n  samples 0 0\n  contrast 0.05 0.05 0.05 0.05\n  jitter 1\n"
+           "  filter " +
+           filter +
+           "\nend options\n"
+           "light \"key\" \"mib_light_point\" ( \"color\" 1 1 1, \"shadow\" on ) origin 0 0 0 end "
+           "light\n"
+           "instance \"key_i\" \"key\" transform 1 0 0 0 0 1 0 0 0 0 1 0 -3 -4 -2 1 end instance\n"
+           "material \"red\" \"mib_illum_phong\" ( \"ambient\" 0.05 0.05 0.05, \"ambience\" 1 1 "
+           "1,\n"
+           "    \"diffuse\" 0.7 0.2 0.2, \"specular\" 0.4 0.4 0.4, \"exponent\" 30 ) end material\n"
+           "material \"grey\" \"mib_illum_lambert\" ( \"diffuse\" 0.6 0.6 0.6 ) end material\n"
+           "camera \"cam\"\n"
+           "  output \"+rgba\" \"null\" \"c\"\n  output \"-z\" \"null\" \"z\"\n"
+           "  output \"+n\" \"null\" \"n\"\n  output \"-tag\" \"null\" \"t\"\n"
+           "  output \"coverage\" \"null\" \"v\"\n"
+           "  focal 1 aperture 1 aspect 1.3333333 resolution 640 480\nend camera\n"
+           "instance \"cam_i\" \"cam\" transform 1 0 0 0 0 1 0 0 0 0 1 0 0 -0.2 -2.6 1 end "
+           "instance\n"
+           "object \"blob\" tag 2 file \"" +
+           mesh +
+           "\" end object\n"
+           "instance \"blob_i\" \"blob\" material \"red\" end instance\n"
+           "object \"floor\" tag 1 group -20 -1.1 20  20 -1.1 20  20 -1.1 -20  -20 -1.1 -20 "
+           "v 0 v 1 v 2 v 3 c 0 1 2 3 end group end object\n"
+           "instance \"floor_i\" \"floor\" material \"grey\" end instance\n"
+           "instgroup \"root\" \"cam_i\" \"key_i\" \"blob_i\" \"floor_i\" end instgroup\n"
+           "render \"root\" \"cam_i\" \"opt\"\n";
+}
+
+struct Errors {
+    double rgba_rmse = 0, z_rel = 0, n_deg = 0, label_rate = 0, coverage = 0;
+};
+
+Errors compare(const fbtrace::fb::FrameBufferSet& a, const fbtrace::fb::FrameBufferSet& r) {
+    Errors e;
+    const auto& ca = a.find(BufferId::kRgba, Interp::kInterpolate)->f;
+    const auto& cr = r.find(BufferId::kRgba, Interp::kInterpolate)->f;
+    double s = 0;
+    for (std::size_t i = 0; i < ca.size(); ++i)
+        s += (ca[i] - cr[i]) * double(ca[i] - cr[i]);
+    e.rgba_rmse = std::sqrt(s / ca.size());
+    const auto& za = a.find(BufferId::kZ, Interp::kLast)->f;
+    const auto& zr = r.find(BufferId::kZ, Interp::kLast)->f;
+    const auto& na = a.find(BufferId::kN, Interp::kInterpolate)->f;
+    const auto& nr = r.find(BufferId::kN, Interp::kInterpolate)->f;
+    const auto& ta = a.find(BufferId::kTag, Interp::kLast)->u;
+    const auto& tr = r.find(BufferId::kTag, Interp::kLast)->u;
+    const auto& va = a.find(BufferId::kCoverage, Interp::kLast)->f;
+    const auto& vr = r.find(BufferId::kCoverage, Interp::kLast)->f;
+    double zs = 0, ns = 0, vs = 0;
+    std::size_t zn = 0, nn = 0, mismatches = 0;
+    for (std::size_t p = 0; p < za.size(); ++p) {
+        if (za[p] > 0 && zr[p] > 0) {
+            zs += std::fabs(za[p] - zr[p]) / zr[p];
+            ++zn;
+        }
+        const float* x = &na[3 * p];
+        const float* y = &nr[3 * p];
+        const double lx = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        const double ly = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
+        if (lx > 0 && ly > 0) {
+            const double c =
+                std::clamp((x[0] * y[0] + x[1] * y[1] + x[2] * y[2]) / (lx * ly), -1.0, 1.0);
+            ns += std::acos(c) * 180 / 3.14159265358979323846;
+            ++nn;
+        }
+        mismatches += ta[p] != tr[p];
+        vs += std::fabs(va[p] - vr[p]);
+    }
+    e.z_rel = zn ? zs / zn : 0;
+    e.n_deg = nn ? ns / nn : 0;
+    e.label_rate = double(mismatches) / za.size();
+    e.coverage = vs / za.size();
+    return e;
+}
+
+struct Row {
+    std::string scene, filter, family;
+    int min, max;
+    double seconds, spp;
+    Errors e;
+};
+
+bool render(const fs::path& scene, int min, int max, int repeats,
+            fbtrace::render::SessionReport& out) {
+    for (int r = 0; r < repeats; ++r) {
+        fbtrace::render::SessionOptions options;
+        options.samples = {min, max};
+        options.keep_buffers = true;
+        Diagnostics diags;
+        fbtrace::render::SessionReport report;
+        if (fbtrace::render::run_session(scene, options, diags, &report) !=
+            fbtrace::render::ExitCode::kOk) {
+            std::fprintf(stderr, "%s", diags.format().c_str());
+            return false;
+        }
+        if (r == 0 || report.frames[0].stats.seconds < out.frames[0].stats.seconds)
+            out = std::move(report);
+    }
+    return true;
+}
+
+// Least-squares slope of log(y) against log(x).
+double slope(const std::vector<double>& x, const std::vector<double>& y) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const double n = static_cast<double>(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        const double lx = std::log(x[i]), ly = std::log(std::max(y[i], 1e-12));
+        sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
+    }
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    fs::path dir = fs::temp_directory_path() / "fbtrace-speed";
+    fs::path out = "speed-vs-error";
+    bool quick = false;
+    int repeats = 2;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--dir" && i + 1 < argc)
+            dir = argv[++i];
+        else if (a == "--out" && i + 1 < argc)
+            out = argv[++i];
+        else if (a == "--quick")
+            quick = true, repeats = 1;
+        else {
+            std::fprintf(stderr,
+                         "usage: fbspeed [--dir DIR] [--out PREFIX] [--quick]\n"
+                         "  writes PREFIX.md (report), PREFIX.csv and PREFIX.gnuplot\n");
+            return 2;
+        }
+    }
+    fs::create_directories(dir);
+    struct Bench {
+        const char* name;
+        std::size_t triangles;
+    };
+    std::vector<Bench> benches = {{"100k", 100000}};
+    if (!quick) benches.push_back({"1M", 1000000});
+    const std::vector<std::string> filters =
+        quick ? std::vector<std::string>{"box 1 1", "gauss 3 3"}
+              : std::vector<std::string>{"box 1 1", "triangle 2 2", "gauss 3 3", "mitchell 4 4",
+                                         "lanczos 4 4"};
+    std::vector<std::pair<int, int>> fixed, adaptive;
+    for (int k = -2; k <= 3; ++k)
+        fixed.push_back({k, k});
+    for (int k = 0; k <= 3; ++k)
+        adaptive.push_back({k - 2, k});
+    // The reference must lie above every setting measured (quick: up to samples 2 2).
+    const int reference_level = 4;
+    if (quick) fixed.pop_back(), adaptive.pop_back();
+
+    std::vector<Row> rows;
+    for (const Bench& b : benches) {
+        const fs::path mesh = dir / ("blob" + std::string(b.name) + ".obj");
+        std::size_t written = 0;
+        std::string error;
+        if (!fs::exists(mesh) &&
+            !fbtrace::tools::write_blob_obj(mesh, b.triangles, written, error)) {
+            std::fprintf(stderr, "fbspeed: %s\n", error.c_str());
+            return 1;
+        }
+        for (const std::string& filter : filters) {
+            const fs::path scene = dir / ("speed" + std::string(b.name) + ".mi");
+            std::ofstream(scene) << scene_text(mesh.filename().string(), filter);
+            fbtrace::render::SessionReport reference;
+            std::fprintf(stderr, "fbspeed: %s, filter %s: reference (samples %d %d)\n", b.name,
+                         filter.c_str(), reference_level, reference_level);
+            if (!render(scene, reference_level, reference_level, 1, reference)) return 1;
+            for (const auto& [family, settings] :
+                 {std::pair{"fixed", fixed}, std::pair{"adaptive", adaptive}}) {
+                for (const auto& [lo, hi] : settings) {
+                    fbtrace::render::SessionReport report;
+                    if (!render(scene, lo, hi, repeats, report)) return 1;
+                    const auto& f = report.frames[0];
+                    Row row{b.name,
+                            filter.substr(0, filter.find(' ')),
+                            family,
+                            lo,
+                            hi,
+                            f.stats.seconds,
+                            double(f.stats.final_samples) / (double(f.width) * f.height),
+                            {}};
+                    row.e = compare(f.buffers, reference.frames[0].buffers);
+                    rows.push_back(row);
+                    std::fprintf(stderr, "  samples %2d %2d  %.3f s  rgba rmse %.5f\n", lo, hi,
+                                 row.seconds, row.e.rgba_rmse);
+                }
+            }
+        }
+    }
+
+    // CSV and gnuplot script (one curve per scene, filter and family).
+    {
+        std::ofstream csv(out.string() + ".csv");
+        csv << "scene,filter,family,min,max,seconds,spp,rgba_rmse,z_rel,n_deg,label_rate,"
+               "coverage\n";
+        for (const Row& r : rows)
+            csv << r.scene << ',' << r.filter << ',' << r.family << ',' << r.min << ',' << r.max
+                << ',' << r.seconds << ',' << r.spp << ',' << r.e.rgba_rmse << ',' << r.e.z_rel
+                << ',' << r.e.n_deg << ',' << r.e.label_rate << ',' << r.e.coverage << '\n';
+        std::ofstream gp(out.string() + ".gnuplot");
+        gp << "set terminal pngcairo size 1100,520 font ',10'\nset output '"
+           << out.filename().string()
+           << ".png'\nset datafile separator ','\nset logscale xy\nset grid\n"
+              "set xlabel 'render time (s)'\nset ylabel 'rgba RMSE against samples "
+           << reference_level << " " << reference_level
+           << "'\nset key outside right\nset multiplot layout 1," << benches.size() << "\n";
+        for (const Bench& b : benches) {
+            gp << "set title 'bench " << b.name << " (640x480, lit, every buffer)'\nplot ";
+            bool first = true;
+            for (const std::string& filter : filters)
+                for (const char* family : {"fixed", "adaptive"}) {
+                    const std::string f = filter.substr(0, filter.find(' '));
+                    gp << (first ? "" : ", \\\n     ") << "'" << out.filename().string()
+                       << ".csv' using ((strcol(1) eq '" << b.name << "' && strcol(2) eq '" << f
+                       << "' && strcol(3) eq '" << family << "') ? $6 : NaN):8 with linespoints "
+                       << (std::string(family) == "fixed" ? "dt 1" : "dt 2") << " title '" << f
+                       << " " << family << "'";
+                    first = false;
+                }
+            gp << "\n";
+        }
+        gp << "unset multiplot\n";
+    }
+
+    // The report.
+    std::ostringstream md;
+    md << "| scene | filter | family | samples | spp | time s | rgba RMSE | z rel. err | n err ° | "
+          "label mismatch | coverage err |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    char line[512];
+    for (const Row& r : rows) {
+        std::snprintf(line, sizeof line,
+                      "| %s | %s | %s | %d %d | %.3g | %.4f | %.5f | %.2e | %.3f | %.4f | %.5f |\n",
+                      r.scene.c_str(), r.filter.c_str(), r.family.c_str(), r.min, r.max, r.spp,
+                      r.seconds, r.e.rgba_rmse, r.e.z_rel, r.e.n_deg, r.e.label_rate, r.e.coverage);
+        md << line;
+    }
+    md << "\n### Convergence slopes (fixed settings, levels 0–3: error against samples per "
+          "pixel)\n\n"
+          "| scene | filter | rgba RMSE | coverage err | label mismatch | against time (rgba) |\n"
+          "|---|---|---|---|---|---|\n";
+    for (const Bench& b : benches)
+        for (const std::string& filter : filters) {
+            const std::string f = filter.substr(0, filter.find(' '));
+            std::vector<double> spp, t, rgba, cov, lab;
+            for (const Row& r : rows)
+                if (r.scene == b.name && r.filter == f && r.family == std::string("fixed") &&
+                    r.min >= 0 && r.e.rgba_rmse > 0) {
+                    spp.push_back(r.spp), t.push_back(r.seconds), rgba.push_back(r.e.rgba_rmse);
+                    cov.push_back(r.e.coverage), lab.push_back(r.e.label_rate);
+                }
+            std::snprintf(line, sizeof line, "| %s | %s | %.2f | %.2f | %.2f | %.2f |\n", b.name,
+                          f.c_str(), slope(spp, rgba), slope(spp, cov), slope(spp, lab),
+                          slope(t, rgba));
+            md << line;
+        }
+    md << "\n### Best setting per time budget (lowest rgba RMSE within the budget)\n\n"
+          "| scene | budget s | best setting | time s | rgba RMSE |\n|---|---|---|---|---|\n";
+    for (const Bench& b : benches)
+        for (double budget : {0.03, 0.1, 0.3, 1.0, 3.0}) {
+            const Row* best = nullptr;
+            for (const Row& r : rows)
+                if (r.scene == b.name && r.seconds <= budget &&
+                    (!best || r.e.rgba_rmse < best->e.rgba_rmse))
+                    best = &r;
+            if (!best) continue;
+            std::snprintf(line, sizeof line,
+                          "| %s | %.2f | %s, %s, samples %d %d | %.3f | %.4f |\n", b.name, budget,
+                          best->filter.c_str(), best->family.c_str(), best->min, best->max,
+                          best->seconds, best->e.rgba_rmse);
+            md << line;
+        }
+    std::ofstream(out.string() + ".md") << md.str();
+    std::printf("%s", md.str().c_str());
+    return 0;
+}

@@ -1,0 +1,112 @@
+// Image files for the companion tools.
+#include "tools/image_io.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "output/byte_sink.h"
+
+namespace fbtrace::tools {
+namespace {
+
+using fb::Precision;
+using fb::Semantic;
+
+// Semantics that hold the same kind of data (colour with or without alpha count as one).
+int kind(Semantic s) {
+    switch (s) {
+        case Semantic::kColorAlpha:
+        case Semantic::kColor:
+        case Semantic::kRgbe:
+            return 0;
+        case Semantic::kAlpha:
+        case Semantic::kIntensity:
+            return 1;
+        default:
+            return 2 + static_cast<int>(s);
+    }
+}
+
+// Does a value of precision `from` survive a round trip through `to`?
+bool keeps(Precision from, Precision to) {
+    if (from == to) return true;
+    switch (from) {
+        case Precision::k8:
+            return true;  // 16-bit, half and float all hold 8-bit values
+        case Precision::k16:
+            return to == Precision::kFloat;
+        case Precision::kHalf:
+            return to == Precision::kFloat;
+        case Precision::kFloat:
+            return false;
+    }
+    return false;
+}
+
+}  // namespace
+
+const output::FormatDesc* format_for_path(const std::filesystem::path& path) {
+    std::string ext = path.extension().string();
+    if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+    for (const output::FormatDesc& f : output::formats())
+        for (std::string_view e : f.extensions)
+            if (e == ext) return &f;
+    return nullptr;
+}
+
+std::optional<LoadedImage> load_image(const std::filesystem::path& path, std::string& error) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        error = path.string() + ": cannot open: " + std::strerror(errno);
+        return std::nullopt;
+    }
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+    const output::FormatDesc* f = output::detect_format(bytes, path.string());
+    if (!f || !f->read) {
+        error = path.string() + ": not a file of a format fbtrace reads";
+        return std::nullopt;
+    }
+    auto image = f->read(bytes, path.string(), error);
+    if (!image) return std::nullopt;
+    return LoadedImage{std::move(*image), f};
+}
+
+bool save_image(const std::filesystem::path& path, const output::FormatDesc& format,
+                const fb::TypedImage& image, const output::WriteOptions& options,
+                std::string& error) {
+    output::ByteSink sink;
+    if (!sink.open_file(path) || !format.write(image, options, sink) || !sink.ok() ||
+        !sink.commit()) {
+        error = sink.error().empty() ? path.string() + ": write failed" : sink.error();
+        sink.abandon();
+        return false;
+    }
+    return true;
+}
+
+std::optional<fb::DataTypeId> best_type(const output::FormatDesc& format, fb::DataTypeId from) {
+    if (output::accepts(format, from)) return from;
+    const fb::DataTypeDesc& f = fb::data_type(from);
+    std::optional<fb::DataTypeId> best_keeping, most_precise;
+    for (fb::DataTypeId t : format.types) {
+        const fb::DataTypeDesc& d = fb::data_type(t);
+        if (kind(d.semantic) != kind(f.semantic)) continue;
+        // Prefer the same component count (alpha kept), then precision.
+        auto better = [&](std::optional<fb::DataTypeId> cur, bool by_small) {
+            if (!cur) return true;
+            const fb::DataTypeDesc& c = fb::data_type(*cur);
+            const bool same_now = d.components == f.components,
+                       same_cur = c.components == f.components;
+            if (same_now != same_cur) return same_now;
+            return by_small ? d.precision < c.precision : d.precision > c.precision;
+        };
+        if (keeps(f.precision, d.precision) && better(best_keeping, true)) best_keeping = t;
+        if (better(most_precise, false)) most_precise = t;
+    }
+    return best_keeping ? best_keeping : most_precise;
+}
+
+}  // namespace fbtrace::tools
