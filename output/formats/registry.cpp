@@ -5,9 +5,16 @@
 #include <climits>
 #include <filesystem>
 
+#include "output/formats/alias_pix.h"
+#include "output/formats/catia_picture.h"
 #include "output/formats/format.h"
+#include "output/formats/maya_iff.h"
 #include "output/formats/mi_image.h"
 #include "output/formats/null_format.h"
+#include "output/formats/quantel.h"
+#include "output/formats/rla.h"
+#include "output/formats/sgi.h"
+#include "output/formats/softimage_pic.h"
 
 namespace fbtrace::output {
 namespace {
@@ -28,6 +35,99 @@ std::vector<T> every_type() {
 // formats that are implemented are listed.
 const std::vector<FormatDesc>& table() {
     static const std::vector<FormatDesc> kFormats = {
+        {"rla",
+         {"rla"},
+         {T::kRgba, T::kRgba16},
+         "RLE",
+         "8-bit or 16-bit Utah/Wavefront color, type A",
+         kRlaMaxDimension,
+         write_rla,
+         read_rla,
+         sniff_rla},
+        {"rlb",
+         {"rlb"},
+         {T::kRgba},
+         "RLE",
+         "Utah/Wavefront color, type B",
+         kRlaMaxDimension,
+         write_rlb,
+         read_rla,
+         sniff_rlb},
+        {"pic",
+         {"pic"},
+         {T::kRgba},
+         "RLE",
+         "Softimage color",
+         kPicMaxDimension,
+         write_pic,
+         read_pic,
+         sniff_pic},
+        // Headerless: read with the size of the .pic of the same name beside it.
+        {"Zpic",
+         {"zpic"},
+         {T::kZ},
+         "--",
+         "Softimage depth map (read with the .pic beside it)",
+         kPicMaxDimension,
+         write_zpic,
+         read_zpic,
+         sniff_zpic},
+        {"alias",
+         {"pix", "als"},
+         {T::kRgb},
+         "RLE",
+         "Alias color",
+         kAliasMaxDimension,
+         write_alias_pix,
+         read_alias_pix,
+         sniff_alias_pix},
+        {"rgb",
+         {"rgb", "rgba", "sgi", "bw"},
+         {T::kRgba, T::kRgb, T::kRgba16, T::kRgb16},
+         "RLE",
+         "Silicon Graphics 8-bit or 16-bit RGBA or RGB color",
+         kSgiMaxDimension,
+         write_sgi,
+         read_sgi,
+         sniff_sgi},
+        {"iff",
+         {"iff"},
+         {T::kRgb, T::kRgba, T::kRgb16, T::kRgba16},
+         "RLE",
+         "Alias|Wavefront Maya 8-bit or 16-bit RGB or RGBA image",
+         kIffMaxDimension,
+         write_maya_iff,
+         read_maya_iff,
+         sniff_maya_iff},
+        // No published layout: writing refuses with the reason (docs/formats-legacy.md).
+        {"picture",
+         {},
+         {T::kRgb},
+         "RLE",
+         "Dassault Systemes CATIA PICTURE (refused: no published layout)",
+         INT_MAX,
+         write_catia_picture,
+         nullptr,
+         nullptr},
+        // Headerless frames of one size; the reader tells PAL and NTSC apart by the file size.
+        {"qntpal",
+         {"qntpal", "yuv"},
+         {T::kRgb},
+         "YUV",
+         "Abekas/Quantel, PAL (720x576)",
+         kQuantelWidth,
+         write_qntpal,
+         read_quantel,
+         sniff_quantel},
+        {"qntntsc",
+         {"qntntsc"},
+         {T::kRgb},
+         "YUV",
+         "Abekas/Quantel, NTSC (720x486)",
+         kQuantelWidth,
+         write_qntntsc,
+         read_quantel,
+         sniff_quantel},
         {"ct",
          {"ct"},
          {T::kRgba, T::kRgba16, T::kRgbaFp},

@@ -134,13 +134,15 @@ TEST(MiImage, GoldenBytes) {
     }
 }
 
-TEST(MiImage, GoldensCoverEveryPairOfTheRegistry) {
+TEST(MiImage, GoldensCoverEveryPairOfTheMentalImagesFormats) {
     std::set<std::pair<std::string_view, T>> covered;
     for (const Golden& g : goldens())
         covered.insert({g.format, g.image.type});
+    const std::set<std::string_view> mi = {"ct", "st", "vt", "wt",  "zt",
+                                           "nt", "mt", "tt", "bit", "ht"};
     for (const FormatDesc& f : formats())
         for (T t : f.types)
-            if (f.read) {
+            if (f.read && mi.count(f.keyword)) {
                 EXPECT_TRUE(covered.count({f.keyword, t}))
                     << f.keyword << " " << fb::data_type(t).name;
             }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "tests/support/test_support.h"
@@ -19,6 +20,25 @@ fb::DataTypeId read_back_type(fb::DataTypeId written) {
     return written == T::kCoverage ? T::kAFp : written;
 }
 
+/// The one frame size of a format that holds only one (Quantel), or {0, 0}.
+std::pair<int, int> fixed_size(std::string_view keyword) {
+    if (keyword == "qntpal") return {720, 576};
+    if (keyword == "qntntsc") return {720, 486};
+    return {0, 0};
+}
+
+/// A smooth image for lossy formats: gradients that 4:2:2 chroma keeps to within a level.
+fb::TypedImage gradient(fb::DataTypeId type, int w, int h) {
+    fb::TypedImage im;
+    im.allocate(type, w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < im.components(); ++c)
+                im.set_uint(x, y, c,
+                            static_cast<std::uint32_t>((x / 4 + y / 3 + 60 * c) % 200 + 20));
+    return im;
+}
+
 std::vector<std::uint8_t> write_to_memory(const FormatDesc& f, const fb::TypedImage& im) {
     ByteSink sink;
     EXPECT_TRUE(f.write(im, {}, sink)) << f.keyword << ": " << sink.error();
@@ -29,8 +49,10 @@ TEST(Registry, ListsTheImplementedFormatsInSeedOrder) {
     std::vector<std::string_view> keywords;
     for (const FormatDesc& f : formats())
         keywords.push_back(f.keyword);
-    EXPECT_EQ(keywords, (std::vector<std::string_view>{"ct", "st", "vt", "wt", "zt", "nt", "mt",
-                                                       "tt", "bit", "ht", "null"}));
+    EXPECT_EQ(keywords, (std::vector<std::string_view>{
+                            "rla",     "rlb",    "pic",     "Zpic", "alias", "rgb", "iff",
+                            "picture", "qntpal", "qntntsc", "ct",   "st",    "vt",  "wt",
+                            "zt",      "nt",     "mt",      "tt",   "bit",   "ht",  "null"}));
 }
 
 TEST(Registry, EveryRowIsWellFormed) {
@@ -87,23 +109,35 @@ TEST(Registry, FormatTable) {
     EXPECT_NE(table.find("null, deleted on close, write only"), std::string::npos);
 }
 
-// Every pair of the registry: write, detect, read back, same typed image.
+// Every pair of the registry: write, detect, read back, same typed image. Files go to disk: a
+// Zpic is read with the size of the .pic of the same name beside it. Quantel frames have one
+// size and are lossy (4:2:2 Y'CbCr): a gradient comes back within 2 levels on average.
 TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
-    const std::pair<int, int> sizes[] = {{1, 1}, {3, 5}, {257, 3}};
+    const std::vector<std::pair<int, int>> sizes = {{1, 1}, {3, 5}, {257, 3}};
     int pairs = 0;
     for (const FormatDesc& f : formats()) {
         if (!f.read) continue;
+        const std::pair<int, int> fixed = fixed_size(f.keyword);
+        const bool lossy = fixed.first != 0;
         for (T t : f.types) {
-            for (auto [w, h] : sizes) {
+            for (auto [w, h] : lossy ? std::vector<std::pair<int, int>>{fixed} : sizes) {
                 std::string trace(f.keyword);
                 trace += ' ';
                 trace += fb::data_type(t).name;
                 trace += ' ' + std::to_string(w) + 'x' + std::to_string(h);
                 SCOPED_TRACE(trace);
-                const fb::TypedImage im = test::sample_image(t, w, h, static_cast<unsigned>(w * h));
+                const fb::TypedImage im =
+                    lossy ? gradient(t, w, h)
+                          : test::sample_image(t, w, h, static_cast<unsigned>(w * h));
                 const std::vector<std::uint8_t> bytes = write_to_memory(f, im);
-                std::string path = "image.";
-                path += f.extensions.front();
+                test::TempDir dir;
+                const std::string path = (dir / ("image." + std::string(f.extensions.front())));
+                test::write_text(path, std::string(bytes.begin(), bytes.end()));
+                if (f.keyword == "Zpic") {
+                    const std::vector<std::uint8_t> pic =
+                        write_to_memory(*find_format("pic"), test::sample_image(T::kRgba, w, h));
+                    test::write_text(dir / "image.pic", std::string(pic.begin(), pic.end()));
+                }
                 EXPECT_EQ(detect_format(bytes, path), &f);
                 std::string error;
                 const std::optional<fb::TypedImage> back = f.read(bytes, path, error);
@@ -111,12 +145,22 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
                 EXPECT_EQ(back->type, read_back_type(t));
                 EXPECT_EQ(back->width, w);
                 EXPECT_EQ(back->height, h);
-                EXPECT_EQ(back->bytes, im.bytes);
+                if (!lossy) {
+                    EXPECT_EQ(back->bytes, im.bytes);
+                    continue;
+                }
+                ASSERT_EQ(back->bytes.size(), im.bytes.size());
+                double error_sum = 0;
+                for (std::size_t i = 0; i < im.bytes.size(); ++i)
+                    error_sum += std::abs(int{back->bytes[i]} - int{im.bytes[i]});
+                EXPECT_LE(error_sum / static_cast<double>(im.bytes.size()), 2.0);
             }
             ++pairs;
         }
     }
-    EXPECT_EQ(pairs, 15);  // ct 3, st 4, vt, wt, zt, nt, mt, tt, bit, ht
+    // rla 2, rlb, pic, Zpic, alias, rgb 4, iff 4, qntpal, qntntsc; ct 3, st 4, vt, wt, zt, nt,
+    // mt, tt, bit, ht (picture has no reader).
+    EXPECT_EQ(pairs, 31);
 }
 
 TEST(Registry, WritesThroughAFileSink) {

@@ -101,8 +101,8 @@ TEST(Validate, ExplicitTypesAndUserBuffers) {
 
 TEST(Validate, ErrorMessages) {
     EXPECT_EQ(error_of({file("", "xyz", "f")}),
-              "a.mi:3:5: error: unknown format \"xyz\" (known: ct, st, vt, wt, zt, nt, mt, tt, "
-              "bit, ht, null)\n");
+              "a.mi:3:5: error: unknown format \"xyz\" (known: rla, rlb, pic, Zpic, alias, rgb, "
+              "iff, picture, qntpal, qntntsc, ct, st, vt, wt, zt, nt, mt, tt, bit, ht, null)\n");
     EXPECT_EQ(error_of({file("rgba", "zt", "f.zt")}),
               "a.mi:3:5: error: \"zt\" does not accept type \"rgba\" (accepted: z)\n");
     EXPECT_EQ(error_of({file("rgb", "ct", "f.ct")}),

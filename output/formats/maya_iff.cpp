@@ -1,0 +1,339 @@
+// Maya IFF (`iff`: rgb, rgba, rgb_16, rgba_16), tiled and run-length coded, and a reader.
+//
+// Format reference: Autodesk, "Maya Image File Format — IFF" (Maya developer documentation:
+// IFF-85 with 4-byte alignment, the CIMG form, TBHD, tiled TBMP); layout facts in FORMATS.md
+// "Maya IFF". Big-endian; every chunk is an id, a u32 size and the data padded to 4 bytes.
+//
+//   chunk                  offset in data  size  field            value written
+//   FOR4 … CIMG            (the whole file: a form of type CIMG)
+//     TBHD (24 bytes)      0               4     width
+//                          4               4     height
+//                          8               2     prnum            1
+//                          10              2     prden            1
+//                          12              4     flags            1 (RGB) | 2 (alpha); 4 (Z)
+//                          16              2     bytes            0 (8-bit) or 1 (16-bit)
+//                          18              2     tiles            number of RGBA chunks
+//                          20              4     compression      1 (RLE; 0 is read too)
+//     FOR4 … TBMP          (the tiles)
+//       RGBA               0               8     x1, y1, x2, y2   u16, inclusive, y from the bottom
+//                          8               ...   the tile's data
+//
+// Tiles are 64 x 64 pixels (smaller at the right and top edges), written from the bottom row of
+// tiles up, left to right. Run-length tile data: one plane per channel byte, planes in reverse
+// channel order (A, B, G, R); for 16-bit all high-byte planes first, then the low bytes. Each
+// plane lists the tile's pixels row by row from its bottom row, run-length coded as a whole:
+// a header byte h, count (h & 0x7F) + 1; high bit set: one byte repeated count times; clear:
+// count bytes as they are. A tile whose coding is not smaller than its raw size is stored raw
+// (readers tell them apart by the size): pixels in the same order, each A, B, G, R (reverse
+// order), 16-bit values high byte first.
+#include "output/formats/maya_iff.h"
+
+#include <cstring>
+#include <vector>
+
+#include "output/formats/format_io.h"
+#include "output/formats/rle.h"
+
+namespace fbtrace::output {
+namespace {
+
+using fb::DataTypeId;
+
+constexpr int kTile = 64;
+constexpr std::size_t kMaxPacket = 128;
+constexpr std::uint32_t kFlagRgb = 1, kFlagAlpha = 2;
+constexpr std::size_t kTbhdSize = 24;
+
+/// How a tile's pixels are stored: channels and bytes per channel.
+struct Layout {
+    int channels;
+    int bytes;
+
+    /// Plane `p` of the run-length data: the component it belongs to and its bit shift.
+    std::pair<int, int> plane(int p) const {
+        const int c = channels - 1 - p % channels;
+        return {c, bytes == 2 && p < channels ? 8 : 0};
+    }
+    int planes() const { return channels * bytes; }
+};
+
+/// A tile's rectangle, inclusive, y from the bottom.
+struct Tile {
+    int x1, y1, x2, y2;
+    std::size_t pixels() const {
+        return static_cast<std::size_t>(x2 - x1 + 1) * static_cast<std::size_t>(y2 - y1 + 1);
+    }
+};
+
+void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
+    for (int s = 24; s >= 0; s -= 8)
+        out.push_back(static_cast<std::uint8_t>(v >> s));
+}
+
+void put_u16(std::vector<std::uint8_t>& out, std::uint32_t v) {
+    out.push_back(static_cast<std::uint8_t>(v >> 8));
+    out.push_back(static_cast<std::uint8_t>(v));
+}
+
+void put_id(std::vector<std::uint8_t>& out, const char* id) {
+    out.insert(out.end(), id, id + 4);
+}
+
+/// The data of one RGBA chunk: coordinates, then run-length planes or raw pixels.
+void encode_tile(const fb::TypedImage& image, const Layout& l, const Tile& t,
+                 std::vector<RlePacket>& packets, std::vector<std::uint8_t>& plane,
+                 std::vector<std::uint8_t>& out) {
+    out.clear();
+    for (int v : {t.x1, t.y1, t.x2, t.y2})
+        put_u16(out, static_cast<std::uint32_t>(v));
+    const std::size_t raw = t.pixels() * static_cast<std::size_t>(l.planes());
+    for (int p = 0; p < l.planes(); ++p) {
+        const auto [c, shift] = l.plane(p);
+        plane.clear();
+        for (int y = t.y1; y <= t.y2; ++y)
+            for (int x = t.x1; x <= t.x2; ++x)
+                plane.push_back(static_cast<std::uint8_t>(image.uint_at(x, y, c) >> shift));
+        plan_rle(
+            plane.size(), kMaxPacket, kMaxPacket,
+            [&](std::size_t i, std::size_t j) { return plane[i] == plane[j]; }, packets);
+        for (const RlePacket& k : packets) {
+            out.push_back(static_cast<std::uint8_t>((k.run ? 0x80u : 0u) | (k.length - 1)));
+            if (k.run)
+                out.push_back(plane[k.start]);
+            else
+                out.insert(out.end(), plane.begin() + static_cast<std::ptrdiff_t>(k.start),
+                           plane.begin() + static_cast<std::ptrdiff_t>(k.start + k.length));
+        }
+        if (out.size() - 8 >= raw) break;
+    }
+    if (out.size() - 8 < raw) return;
+    out.resize(8);
+    for (int y = t.y1; y <= t.y2; ++y)
+        for (int x = t.x1; x <= t.x2; ++x)
+            for (int c = l.channels - 1; c >= 0; --c) {
+                const std::uint32_t v = image.uint_at(x, y, c);
+                if (l.bytes == 2)
+                    put_u16(out, v);
+                else
+                    out.push_back(static_cast<std::uint8_t>(v));
+            }
+}
+
+/// Stores byte `v` of plane `p` at pixel `i` of tile `t` (row by row from its bottom row).
+void store_plane_byte(fb::TypedImage& image, const Layout& l, const Tile& t, int p, std::size_t i,
+                      std::uint8_t v) {
+    const auto [c, shift] = l.plane(p);
+    const int tw = t.x2 - t.x1 + 1;
+    const int x = t.x1 + static_cast<int>(i % static_cast<std::size_t>(tw));
+    const int y = t.y1 + static_cast<int>(i / static_cast<std::size_t>(tw));
+    const std::uint32_t old = image.uint_at(x, y, c);
+    const std::uint32_t mask = 0xffu << shift;
+    image.set_uint(x, y, c, (old & ~mask) | static_cast<std::uint32_t>(v) << shift);
+}
+
+/// Decodes the data of one RGBA chunk, bytes [at, end).
+bool decode_tile(const ByteReader& in, std::size_t at, std::size_t end, const Layout& l,
+                 bool compressed, const Tile& t, int index, fb::TypedImage& image) {
+    const std::size_t n = t.pixels();
+    const std::size_t raw = n * static_cast<std::size_t>(l.planes());
+    if (!compressed) {
+        if (end - at < raw)
+            return in.fail(at, cat("tile ", index, " holds ", end - at, " bytes, its ", n,
+                                   " raw pixels need ", raw));
+        const int tw = t.x2 - t.x1 + 1;
+        for (std::size_t i = 0; i < n; ++i)
+            for (int c = l.channels - 1; c >= 0; --c) {
+                const int x = t.x1 + static_cast<int>(i % static_cast<std::size_t>(tw));
+                const int y = t.y1 + static_cast<int>(i / static_cast<std::size_t>(tw));
+                image.set_uint(x, y, c, l.bytes == 2 ? in.u16_be(at) : in.u8(at));
+                at += static_cast<std::size_t>(l.bytes);
+            }
+        return true;
+    }
+    for (int p = 0; p < l.planes(); ++p)
+        for (std::size_t i = 0; i < n;) {
+            if (at >= end)
+                return in.fail(at, cat("tile ", index, " ends in plane ", p, " after ", i, " of ",
+                                       n, " pixels"));
+            const std::uint8_t h = in.u8(at++);
+            const std::size_t count = (h & 0x7fu) + 1u;
+            const bool run = (h & 0x80u) != 0;
+            if (count > n - i)
+                return in.fail(at - 1, cat("tile ", index, " plane ", p, ": a packet of ", count,
+                                           " bytes at pixel ", i, " passes the tile's ", n));
+            const std::size_t data = run ? 1 : count;
+            if (data > end - at)
+                return in.fail(at, cat("tile ", index, " plane ", p, ": a packet needs ", data,
+                                       " bytes, the chunk has ", end - at, " left"));
+            for (std::size_t k = 0; k < count; ++k, ++i)
+                store_plane_byte(image, l, t, p, i, in.u8(run ? at : at + k));
+            at += data;
+        }
+    return true;
+}
+
+/// The header fields the reader needs.
+struct Header {
+    int width = 0, height = 0;
+    Layout layout{0, 0};
+    std::uint32_t tiles = 0;
+    bool rle = false;
+};
+
+std::optional<Header> read_tbhd(const ByteReader& in, std::size_t at, std::size_t size) {
+    if (size < kTbhdSize) return in.fail(at, cat("TBHD of ", size, " bytes, it needs 24"));
+    Header h;
+    const std::uint32_t width = in.u32_be(at), height = in.u32_be(at + 4);
+    const std::uint32_t flags = in.u32_be(at + 12);
+    const int bytes = in.u16_be(at + 16);
+    const std::uint32_t compression = in.u32_be(at + 20);
+    if ((flags & kFlagRgb) == 0)
+        return in.fail(at + 12, cat("flags ", flags,
+                                    " name no RGB channels (only RGB images "
+                                    "are read)"));
+    if (bytes > 1) return in.fail(at + 16, cat("unknown channel size ", bytes, " (0 or 1)"));
+    if (compression > 1)
+        return in.fail(at + 20, cat("compression ", compression,
+                                    " (QRL, QR4) is not supported (0 none, 1 RLE)"));
+    h.layout = Layout{(flags & kFlagAlpha) ? 4 : 3, bytes + 1};
+    h.tiles = in.u16_be(at + 18);
+    h.rle = compression == 1;
+    if (width > INT32_MAX || height > INT32_MAX)
+        return in.fail(at, cat("image of ", width, " x ", height, " pixels is too large"));
+    h.width = static_cast<int>(width);
+    h.height = static_cast<int>(height);
+    return h;
+}
+
+DataTypeId type_of(const Layout& l) {
+    if (l.bytes == 2) return l.channels == 4 ? DataTypeId::kRgba16 : DataTypeId::kRgb16;
+    return l.channels == 4 ? DataTypeId::kRgba : DataTypeId::kRgb;
+}
+
+bool is_id(const ByteReader& in, std::size_t at, const char* id) {
+    return std::memcmp(in.span(at, 4).data(), id, 4) == 0;
+}
+
+}  // namespace
+
+bool write_maya_iff(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
+    const DataTypeId t = image.type;
+    if (t != DataTypeId::kRgb && t != DataTypeId::kRgba && t != DataTypeId::kRgb16 &&
+        t != DataTypeId::kRgba16)
+        return refuse_type("iff", t, "rgb, rgba, rgb_16, rgba_16", sink);
+    if (!check_write_size(image, "iff", kIffMaxDimension, kIffMaxDimension,
+                          "Maya IFF tiles address 1 to 65535 pixels in each direction", sink))
+        return false;
+    const int columns = (image.width + kTile - 1) / kTile;
+    const int rows = (image.height + kTile - 1) / kTile;
+    const std::size_t tiles = static_cast<std::size_t>(columns) * static_cast<std::size_t>(rows);
+    if (tiles > 0xffff) {
+        sink.fail(cat("cannot write a ", image.width, " x ", image.height,
+                      " image as \"iff\": it needs ", tiles,
+                      " tiles of 64 x 64, the header "
+                      "counts at most 65535"));
+        return false;
+    }
+    const Layout l{image.components(), fb::component_bytes(image.component())};
+    std::vector<std::uint8_t> tbmp, tile, plane;
+    std::vector<RlePacket> packets;
+    put_id(tbmp, "TBMP");
+    for (int ty = 0; ty < rows; ++ty)
+        for (int tx = 0; tx < columns; ++tx) {
+            const Tile r{tx * kTile, ty * kTile, std::min(image.width, (tx + 1) * kTile) - 1,
+                         std::min(image.height, (ty + 1) * kTile) - 1};
+            encode_tile(image, l, r, packets, plane, tile);
+            put_id(tbmp, "RGBA");
+            put_u32(tbmp, static_cast<std::uint32_t>(tile.size()));
+            tbmp.insert(tbmp.end(), tile.begin(), tile.end());
+            tbmp.resize((tbmp.size() + 3) & ~std::size_t{3}, 0);
+            if (tbmp.size() > UINT32_MAX - 64) {
+                sink.fail(
+                    "cannot write the image as \"iff\": its tiles pass the 4 GiB an IFF "
+                    "chunk size holds");
+                return false;
+            }
+        }
+    sink.put_bytes("FOR4", 4);
+    sink.put_u32_be(static_cast<std::uint32_t>(4 + 8 + kTbhdSize + 8 + tbmp.size()));
+    sink.put_bytes("CIMGTBHD", 8);
+    sink.put_u32_be(kTbhdSize);
+    sink.put_u32_be(static_cast<std::uint32_t>(image.width));
+    sink.put_u32_be(static_cast<std::uint32_t>(image.height));
+    sink.put_u16_be(1);
+    sink.put_u16_be(1);
+    sink.put_u32_be(l.channels == 4 ? kFlagRgb | kFlagAlpha : kFlagRgb);
+    sink.put_u16_be(static_cast<std::uint16_t>(l.bytes - 1));
+    sink.put_u16_be(static_cast<std::uint16_t>(tiles));
+    sink.put_u32_be(1);
+    sink.put_bytes("FOR4", 4);
+    sink.put_u32_be(static_cast<std::uint32_t>(tbmp.size()));
+    sink.put_bytes(tbmp);
+    return sink.ok();
+}
+
+std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
+                                            const std::string& path, std::string& error) {
+    const ByteReader in(bytes, path, error);
+    if (!in.has(0, 12)) return in.truncated(0, 12, "the FOR4 CIMG form");
+    if (!is_id(in, 0, "FOR4") || !is_id(in, 8, "CIMG"))
+        return in.fail(0, "not a Maya IFF image: it does not start with FOR4 … CIMG");
+    const std::size_t form_size = in.u32_be(4);
+    if (!in.has(8, form_size)) return in.truncated(8, form_size, "the CIMG form");
+    std::optional<Header> header;
+    fb::TypedImage image;
+    std::uint32_t tiles = 0;
+    // Chunks of the form, and of the TBMP form inside it: [at, end) and the TBMP's end.
+    std::size_t at = 12, end = 8 + form_size, tbmp_end = 0;
+    while (at < end) {
+        if (tbmp_end != 0 && at >= tbmp_end) tbmp_end = 0;
+        if (end - at < 8) return in.fail(at, cat(end - at, " stray bytes at the end of a form"));
+        const std::size_t size = in.u32_be(at + 4);
+        const std::size_t data = at + 8;
+        const std::size_t limit = tbmp_end != 0 ? tbmp_end : end;
+        if (size > limit - data)
+            return in.fail(at + 4,
+                           cat("chunk of ", size, " bytes passes the end of its form at ", limit));
+        const std::size_t next = data + ((size + 3) & ~std::size_t{3});
+        if (is_id(in, at, "TBHD")) {
+            header = read_tbhd(in, data, size);
+            if (!header) return std::nullopt;
+            if (!check_read_size(in, data, header->width, header->height, type_of(header->layout)))
+                return std::nullopt;
+            image.allocate(type_of(header->layout), header->width, header->height);
+        } else if (is_id(in, at, "FOR4") && size >= 4 && is_id(in, data, "TBMP")) {
+            if (!header) return in.fail(at, "tiles (FOR4 TBMP) before the TBHD header");
+            tbmp_end = data + size;
+            at = data + 4;
+            continue;
+        } else if (is_id(in, at, "RGBA") && tbmp_end != 0) {
+            if (size < 8) return in.fail(at + 4, cat("tile chunk of ", size, " bytes"));
+            const Tile t{in.u16_be(data), in.u16_be(data + 2), in.u16_be(data + 4),
+                         in.u16_be(data + 6)};
+            if (t.x1 > t.x2 || t.y1 > t.y2 || t.x2 >= header->width || t.y2 >= header->height)
+                return in.fail(data, cat("tile ", tiles, " (", t.x1, ", ", t.y1, ") to (", t.x2,
+                                         ", ", t.y2, ") lies outside the ", header->width, " x ",
+                                         header->height, " image"));
+            const std::size_t raw = t.pixels() * static_cast<std::size_t>(header->layout.planes());
+            const bool compressed = header->rle && size - 8 < raw;
+            if (!decode_tile(in, data + 8, data + size, header->layout, compressed, t,
+                             static_cast<int>(tiles), image))
+                return std::nullopt;
+            ++tiles;
+        }
+        // Padding may be missing after the last chunk.
+        at = std::min(next, tbmp_end != 0 ? tbmp_end : end);
+    }
+    if (!header) return in.fail(12, "no TBHD header in the CIMG form");
+    if (tiles != header->tiles)
+        return in.fail(in.size(), cat("the header announces ", header->tiles,
+                                      " tiles, the file holds ", tiles));
+    return image;
+}
+
+bool sniff_maya_iff(std::span<const std::uint8_t> head) {
+    return head.size() >= 12 && std::memcmp(head.data(), "FOR4", 4) == 0 &&
+           std::memcmp(head.data() + 8, "CIMG", 4) == 0;
+}
+
+}  // namespace fbtrace::output

@@ -1,0 +1,124 @@
+// Abekas / Quantel YUV frames (`qntpal` 720 x 576, `qntntsc` 720 x 486, rgb), and a reader.
+//
+// Format reference: ITU-R BT.601 (4:2:2 studio-range Y'CbCr, 720 active samples a line) as
+// stored by Abekas A60 and Quantel machines: the raw frame of netpbm's `yuvtoppm` and FFmpeg's
+// `uyvy422`; layout facts in FORMATS.md "Abekas / Quantel".
+//
+//   offset       size     field
+//   0            2·720·H  one frame, no header: rows top to bottom, each 360 pixel pairs
+//                         Cb, Y0, Cr, Y1 (UYVY), one byte each
+//
+// Y = 16 + 219·(0.299 R + 0.587 G + 0.114 B), Cb and Cr = 128 + 224·(scaled B − Y, R − Y), from
+// 0..1 RGB. The chroma of a pair is sited on its left pixel and filtered [1 2 1] / 4 across
+// that pixel and its neighbours (edges repeat). The reader interpolates the chroma of odd
+// pixels from the two pairs around them. Other frame sizes are refused, never scaled.
+#include "output/formats/quantel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "output/formats/format_io.h"
+
+namespace fbtrace::output {
+namespace {
+
+constexpr std::size_t frame_bytes(int height) {
+    return static_cast<std::size_t>(kQuantelWidth) * static_cast<std::size_t>(height) * 2;
+}
+
+std::uint8_t to_byte(double v) {
+    return static_cast<std::uint8_t>(std::clamp(std::floor(v + 0.5), 0.0, 255.0));
+}
+
+bool write_frame(const fb::TypedImage& image, int height, std::string_view keyword,
+                 std::string_view standard, ByteSink& sink) {
+    if (image.type != fb::DataTypeId::kRgb) return refuse_type(keyword, image.type, "rgb", sink);
+    if (image.width != kQuantelWidth || image.height != height) {
+        sink.fail(cat("cannot write a ", image.width, " x ", image.height, " image as ",
+                      in_quotes(keyword), ": a ", standard, " frame is exactly ", kQuantelWidth,
+                      " x ", height, " pixels (render at resolution ", kQuantelWidth, " ", height,
+                      ")"));
+        return false;
+    }
+    if (!check_write_size(image, keyword, kQuantelWidth, height, "", sink)) return false;
+    const std::size_t w = static_cast<std::size_t>(kQuantelWidth);
+    std::vector<double> luma(w), cb(w), cr(w);
+    for (int y = height - 1; y >= 0 && sink.ok(); --y) {
+        for (std::size_t x = 0; x < w; ++x) {
+            const double r = image.uint_at(static_cast<int>(x), y, 0) / 255.0;
+            const double g = image.uint_at(static_cast<int>(x), y, 1) / 255.0;
+            const double b = image.uint_at(static_cast<int>(x), y, 2) / 255.0;
+            const double l = 0.299 * r + 0.587 * g + 0.114 * b;
+            luma[x] = 16.0 + 219.0 * l;
+            cb[x] = 128.0 + 224.0 * (b - l) / 1.772;
+            cr[x] = 128.0 + 224.0 * (r - l) / 1.402;
+        }
+        for (std::size_t x = 0; x < w; x += 2) {
+            const std::size_t left = x == 0 ? 0 : x - 1;
+            const auto filtered = [&](const std::vector<double>& c) {
+                return (c[left] + 2.0 * c[x] + c[x + 1]) / 4.0;
+            };
+            sink.put_u8(to_byte(filtered(cb)));
+            sink.put_u8(to_byte(luma[x]));
+            sink.put_u8(to_byte(filtered(cr)));
+            sink.put_u8(to_byte(luma[x + 1]));
+        }
+    }
+    return sink.ok();
+}
+
+}  // namespace
+
+bool write_qntpal(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
+    return write_frame(image, kQuantelPalHeight, "qntpal", "PAL", sink);
+}
+
+bool write_qntntsc(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
+    return write_frame(image, kQuantelNtscHeight, "qntntsc", "NTSC", sink);
+}
+
+std::optional<fb::TypedImage> read_quantel(std::span<const std::uint8_t> bytes,
+                                           const std::string& path, std::string& error) {
+    const ByteReader in(bytes, path, error);
+    int height = 0;
+    if (bytes.size() == frame_bytes(kQuantelPalHeight)) height = kQuantelPalHeight;
+    if (bytes.size() == frame_bytes(kQuantelNtscHeight)) height = kQuantelNtscHeight;
+    if (height == 0)
+        return in.fail(std::min(bytes.size(), frame_bytes(kQuantelNtscHeight)),
+                       cat("a Quantel frame has ", frame_bytes(kQuantelPalHeight),
+                           " bytes (PAL, 720 x 576) or ", frame_bytes(kQuantelNtscHeight),
+                           " bytes (NTSC, 720 x 486); this file has ", bytes.size()));
+    fb::TypedImage image;
+    image.allocate(fb::DataTypeId::kRgb, kQuantelWidth, height);
+    const std::size_t pairs = static_cast<std::size_t>(kQuantelWidth) / 2;
+    for (int row = 0; row < height; ++row) {
+        const int y = height - 1 - row;
+        const std::size_t line = static_cast<std::size_t>(row) * pairs * 4;
+        for (std::size_t p = 0; p < pairs; ++p) {
+            const std::size_t at = line + 4 * p;
+            const std::size_t next = p + 1 < pairs ? at + 4 : at;
+            for (std::size_t k = 0; k < 2; ++k) {
+                // Even pixels carry their pair's chroma; odd ones lie halfway to the next pair.
+                const double cb = k == 0 ? in.u8(at) : (in.u8(at) + in.u8(next)) / 2.0;
+                const double cr = k == 0 ? in.u8(at + 2) : (in.u8(at + 2) + in.u8(next + 2)) / 2.0;
+                const double l = (in.u8(at + 1 + 2 * k) - 16.0) / 219.0;
+                const double pb = (cb - 128.0) / 224.0, pr = (cr - 128.0) / 224.0;
+                const double r = l + 1.402 * pr;
+                const double b = l + 1.772 * pb;
+                const double g = (l - 0.299 * r - 0.114 * b) / 0.587;
+                const int x = static_cast<int>(2 * p + k);
+                image.set_uint(x, y, 0, to_byte(255.0 * r));
+                image.set_uint(x, y, 1, to_byte(255.0 * g));
+                image.set_uint(x, y, 2, to_byte(255.0 * b));
+            }
+        }
+    }
+    return image;
+}
+
+bool sniff_quantel(std::span<const std::uint8_t>) {
+    return false;
+}
+
+}  // namespace fbtrace::output

@@ -1,0 +1,29 @@
+// Abekas / Quantel YUV frames (`qntpal`, `qntntsc`): writers, reader and sniffer for the
+// registry.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "output/formats/format.h"
+
+namespace fbtrace::output {
+
+/// The one frame size of each standard.
+inline constexpr int kQuantelWidth = 720;
+inline constexpr int kQuantelPalHeight = 576;
+inline constexpr int kQuantelNtscHeight = 486;
+
+/// Writes a 720 x 576 rgb image as a PAL frame; refuses any other size.
+bool write_qntpal(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// Writes a 720 x 486 rgb image as an NTSC frame; refuses any other size.
+bool write_qntntsc(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// Reads a PAL or an NTSC frame (told apart by the file's size) as rgb.
+std::optional<fb::TypedImage> read_quantel(std::span<const std::uint8_t> bytes,
+                                           const std::string& path, std::string& error);
+/// Always false: the frames have no header, they are recognised by their extension.
+bool sniff_quantel(std::span<const std::uint8_t> head);
+
+}  // namespace fbtrace::output
