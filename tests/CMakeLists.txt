@@ -29,6 +29,10 @@ if(FB_TESTS)
 endif()
 if(OUT_TESTS)
     fbtrace_test(fbtrace_output_tests "fbtrace_output;fbtrace_test_support" format ${OUT_TESTS})
+    # Real files made by other software, beside the repository and never copied into it; the
+    # tests that need them skip when the folder is absent.
+    target_compile_definitions(fbtrace_output_tests PRIVATE
+        FBTRACE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/../shared/samples")
 endif()
 if(REN_TESTS)
     fbtrace_test(fbtrace_renderer_tests "fbtrace_renderer;fbtrace_test_support" unit ${REN_TESTS})
