@@ -131,13 +131,14 @@ inline std::optional<Pnm> read_png(const std::filesystem::path& png, const TempD
 }
 
 /// Decodes `file` with OpenImageIO (under the timeout): channels `channels` ("R,G,B" or "A")
-/// at 8 or 16 bits, by way of a PNG read back with netpbm's pngtopam (OpenImageIO 2.4.7 writes
-/// 16-bit PNM wrongly). Without alpha in the PNG, nothing is premultiplied or divided.
+/// of the pixel data window at 8 or 16 bits, by way of a PNG read back with netpbm's pngtopam
+/// (OpenImageIO 2.4.7 writes 16-bit PNM wrongly). Without alpha in the PNG, nothing is
+/// premultiplied or divided.
 inline std::optional<Pnm> oiio_decode(const std::filesystem::path& file,
                                       const std::string& channels, bool wide, const TempDir& dir) {
     const std::filesystem::path png = dir / "oiio.png", pnm = dir / "oiio.pnm";
-    const RunResult r = run_decoder("oiiotool " + q(file) + " --ch " + channels + " -d " +
-                                    (wide ? "uint16" : "uint8") + " -o " + q(png) +
+    const RunResult r = run_decoder("oiiotool " + q(file) + " --fullpixels --ch " + channels +
+                                    " -d " + (wide ? "uint16" : "uint8") + " -o " + q(png) +
                                     " && pngtopam " + q(png) + " > " + q(pnm));
     EXPECT_EQ(r.exit_code, 0) << r.err;
     if (r.exit_code != 0) return std::nullopt;
