@@ -36,7 +36,7 @@ bool write_frame(const fb::TypedImage& image, int height, std::string_view keywo
     if (image.type != fb::DataTypeId::kRgb) return refuse_type(keyword, image.type, "rgb", sink);
     if (image.width != kQuantelWidth || image.height != height) {
         sink.fail(cat("cannot write a ", image.width, " x ", image.height, " image as ",
-                      in_quotes(keyword), ": a ", standard, " frame is exactly ", kQuantelWidth,
+                      in_quotes(keyword), ": ", standard, " frame is exactly ", kQuantelWidth,
                       " x ", height, " pixels (render at resolution ", kQuantelWidth, " ", height,
                       ")"));
         return false;
@@ -71,11 +71,11 @@ bool write_frame(const fb::TypedImage& image, int height, std::string_view keywo
 }  // namespace
 
 bool write_qntpal(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    return write_frame(image, kQuantelPalHeight, "qntpal", "PAL", sink);
+    return write_frame(image, kQuantelPalHeight, "qntpal", "a PAL", sink);
 }
 
 bool write_qntntsc(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    return write_frame(image, kQuantelNtscHeight, "qntntsc", "NTSC", sink);
+    return write_frame(image, kQuantelNtscHeight, "qntntsc", "an NTSC", sink);
 }
 
 std::optional<fb::TypedImage> read_quantel(std::span<const std::uint8_t> bytes,
