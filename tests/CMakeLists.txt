@@ -41,3 +41,31 @@ if(E2E_TESTS)
     fbtrace_test(fbtrace_e2e_tests "fbtrace_renderer;fbtrace_test_support" e2e ${E2E_TESTS})
     add_dependencies(fbtrace_e2e_tests fbtrace)
 endif()
+
+# The hand-written legacy readers on malformed files under AddressSanitizer and UBSan: an
+# out-of-bounds read or undefined operation aborts the test. Only the format sources and what
+# they use are compiled in (no registry, no OpenImageIO), so the build stays small.
+set(FB_LEGACY_FORMATS rla softimage_pic alias_pix sgi maya_iff quantel)
+set(FB_ASAN_SOURCES
+    ${PROJECT_SOURCE_DIR}/framebuffers/data_type.cpp
+    ${PROJECT_SOURCE_DIR}/framebuffers/half.cpp
+    ${PROJECT_SOURCE_DIR}/framebuffers/typed_image.cpp
+    ${PROJECT_SOURCE_DIR}/output/byte_sink.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/output/legacy_malformed_test.cpp)
+foreach(f ${FB_LEGACY_FORMATS})
+    list(APPEND FB_ASAN_SOURCES ${PROJECT_SOURCE_DIR}/output/formats/${f}.cpp)
+endforeach()
+add_executable(fbtrace_formats_asan_tests ${FB_ASAN_SOURCES})
+target_include_directories(fbtrace_formats_asan_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(fbtrace_formats_asan_tests PRIVATE
+    FBTRACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FBTRACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_compile_options(fbtrace_formats_asan_tests PRIVATE
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g)
+target_link_options(fbtrace_formats_asan_tests PRIVATE -fsanitize=address,undefined)
+target_link_libraries(fbtrace_formats_asan_tests PRIVATE GTest::gtest GTest::gtest_main
+                      fbtrace_warnings)
+set_target_properties(fbtrace_formats_asan_tests PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES LABELS format
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests DISCOVERY_TIMEOUT 60)

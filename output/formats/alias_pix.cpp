@@ -71,6 +71,11 @@ std::optional<fb::TypedImage> read_alias_pix(std::span<const std::uint8_t> bytes
     if (!check_read_size(in, 0, width, height, fb::DataTypeId::kRgb)) return std::nullopt;
     const std::size_t packet = bits == 24 ? 4 : 2;
     const std::size_t w = static_cast<std::size_t>(width);
+    // Runs of 255 at the most: the fewest bytes the scanlines can take, before allocating.
+    const std::size_t least =
+        (w + kMaxCount - 1) / kMaxCount * packet * static_cast<std::size_t>(height);
+    if (!in.has(kHeaderSize, least))
+        return in.truncated(kHeaderSize, least, cat(width, " x ", height, " pixels at the least"));
     fb::TypedImage image;
     image.allocate(fb::DataTypeId::kRgb, width, height);
     std::size_t at = kHeaderSize;

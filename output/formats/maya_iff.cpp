@@ -172,6 +172,13 @@ bool decode_tile(const ByteReader& in, std::size_t at, std::size_t end, const La
     return true;
 }
 
+/// Where one tile's data lies in the file, and how it is stored.
+struct TileChunk {
+    Tile tile;
+    std::size_t data, end;
+    bool compressed;
+};
+
 /// The header fields the reader needs.
 struct Header {
     int width = 0, height = 0;
@@ -280,9 +287,10 @@ std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
         return in.fail(0, "not a Maya IFF image: it does not start with FOR4 … CIMG");
     const std::size_t form_size = in.u32_be(4);
     if (!in.has(8, form_size)) return in.truncated(8, form_size, "the CIMG form");
+    // First the chunks: the header and where each tile's data is, checked; pixels come after.
     std::optional<Header> header;
-    fb::TypedImage image;
-    std::uint32_t tiles = 0;
+    std::vector<TileChunk> tiles;
+    std::size_t area = 0;
     // Chunks of the form, and of the TBMP form inside it: [at, end) and the TBMP's end.
     std::size_t at = 12, end = 8 + form_size, tbmp_end = 0;
     while (at < end) {
@@ -300,7 +308,6 @@ std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
             if (!header) return std::nullopt;
             if (!check_read_size(in, data, header->width, header->height, type_of(header->layout)))
                 return std::nullopt;
-            image.allocate(type_of(header->layout), header->width, header->height);
         } else if (is_id(in, at, "FOR4") && size >= 4 && is_id(in, data, "TBMP")) {
             if (!header) return in.fail(at, "tiles (FOR4 TBMP) before the TBHD header");
             tbmp_end = data + size;
@@ -310,24 +317,42 @@ std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
             if (size < 8) return in.fail(at + 4, cat("tile chunk of ", size, " bytes"));
             const Tile t{in.u16_be(data), in.u16_be(data + 2), in.u16_be(data + 4),
                          in.u16_be(data + 6)};
+            const std::size_t index = tiles.size();
             if (t.x1 > t.x2 || t.y1 > t.y2 || t.x2 >= header->width || t.y2 >= header->height)
-                return in.fail(data, cat("tile ", tiles, " (", t.x1, ", ", t.y1, ") to (", t.x2,
+                return in.fail(data, cat("tile ", index, " (", t.x1, ", ", t.y1, ") to (", t.x2,
                                          ", ", t.y2, ") lies outside the ", header->width, " x ",
                                          header->height, " image"));
-            const std::size_t raw = t.pixels() * static_cast<std::size_t>(header->layout.planes());
-            const bool compressed = header->rle && size - 8 < raw;
-            if (!decode_tile(in, data + 8, data + size, header->layout, compressed, t,
-                             static_cast<int>(tiles), image))
-                return std::nullopt;
-            ++tiles;
+            const std::size_t values =
+                t.pixels() * static_cast<std::size_t>(header->layout.planes());
+            const bool compressed = header->rle && size - 8 < values;
+            // Two bytes of run-length code at most 128 values.
+            if (compressed && values > 64 * (size - 8))
+                return in.fail(data,
+                               cat("tile ", index, " claims ", values, " values, its ", size - 8,
+                                   " bytes of run-length data code at most ", 64 * (size - 8)));
+            tiles.push_back({t, data + 8, data + size, compressed});
+            area += t.pixels();
         }
         // Padding may be missing after the last chunk.
         at = std::min(next, tbmp_end != 0 ? tbmp_end : end);
     }
     if (!header) return in.fail(12, "no TBHD header in the CIMG form");
-    if (tiles != header->tiles)
+    if (tiles.size() != header->tiles)
         return in.fail(in.size(), cat("the header announces ", header->tiles,
-                                      " tiles, the file holds ", tiles));
+                                      " tiles, the file holds ", tiles.size()));
+    const std::size_t pixels =
+        static_cast<std::size_t>(header->width) * static_cast<std::size_t>(header->height);
+    if (area < pixels)
+        return in.fail(in.size(), cat("the tiles cover at most ", area, " of the image's ", pixels,
+                                      " pixels"));
+    fb::TypedImage image;
+    image.allocate(type_of(header->layout), header->width, header->height);
+    for (std::size_t i = 0; i < tiles.size(); ++i) {
+        const TileChunk& c = tiles[i];
+        if (!decode_tile(in, c.data, c.end, header->layout, c.compressed, c.tile,
+                         static_cast<int>(i), image))
+            return std::nullopt;
+    }
     return image;
 }
 

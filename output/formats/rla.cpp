@@ -286,16 +286,19 @@ std::optional<fb::TypedImage> read_rla(std::span<const std::uint8_t> bytes, cons
     const std::size_t h = static_cast<std::size_t>(height);
     if (!in.has(kHeaderSize, 4 * h))
         return in.truncated(kHeaderSize, 4 * h, "the scanline offset table");
+    // Every scanline starts inside the file before anything is allocated.
+    for (std::size_t y = 0; y < h; ++y) {
+        const std::size_t entry = kHeaderSize + 4 * y;
+        if (in.u32_be(entry) >= in.size())
+            return in.fail(entry, cat("scanline ", y, " starts at offset ", in.u32_be(entry),
+                                      ", past the end of the file (", in.size(), " bytes)"));
+    }
     fb::TypedImage image;
     image.allocate(type, static_cast<int>(width), static_cast<int>(height));
     std::vector<std::uint32_t> values(static_cast<std::size_t>(width));
     std::vector<float> floats(static_cast<std::size_t>(width));
     for (int y = 0; y < image.height; ++y) {
-        const std::size_t entry = kHeaderSize + 4 * static_cast<std::size_t>(y);
-        std::size_t at = in.u32_be(entry);
-        if (at >= in.size())
-            return in.fail(entry, cat("scanline ", y, " starts at offset ", at,
-                                      ", past the end of the file (", in.size(), " bytes)"));
+        std::size_t at = in.u32_be(kHeaderSize + 4 * static_cast<std::size_t>(y));
         for (int c = 0; c < colour->count + (alpha ? 1 : 0); ++c) {
             const Channels& ch = c < colour->count ? *colour : *matte;
             if (!decode_record(in, at, ch, y, c, values, floats)) return std::nullopt;

@@ -224,18 +224,24 @@ std::optional<fb::TypedImage> read_sgi(std::span<const std::uint8_t> bytes, cons
     }
     if (!in.has(kHeaderSize, rows * 8))
         return in.truncated(kHeaderSize, rows * 8, "the run-length offset and length tables");
+    // Every row's data is in the file before anything is allocated.
+    for (std::size_t i = 0; i < rows; ++i) {
+        const std::size_t entry = kHeaderSize + i * 4;
+        const std::size_t start = in.u32_be(entry);
+        const std::size_t length = in.u32_be(entry + rows * 4);
+        if (!in.has(start, length))
+            return in.fail(entry, cat(row_name(static_cast<int>(i % h), static_cast<int>(i / h)),
+                                      ": its data, bytes ", start, " to ", start + length,
+                                      ", lies past the end of the file (", in.size(), " bytes)"));
+    }
     image.allocate(type, width, height);
     for (int c = 0; c < zsize; ++c)
         for (int y = 0; y < height; ++y) {
-            const std::size_t i = static_cast<std::size_t>(y) + static_cast<std::size_t>(c) * h;
-            const std::size_t entry = kHeaderSize + i * 4;
-            const std::size_t start = in.u32_be(entry);
-            const std::size_t length = in.u32_be(entry + rows * 4);
-            if (!in.has(start, length))
-                return in.fail(
-                    entry, cat(row_name(y, c), ": its data, bytes ", start, " to ", start + length,
-                               ", lies past the end of the file (", in.size(), " bytes)"));
-            if (!decode_row(in, start, length, bpc, zsize, y, c, image)) return std::nullopt;
+            const std::size_t entry =
+                kHeaderSize + 4 * (static_cast<std::size_t>(y) + static_cast<std::size_t>(c) * h);
+            if (!decode_row(in, in.u32_be(entry), in.u32_be(entry + rows * 4), bpc, zsize, y, c,
+                            image))
+                return std::nullopt;
         }
     return image;
 }

@@ -228,6 +228,19 @@ std::optional<fb::TypedImage> read_pic(std::span<const std::uint8_t> bytes, cons
             alpha = alpha || c == 3;
     const DataTypeId type = alpha ? DataTypeId::kRgba : DataTypeId::kRgb;
     if (!check_read_size(in, 92, width, height, type)) return std::nullopt;
+    // At least the bytes the scanlines take with the longest runs (a count byte and a pixel
+    // each; uncompressed: every pixel) are in the file before anything is allocated.
+    const std::size_t w = static_cast<std::size_t>(width);
+    std::size_t least = 0;
+    for (const Packet& p : *packets) {
+        const std::size_t n = p.components.size();
+        least += p.type == kUncompressed ? w * n
+                 : p.type == kPureRle    ? (w + 254) / 255 * (1 + n)
+                                         : (w + kMaxRun - 1) / kMaxRun * (1 + n);
+    }
+    least *= static_cast<std::size_t>(height);
+    if (!in.has(at, least))
+        return in.truncated(at, least, cat(width, " x ", height, " pixels at the least"));
     fb::TypedImage image;
     image.allocate(type, width, height);
     for (int row = 0; row < height; ++row)
