@@ -29,14 +29,8 @@ void packet(Bytes& b, int count, int r, int g, int bl) {
 }
 
 TEST(AliasPix, GoldenRunEdges) {
-    const int w = static_cast<int>(test::edge_row(0).size());
-    fb::TypedImage im;
-    im.allocate(T::kRgb, w, 1);
-    for (int c = 0; c < 3; ++c) {
-        const std::vector<std::uint32_t> row = test::edge_row(c);
-        for (int x = 0; x < w; ++x)
-            im.set_uint(x, 0, c, row[static_cast<std::size_t>(x)]);
-    }
+    const fb::TypedImage im = test::edge_image(T::kRgb);
+    const int w = im.width;
     Bytes expected = header(w, 1);
     const auto px = [&](int count, int base) {
         packet(expected, count, base, base + 7, base + 14);
@@ -52,10 +46,7 @@ TEST(AliasPix, GoldenRunEdges) {
         const int v = i % 2 ? 200 : 201;
         packet(expected, 1, v, v + 1, v + 2);
     }
-    EXPECT_EQ(test::encode("alias", im), expected);
-    const auto back = test::decode("alias", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("alias", im, expected);
 }
 
 TEST(AliasPix, GoldenRunsStopAtScanlinesTopRowFirst) {
@@ -65,12 +56,12 @@ TEST(AliasPix, GoldenRunsStopAtScanlinesTopRowFirst) {
         packet(expected, 255, 1, 2, 3);
         packet(expected, 1, 1, 2, 3);
     }
-    EXPECT_EQ(test::encode("alias", test::filled(T::kRgb, 256, 2, {1, 2, 3})), expected);
+    test::expect_golden("alias", test::filled(T::kRgb, 256, 2, {1, 2, 3}), expected);
     // 1 x 2: the top row (y = 1) first.
     Bytes two = header(1, 2);
     packet(two, 1, 4, 5, 6);
     packet(two, 1, 1, 2, 3);
-    EXPECT_EQ(test::encode("alias", test::image_of(T::kRgb, 1, 2, {1, 2, 3, 4, 5, 6})), two);
+    test::expect_golden("alias", test::image_of(T::kRgb, 1, 2, {1, 2, 3, 4, 5, 6}), two);
 }
 
 TEST(AliasPix, ReadsEightBitGrey) {
@@ -81,24 +72,12 @@ TEST(AliasPix, ReadsEightBitGrey) {
     EXPECT_EQ(im->bytes, (Bytes{50, 50, 50, 50, 50, 50, 90, 90, 90}));
 }
 
-fb::TypedImage busy() {
-    fb::TypedImage im = test::sample_image(T::kRgb, 300, 40, 9);
-    for (int y = 0; y < im.height; ++y)
-        for (int x = 0; x < im.width; ++x)
-            for (int c = 0; c < 3; ++c) {
-                if (y % 3 == 0)
-                    im.set_uint(x, y, c, (static_cast<std::uint32_t>(x) * 29 + c) % 256);
-                if (y % 3 == 1) im.set_uint(x, y, c, x < 280 ? 255 : 0);
-            }
-    return im;
-}
-
 TEST(AliasPix, FfmpegAndGraphicsMagickReadWhatWeWrite) {
     FB_REQUIRE_TOOL("ffmpeg");
     FB_REQUIRE_TOOL("gm");
     FB_REQUIRE_TOOL("pngtopam");
     test::TempDir dir;
-    const fb::TypedImage im = busy();
+    const fb::TypedImage im = test::busy_image(T::kRgb, 300, 40, 9);
     test::write_bytes(dir / "a.pix", test::encode("alias", im));
     ASSERT_EQ(test::run_decoder("ffmpeg -v error -y -f alias_pix -i " + test::q(dir / "a.pix") +
                                 " -f image2 -c:v ppm -pix_fmt rgb24 " + test::q(dir / "f.ppm"))
@@ -119,7 +98,7 @@ TEST(AliasPix, FfmpegAndGraphicsMagickReadWhatWeWrite) {
 TEST(AliasPix, ReadsFfmpegsEncoderOutput) {
     FB_REQUIRE_TOOL("ffmpeg");
     test::TempDir dir;
-    const fb::TypedImage im = busy();
+    const fb::TypedImage im = test::busy_image(T::kRgb, 300, 40, 9);
     test::write_pam(dir / "in.pam", im);
     ASSERT_EQ(
         test::run_decoder("ffmpeg -v error -y -i " + test::q(dir / "in.pam") +

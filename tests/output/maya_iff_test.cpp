@@ -106,10 +106,7 @@ TEST(MayaIff, GoldenRunLengthEdgesInOneTile) {
         data.insert(data.end(), p.begin(), p.end());
     }
     const Bytes expected = file(64, 11, 1, 0, {{0, 0, 63, 10, data}});
-    EXPECT_EQ(test::encode("iff", im), expected);
-    const auto back = test::decode("iff", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("iff", im, expected);
 }
 
 TEST(MayaIff, GoldenEdgeTilesAndARawTile) {
@@ -126,10 +123,7 @@ TEST(MayaIff, GoldenEdgeTilesAndARawTile) {
                                  {64, 0, 64, 63, strip},
                                  {0, 64, 63, 64, strip},
                                  {64, 64, 64, 64, {30, 20, 10}}});
-    EXPECT_EQ(test::encode("iff", im), expected);
-    const auto back = test::decode("iff", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("iff", im, expected);
 }
 
 TEST(MayaIff, GoldenSixteenBitPlanesHighBytesFirst) {
@@ -137,11 +131,7 @@ TEST(MayaIff, GoldenSixteenBitPlanesHighBytesFirst) {
     const fb::TypedImage im = test::filled(T::kRgb16, 8, 1, {0x1234, 0x5678, 0x9abc});
     const Bytes data = {0x87, 0x9a, 0x87, 0x56, 0x87, 0x12, 0x87, 0xbc, 0x87, 0x78, 0x87, 0x34};
     const Bytes expected = file(8, 1, 1, 1, {{0, 0, 7, 0, data}});
-    EXPECT_EQ(test::encode("iff", im), expected);
-    const auto back = test::decode("iff", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->type, T::kRgb16);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("iff", im, expected);
 }
 
 TEST(MayaIff, GoldenSixteenBitRawTileAndAlpha) {
@@ -152,31 +142,13 @@ TEST(MayaIff, GoldenSixteenBitRawTileAndAlpha) {
     const Bytes data = {0x00, 0x00, 0x05, 0x06, 0x03, 0x04, 0x01, 0x02,
                         0xff, 0xff, 0x05, 0x06, 0x03, 0x04, 0x01, 0x03};
     const Bytes expected = file(2, 1, 3, 1, {{0, 0, 1, 0, data}});
-    EXPECT_EQ(test::encode("iff", im), expected);
-    const auto back = test::decode("iff", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->type, T::kRgba16);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("iff", im, expected);
 }
 
 TEST(MayaIff, GoldenOnePixelRgba) {
     // Raw (4 bytes beat a 8-byte coding): A, B, G, R.
-    EXPECT_EQ(test::encode("iff", test::image_of(T::kRgba, 1, 1, {1, 2, 3, 4})),
-              file(1, 1, 3, 0, {{0, 0, 0, 0, {4, 3, 2, 1}}}));
-}
-
-// Runs, ramps and noise across several tiles, 150 x 70.
-fb::TypedImage busy(T t) {
-    fb::TypedImage im = test::sample_image(t, 150, 70, 13);
-    const std::uint32_t max = im.component() == fb::ComponentType::kU16 ? 65535 : 255;
-    for (int y = 0; y < im.height; ++y)
-        for (int x = 0; x < im.width; ++x)
-            for (int c = 0; c < im.components(); ++c) {
-                if (y % 3 == 0)
-                    im.set_uint(x, y, c, (static_cast<std::uint32_t>(x) * 31 + c) % (max + 1));
-                if (y % 3 == 1 || y > 60) im.set_uint(x, y, c, x < 100 ? max : 0x0102);
-            }
-    return im;
+    test::expect_golden("iff", test::image_of(T::kRgba, 1, 1, {1, 2, 3, 4}),
+                        file(1, 1, 3, 0, {{0, 0, 0, 0, {4, 3, 2, 1}}}));
 }
 
 // OpenImageIO's reader, every type (its 16-bit RGBA writer is wrong, its reader is not: it reads
@@ -188,7 +160,7 @@ TEST(MayaIff, OpenImageIoReadsWhatWeWrite) {
         const std::string name = std::string("iff-") + std::string(fb::data_type(t).name);
         SCOPED_TRACE(name);
         test::TempDir dir;
-        const fb::TypedImage im = busy(t);
+        const fb::TypedImage im = test::busy_image(t, 150, 70, 13);
         test::write_bytes(dir / "a.iff", test::encode("iff", im));
         const bool wide = t == T::kRgb16 || t == T::kRgba16;
         const auto rgb = test::oiio_decode(dir / "a.iff", "R,G,B", wide, dir);

@@ -236,6 +236,18 @@ inline std::optional<fb::TypedImage> decode(std::string_view keyword,
     return im;
 }
 
+/// A byte-exact golden: our writer turns `image` into `expected`, and our reader turns
+/// `expected` back into `image`.
+inline void expect_golden(std::string_view keyword, const fb::TypedImage& image,
+                          const std::vector<std::uint8_t>& expected) {
+    EXPECT_EQ(encode(keyword, image), expected) << keyword;
+    const std::optional<fb::TypedImage> back = decode(keyword, expected);
+    ASSERT_TRUE(back) << keyword;
+    EXPECT_EQ(back->type, image.type) << keyword;
+    EXPECT_EQ(back->width, image.width) << keyword;
+    EXPECT_EQ(back->bytes, image.bytes) << keyword;
+}
+
 /// An image of `t` whose components are given row by row, bottom row first.
 inline fb::TypedImage image_of(fb::DataTypeId t, int w, int h,
                                const std::vector<std::uint32_t>& values) {
@@ -262,6 +274,26 @@ inline fb::TypedImage filled(fb::DataTypeId t, int w, int h,
     return im;
 }
 
+/// What a run-length writer must get right, w x h of type `t`: every third row a ramp, the rows
+/// after them long runs of the largest value then of 0x0102 (0x02 for 8 bits), the rest noise.
+inline fb::TypedImage busy_image(fb::DataTypeId t, int w, int h, std::uint32_t seed) {
+    fb::TypedImage im = sample_image(t, w, h, seed);
+    const std::uint32_t max = im.component() == fb::ComponentType::kU16 ? 65535 : 255;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < im.components(); ++c) {
+                const std::uint32_t ramp =
+                    (static_cast<std::uint32_t>(x) * 37 + 5 * static_cast<std::uint32_t>(c)) %
+                    (max + 1);
+                if (y % 3 == 0) im.set_uint(x, y, c, ramp);
+                if (y % 3 == 1) im.set_uint(x, y, c, x < w * 2 / 3 ? max : 0x0102 & max);
+            }
+    return im;
+}
+
+/// A one-row image of `t` whose component c is edge_row(c).
+inline fb::TypedImage edge_image(fb::DataTypeId t);
+
 /// Component c of the edge-case rows used by the goldens: one row of runs of 1, 2, 127, 128,
 /// 129 and 300 equal values, then alternating values, so every packet-length boundary shows.
 inline std::vector<std::uint32_t> edge_row(int c, std::uint32_t scale = 1) {
@@ -276,6 +308,18 @@ inline std::vector<std::uint32_t> edge_row(int c, std::uint32_t scale = 1) {
     for (int i = 0; i < 6; ++i)
         row.push_back(((i % 2 ? 200u : 201u) + static_cast<std::uint32_t>(c)) * scale);
     return row;
+}
+
+inline fb::TypedImage edge_image(fb::DataTypeId t) {
+    const int w = static_cast<int>(edge_row(0).size());
+    fb::TypedImage im;
+    im.allocate(t, w, 1);
+    for (int c = 0; c < im.components(); ++c) {
+        const std::vector<std::uint32_t> row = edge_row(c);
+        for (int x = 0; x < w; ++x)
+            im.set_uint(x, 0, c, row[static_cast<std::size_t>(x)]);
+    }
+    return im;
 }
 
 }  // namespace fbtrace::test

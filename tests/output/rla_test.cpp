@@ -79,42 +79,23 @@ Bytes edge_row_rle(int c) {
             0xfa, alt(0), alt(1), alt(2), alt(3), alt(4), alt(5)};  // alternating: −6
 }
 
-fb::TypedImage edge_image(T t) {
-    const int w = static_cast<int>(test::edge_row(0).size());
-    fb::TypedImage im;
-    im.allocate(t, w, 1);
-    for (int c = 0; c < 4; ++c) {
-        const std::vector<std::uint32_t> row = test::edge_row(c);
-        for (int x = 0; x < w; ++x)
-            im.set_uint(x, 0, c, row[static_cast<std::size_t>(x)]);
-    }
-    return im;
-}
-
 TEST(Rla, GoldenRunLengthEdges) {
-    const fb::TypedImage im = edge_image(T::kRgba);
+    const fb::TypedImage im = test::edge_image(T::kRgba);
     Bytes line;
     for (int c = 0; c < 4; ++c) {
         const Bytes r = record(edge_row_rle(c));
         line.insert(line.end(), r.begin(), r.end());
     }
     const Bytes expected = file(header(im.width, 1, 8), {line});
-    EXPECT_EQ(test::encode("rla", im), expected);
-    const auto back = test::decode("rla", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->type, T::kRgba);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("rla", im, expected);
 }
 
 TEST(Rla, GoldenOnePixelAndRlb) {
     const fb::TypedImage im = test::image_of(T::kRgba, 1, 1, {1, 2, 3, 4});
     const Bytes line = {0, 2, 0xff, 1, 0, 2, 0xff, 2, 0, 2, 0xff, 3, 0, 2, 0xff, 4};
-    EXPECT_EQ(test::encode("rla", im), file(header(1, 1, 8), {line}));
+    test::expect_golden("rla", im, file(header(1, 1, 8), {line}));
     const Bytes rlb = file(header(1, 1, 8, true), {line});
-    EXPECT_EQ(test::encode("rlb", im), rlb);
-    const auto back = test::decode("rlb", rlb);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("rlb", im, rlb);
     EXPECT_TRUE(find_format("rlb")->sniff(rlb));
     EXPECT_FALSE(find_format("rla")->sniff(rlb));
     EXPECT_FALSE(find_format("rlb")->sniff(test::encode("rla", im)));
@@ -144,11 +125,7 @@ TEST(Rla, GoldenSixteenBitPlanesAndAlphaRamp) {
         join({rec({0x01, 0xab}, {0x01, 0xcd}), rec({0x01, 0x00}, {0x01, 0x01}),
               rec({0x01, 0x00}, {0x01, 0x07}), rec({0xfe, 0x01, 0xff}, {0xfe, 0x00, 0xff})});
     const Bytes expected = file(header(2, 2, 16), {bottom, top});
-    EXPECT_EQ(test::encode("rla", im), expected);
-    const auto back = test::decode("rla", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->type, T::kRgba16);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("rla", im, expected);
 }
 
 TEST(Rla, GoldenAlphaRampSplitsLiteralsAt128) {
@@ -168,21 +145,7 @@ TEST(Rla, GoldenAlphaRampSplitsLiteralsAt128) {
     }
     const Bytes a = record(alpha);
     line.insert(line.end(), a.begin(), a.end());
-    EXPECT_EQ(test::encode("rla", im), file(header(256, 1, 8), {line}));
-}
-
-// Runs, ramps and noise, 300 x 40.
-fb::TypedImage busy(T t) {
-    fb::TypedImage im = test::sample_image(t, 300, 40, 11);
-    const std::uint32_t max = im.component() == fb::ComponentType::kU16 ? 65535 : 255;
-    for (int y = 0; y < im.height; ++y)
-        for (int x = 0; x < im.width; ++x)
-            for (int c = 0; c < 4; ++c) {
-                if (y % 3 == 0)
-                    im.set_uint(x, y, c, (static_cast<std::uint32_t>(x) * 41 + c) % (max + 1));
-                if (y % 3 == 1) im.set_uint(x, y, c, x < 200 ? max : 0x0101);
-            }
-    return im;
+    test::expect_golden("rla", im, file(header(256, 1, 8), {line}));
 }
 
 TEST(Rla, OpenImageIoReadsWhatWeWrite) {
@@ -192,7 +155,7 @@ TEST(Rla, OpenImageIoReadsWhatWeWrite) {
         const std::string name = std::string("rla-") + std::string(fb::data_type(t).name);
         SCOPED_TRACE(name);
         test::TempDir dir;
-        const fb::TypedImage im = busy(t);
+        const fb::TypedImage im = test::busy_image(t, 300, 40, 11);
         test::write_bytes(dir / "a.rla", test::encode("rla", im));
         const bool wide = t == T::kRgba16;
         const auto rgb = test::oiio_decode(dir / "a.rla", "R,G,B", wide, dir);
@@ -212,7 +175,7 @@ TEST(Rla, GraphicsMagickReadsWhatWeWrite8BitRlaAndRlb) {
     for (std::string_view keyword : {"rla", "rlb"}) {
         SCOPED_TRACE(std::string(keyword));
         test::TempDir dir;
-        const fb::TypedImage im = busy(T::kRgba);
+        const fb::TypedImage im = test::busy_image(T::kRgba, 300, 40, 11);
         test::write_bytes(dir / "a.img", test::encode(keyword, im));
         // GraphicsMagick keeps RLA's colour as stored (no division by alpha) in a PNG.
         ASSERT_EQ(test::run_decoder("gm convert rla:" + test::q(dir / "a.img") + " -depth 8 " +

@@ -60,27 +60,18 @@ Bytes edge_row_rle(int c) {
 
 TEST(Sgi, GoldenRunLengthEdges8Bit) {
     // One row of rgb; each channel offset by 7 so that the planes differ.
-    const int w = static_cast<int>(test::edge_row(0).size());
-    fb::TypedImage im;
-    im.allocate(T::kRgb, w, 1);
-    for (int c = 0; c < 3; ++c) {
-        const std::vector<std::uint32_t> row = test::edge_row(c);
-        for (int x = 0; x < w; ++x)
-            im.set_uint(x, 0, c, row[static_cast<std::size_t>(x)]);
-    }
+    const fb::TypedImage im = test::edge_image(T::kRgb);
+    const int w = im.width;
     const Bytes expected =
         file(header(1, w, 1, 3), {edge_row_rle(0), edge_row_rle(1), edge_row_rle(2)});
-    EXPECT_EQ(test::encode("rgb", im), expected);
-    const auto back = test::decode("rgb", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("rgb", im, expected);
 }
 
 TEST(Sgi, GoldenOnePixelRgba) {
     const fb::TypedImage im = test::image_of(T::kRgba, 1, 1, {1, 2, 3, 4});
     const Bytes expected =
         file(header(1, 1, 1, 4), {{0x81, 1, 0}, {0x81, 2, 0}, {0x81, 3, 0}, {0x81, 4, 0}});
-    EXPECT_EQ(test::encode("rgb", im), expected);
+    test::expect_golden("rgb", im, expected);
 }
 
 TEST(Sgi, GoldenSixteenBitUnitsAndAlphaRamp) {
@@ -101,11 +92,7 @@ TEST(Sgi, GoldenSixteenBitUnitsAndAlphaRamp) {
                                      {0x00, 0x82, 0x00, 0x00, 0x55, 0x55, 0x00, 0x00},  // A
                                      {0x00, 0x82, 0xaa, 0xaa, 0xff, 0xff, 0x00, 0x00},
                                  });
-    EXPECT_EQ(test::encode("rgb", im), expected);
-    const auto back = test::decode("rgb", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->type, T::kRgba16);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("rgb", im, expected);
 }
 
 TEST(Sgi, GoldenRgb16OneRowAlphaFreeRun) {
@@ -113,25 +100,11 @@ TEST(Sgi, GoldenRgb16OneRowAlphaFreeRun) {
     const Bytes expected =
         file(header(2, 3, 1, 3),
              {{0, 3, 0, 7, 0, 0}, {0, 3, 0, 8, 0, 0}, {0, 2, 0, 9, 0, 0x81, 0x01, 0x09, 0, 0}});
-    EXPECT_EQ(test::encode("rgb", im), expected);
+    test::expect_golden("rgb", im, expected);
 }
 
 // A 300 x 40 image with runs, ramps and noise, written by us, read by netpbm's strict sgitopnm
 // and by OpenImageIO: the same values, 8 and 16 bits.
-fb::TypedImage busy(T t, int w, int h) {
-    const fb::TypedImage noise = test::sample_image(t, w, h, 7);
-    fb::TypedImage im = noise;
-    const std::uint32_t max = im.component() == fb::ComponentType::kU16 ? 65535 : 255;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            for (int c = 0; c < im.components(); ++c) {
-                if (y % 3 == 0)
-                    im.set_uint(x, y, c, (static_cast<std::uint32_t>(x) * 37 + c) % (max + 1));
-                if (y % 3 == 1) im.set_uint(x, y, c, x < 150 ? max : 3);
-            }
-    return im;
-}
-
 TEST(Sgi, NetpbmAndOpenImageIoReadWhatWeWrite) {
     FB_REQUIRE_TOOL("sgitopnm");
     FB_REQUIRE_TOOL("oiiotool");
@@ -139,7 +112,7 @@ TEST(Sgi, NetpbmAndOpenImageIoReadWhatWeWrite) {
         const std::string name = std::string("sgi-") + std::string(fb::data_type(t).name);
         SCOPED_TRACE(name);
         test::TempDir dir;
-        const fb::TypedImage im = busy(t, 300, 40);
+        const fb::TypedImage im = test::busy_image(t, 300, 40, 7);
         test::write_bytes(dir / "a.rgb", test::encode("rgb", im));
         const bool alpha = im.components() == 4;
         const bool wide = im.component() == fb::ComponentType::kU16;

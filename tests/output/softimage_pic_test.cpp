@@ -69,21 +69,12 @@ Bytes edge_row_rle(const std::vector<int>& channels) {
 }
 
 TEST(SoftimagePic, GoldenMixedRunLengthEdges) {
-    const int w = static_cast<int>(test::edge_row(0).size());
-    fb::TypedImage im;
-    im.allocate(T::kRgba, w, 1);
-    for (int c = 0; c < 4; ++c) {
-        const std::vector<std::uint32_t> row = test::edge_row(c);
-        for (int x = 0; x < w; ++x)
-            im.set_uint(x, 0, c, row[static_cast<std::size_t>(x)]);
-    }
+    const fb::TypedImage im = test::edge_image(T::kRgba);
+    const int w = im.width;
     Bytes expected = header(w, 1);
     append(expected, edge_row_rle({0, 1, 2}));
     append(expected, edge_row_rle({3}));
-    EXPECT_EQ(test::encode("pic", im), expected);
-    const auto back = test::decode("pic", expected);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->bytes, im.bytes);
+    test::expect_golden("pic", im, expected);
 }
 
 TEST(SoftimagePic, GoldenScanlinesTopFirstAndAlphaRamp) {
@@ -93,7 +84,7 @@ TEST(SoftimagePic, GoldenScanlinesTopFirstAndAlphaRamp) {
     Bytes expected = header(2, 2);
     append(expected, {0x01, 9, 9, 9, 8, 8, 8, 0x81, 0});  // top: a literal of two, alpha run
     append(expected, {0x81, 1, 2, 3, 0x01, 4, 5});        // bottom
-    EXPECT_EQ(test::encode("pic", small), expected);
+    test::expect_golden("pic", small, expected);
 
     fb::TypedImage ramp = test::filled(T::kRgba, 256, 1, {6, 7, 8, 0});
     for (int x = 0; x < 256; ++x)
@@ -105,13 +96,13 @@ TEST(SoftimagePic, GoldenScanlinesTopFirstAndAlphaRamp) {
         for (int x = 128 * half; x < 128 * (half + 1); ++x)
             r.push_back(static_cast<std::uint8_t>(x));
     }
-    EXPECT_EQ(test::encode("pic", ramp), r);
+    test::expect_golden("pic", ramp, r);
 }
 
 TEST(SoftimagePic, GoldenOnePixel) {
     Bytes expected = header(1, 1);
     append(expected, {0x00, 10, 20, 30, 0x00, 40});
-    EXPECT_EQ(test::encode("pic", test::image_of(T::kRgba, 1, 1, {10, 20, 30, 40})), expected);
+    test::expect_golden("pic", test::image_of(T::kRgba, 1, 1, {10, 20, 30, 40}), expected);
 }
 
 TEST(Zpic, GoldenNegativeDepthAndNoHitTopRowFirst) {
@@ -152,24 +143,11 @@ TEST(Zpic, ReaderNeedsThePictureBesideIt) {
     EXPECT_NE(error.find("has 12 bytes, this file has 16"), std::string::npos) << error;
 }
 
-// Runs, ramps and noise, 300 x 40.
-fb::TypedImage busy() {
-    fb::TypedImage im = test::sample_image(T::kRgba, 300, 40, 5);
-    for (int y = 0; y < im.height; ++y)
-        for (int x = 0; x < im.width; ++x)
-            for (int c = 0; c < 4; ++c) {
-                if (y % 3 == 0)
-                    im.set_uint(x, y, c, (static_cast<std::uint32_t>(x) * 43 + c) % 256);
-                if (y % 3 == 1) im.set_uint(x, y, c, x < 250 ? 255 : 1);
-            }
-    return im;
-}
-
 TEST(SoftimagePic, OpenImageIoReadsOurRunLengthFiles) {
     FB_REQUIRE_TOOL("oiiotool");
     FB_REQUIRE_TOOL("pngtopam");
     test::TempDir dir;
-    const fb::TypedImage im = busy();
+    const fb::TypedImage im = test::busy_image(T::kRgba, 300, 40, 5);
     test::write_bytes(dir / "a.pic", test::encode("pic", im));
     const auto rgb = test::oiio_decode(dir / "a.pic", "R,G,B", false, dir);
     ASSERT_TRUE(rgb);
