@@ -2,6 +2,8 @@
 // frame buffers (SPEC.md §3).
 #include "output/validate.h"
 
+#include <algorithm>
+
 #include "output/message.h"
 
 namespace fbtrace::output {
@@ -57,10 +59,85 @@ bool check_file_types(const OutputStatement& s, const FormatDesc& f, std::vector
     return ok;
 }
 
+/// What each item holds: a user buffer's declared content, else the default.
+std::vector<fb::UserContent> contents_of(const std::vector<TypeItem>& items,
+                                         const fb::UserBufferDecls& user) {
+    std::vector<fb::UserContent> contents;
+    for (const TypeItem& item : items)
+        contents.push_back(fb::is_user_buffer(item.buffer)
+                               ? user[static_cast<std::size_t>(fb::user_index(item.buffer))].content
+                               : fb::UserContent::kMaterial);
+    return contents;
+}
+
+/// A multi-type file names each channel once: "+z,-z" would write two "Z" channels.
+bool check_channels(const OutputStatement& s, const ResolvedStatement& r, Diagnostics& diags) {
+    if (!r.format->channel_names) return true;
+    std::vector<std::pair<std::string, std::size_t>> seen;  // channel, item
+    for (std::size_t i = 0; i < r.items.size(); ++i)
+        for (const std::string& ch :
+             r.format->channel_names(r.items[i].buffer, r.items[i].type, r.contents[i])) {
+            for (const auto& [name, item] : seen)
+                if (name == ch) {
+                    std::string e = "items " + in_quotes(r.items[item].text);
+                    e += " and " + in_quotes(r.items[i].text);
+                    e += " would both write channel " + in_quotes(ch);
+                    e += " of the " + in_quotes(r.format->keyword) + " file";
+                    diags.error(type_loc(s), e);
+                    return false;
+                }
+            seen.emplace_back(ch, i);
+        }
+    return true;
+}
+
+/// The image size, `quality` and `compress` against what the format can hold and knows.
+bool check_settings(const OutputStatement& s, const ResolvedStatement& r, int width, int height,
+                    Diagnostics& diags) {
+    const FormatDesc& f = *r.format;
+    bool ok = true;
+    for (const TypeItem& item : r.items) {
+        std::string why;
+        if (!fits_size(f, width, height, item.type, why)) {
+            diags.error(s.loc, why);
+            ok = false;
+            break;
+        }
+    }
+    if (s.quality) {
+        if (!f.takes_quality) {
+            diags.warning(s.loc, "quality ignored: format " + in_quotes(f.keyword) +
+                                     " has no quality setting");
+        } else if (*s.quality < 1 || *s.quality > 100) {
+            diags.error(s.loc, "quality must be 1 to 100, not " + std::to_string(*s.quality));
+            ok = false;
+        }
+    }
+    if (!s.compress.empty()) {
+        if (f.compress_modes.empty()) {
+            diags.warning(s.loc, "compress " + in_quotes(s.compress) + " ignored: format " +
+                                     in_quotes(f.keyword) + " has no compression modes");
+        } else if (std::find(f.compress_modes.begin(), f.compress_modes.end(), s.compress) ==
+                   f.compress_modes.end()) {
+            std::string known;
+            for (std::string_view m : f.compress_modes) {
+                if (!known.empty()) known += ", ";
+                known += m;
+            }
+            std::string e = in_quotes(f.keyword);
+            e += " does not know compression " + in_quotes(s.compress);
+            e += " (known: " + known + ")";
+            diags.error(s.loc, e);
+            ok = false;
+        }
+    }
+    return ok;
+}
+
 }  // namespace
 
 bool validate_statements(const std::vector<OutputStatement>& statements,
-                         const fb::UserBufferDecls& user, Diagnostics& diags,
+                         const fb::UserBufferDecls& user, int width, int height, Diagnostics& diags,
                          std::vector<ResolvedStatement>& out) {
     const int errors_before = diags.error_count();
     out.clear();
@@ -83,7 +160,10 @@ bool validate_statements(const std::vector<OutputStatement>& statements,
                 diags.error(s.loc, e);
                 ok = false;
             } else if (items) {
-                ok = check_file_types(s, *r.format, r.items, diags) && ok;
+                const bool types_ok = check_file_types(s, *r.format, r.items, diags);
+                r.contents = contents_of(r.items, user);
+                ok = types_ok && check_channels(s, r, diags) &&
+                     check_settings(s, r, width, height, diags) && ok;
             }
             if (s.file.empty()) {
                 diags.error(s.loc,

@@ -56,14 +56,15 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
     f.render_index = index;
     const Options& opt = *world->options;
     const Camera& cam = *world->camera.desc;
-    if (!output::validate_statements(cam.outputs, opt.user_buffers, diags, f.statements))
-        return std::nullopt;
     f.width = options.resolution ? options.resolution->first : cam.width;
     f.height = options.resolution ? options.resolution->second : cam.height;
-    if (f.width <= 0 || f.height <= 0) {
-        diags.error(cam.resolution_loc, "resolution must be positive");
+    const bool size_ok = f.width > 0 && f.height > 0;
+    if (!size_ok) diags.error(cam.resolution_loc, "resolution must be positive");
+    // The size is known here, so statements whose format cannot hold it fail before rendering.
+    if (!output::validate_statements(cam.outputs, opt.user_buffers, f.width, f.height, diags,
+                                     f.statements) ||
+        !size_ok)
         return std::nullopt;
-    }
     f.plan =
         output::build_plan(f.statements, opt.user_buffers, options.filter.value_or(opt.filter));
 

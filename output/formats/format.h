@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "framebuffers/plan.h"
 #include "framebuffers/typed_image.h"
 #include "output/byte_sink.h"
 
@@ -15,8 +16,25 @@ namespace fbtrace::output {
 
 /// Options of a file output statement that some formats honour.
 struct WriteOptions {
-    std::optional<int> quality;  // jpg
-    std::string compress;        // exr
+    std::optional<int> quality;  // jpg: 1..100 (default 90)
+    std::string compress;        // exr: one of the format's compress_modes ("" = its default)
+    bool premultiplied = true;   // colour in the image is premultiplied by alpha (tif, tga say so)
+    bool pyramid = false;        // map: also store the pyramid levels
+};
+
+/// How a format stores colour against alpha; the executor converts accordingly.
+enum class AlphaStore : std::uint8_t {
+    kOption,        // as the options block's `premultiply` says, recorded in the file if it can
+    kAssociated,    // always premultiplied, whatever `premultiply` says (OpenEXR's rule)
+    kUnassociated,  // always straight (the PNG specification's rule)
+};
+
+/// One item of a multi-type statement, converted to its type, with what it holds.
+struct Layer {
+    fb::BufferId buffer = fb::BufferId::kRgba;
+    fb::Interp mode = fb::Interp::kInterpolate;
+    fb::UserContent content = fb::UserContent::kMaterial;  // user buffers only
+    const fb::TypedImage* image = nullptr;
 };
 
 /// Writes `image` (already converted to one of the format's types) to `sink`.
@@ -31,6 +49,19 @@ using ReadFn = std::optional<fb::TypedImage> (*)(std::span<const std::uint8_t> b
 /// Cheap test of a file's first bytes: does this format's reader recognise it?
 using SniffFn = bool (*)(std::span<const std::uint8_t> head);
 
+/// Writes several converted buffers into one file (multi_type formats).
+using WriteLayersFn = bool (*)(std::span<const Layer> layers, const WriteOptions& options,
+                               ByteSink& sink);
+
+/// The channel names a multi_type format gives one item ("R" "G" "B" "A", "Z", "N.X" ...);
+/// two items of one statement must not share a channel.
+using ChannelNamesFn = std::vector<std::string> (*)(fb::BufferId buffer, fb::DataTypeId type,
+                                                    fb::UserContent content);
+
+/// Size limits beyond max_dimension (a file-size field, say): false with `why` set if a
+/// width × height image of `type` cannot be stored.
+using FitsFn = bool (*)(int width, int height, fb::DataTypeId type, std::string& why);
+
 /// One registry row.
 struct FormatDesc {
     std::string_view keyword;  // exactly as mental ray spells it
@@ -42,7 +73,13 @@ struct FormatDesc {
     WriteFn write;
     ReadFn read;              // nullptr if fbtrace cannot read the format
     SniffFn sniff;            // nullptr if the format cannot be recognised by content
-    bool multi_type = false;  // one file holds several types of a type list (none yet)
+    bool multi_type = false;  // one file holds several types of a type list (then write_layers)
+    AlphaStore alpha = AlphaStore::kOption;
+    std::vector<std::string_view> compress_modes = {};  // accepted `compress` keywords
+    WriteLayersFn write_layers = nullptr;               // multi_type formats
+    ChannelNamesFn channel_names = nullptr;             // multi_type formats
+    FitsFn fits = nullptr;                              // nullptr: max_dimension only
+    bool takes_quality = false;                         // `quality` means something (jpg)
 };
 
 /// Every registered format, in the order of the seed's table.
@@ -58,6 +95,9 @@ std::string accepted_list(const FormatDesc& f);
 
 /// The format that can read a file: by content first, then by extension; nullptr if none.
 const FormatDesc* detect_format(std::span<const std::uint8_t> head, const std::string& path);
+
+/// Can `f` hold a width × height image of `type`? False with a message naming the limit.
+bool fits_size(const FormatDesc& f, int width, int height, fb::DataTypeId type, std::string& why);
 
 /// The table as `fbtrace --list-formats` prints it.
 std::string format_table();

@@ -5,7 +5,7 @@
 // (wt magic 16, bit packing).
 //
 //   offset  size  field     byte order / value
-//   0       1     magic     ct 3 (rgba), 6 (rgba_16), 11 (rgba_fp); st 4 (a), 7 (a_16),
+//   0       1     magic     ct 3 (rgba, rgbe), 6 (rgba_16), 11 (rgba_fp); st 4 (a), 7 (a_16),
 //                           15 (a_fp, coverage); vt 5; wt 16 (5 also read); zt 8; nt 9;
 //                           tt 10; mt 12; bit 13; ht 14
 //   1       1     0
@@ -20,7 +20,9 @@
 #include "output/formats/mi_image.h"
 
 #include <array>
+#include <bit>
 #include <cstring>
+#include <utility>
 
 #include "framebuffers/checked.h"
 #include "output/message.h"
@@ -42,8 +44,10 @@ struct MiMagic {
     Direction direction;
 };
 
-constexpr std::array<MiMagic, 16> kMagics = {{
+constexpr std::array<MiMagic, 17> kMagics = {{
     {MiFormat::kCt, 3, DataTypeId::kRgba, Direction::kBoth},
+    // RGBE bytes stored as RGBA (seed: RGBE "in any 8-bit RGBA format"); read back as rgba.
+    {MiFormat::kCt, 3, DataTypeId::kRgbe, Direction::kWriteOnly},
     {MiFormat::kCt, 6, DataTypeId::kRgba16, Direction::kBoth},
     {MiFormat::kCt, 11, DataTypeId::kRgbaFp, Direction::kBoth},
     {MiFormat::kSt, 4, DataTypeId::kA, Direction::kBoth},
@@ -95,11 +99,39 @@ std::uint16_t be16(std::span<const std::uint8_t> b, std::size_t at) {
     return static_cast<std::uint16_t>(b[at] << 8 | b[at + 1]);
 }
 
+/// Copies `count` values of `size` bytes between host order and big-endian (the same swap
+/// both ways). Floats travel as their bit patterns.
+void swap_to_big_endian(const std::uint8_t* from, std::uint8_t* to, std::size_t count, int size) {
+    if (size == 1 || std::endian::native == std::endian::big) {
+        std::memcpy(to, from, count * static_cast<std::size_t>(size));
+        return;
+    }
+    if (size == 2) {
+        for (std::size_t i = 0; i < count; ++i) {
+            std::uint16_t v;
+            std::memcpy(&v, from + 2 * i, 2);
+            v = __builtin_bswap16(v);
+            std::memcpy(to + 2 * i, &v, 2);
+        }
+        return;
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+        std::uint32_t v;
+        std::memcpy(&v, from + 4 * i, 4);
+        v = __builtin_bswap32(v);
+        std::memcpy(to + 4 * i, &v, 4);
+    }
+}
+
+/// The values of row `y` of `image`: its first byte and how many values it has.
+std::pair<std::size_t, std::size_t> row_values(const fb::TypedImage& image, int y) {
+    const std::size_t count = static_cast<std::size_t>(image.width) * image.components();
+    const std::size_t size = static_cast<std::size_t>(fb::component_bytes(image.component()));
+    return {static_cast<std::size_t>(y) * count * size, count};
+}
+
 /// One row of `image` as the file stores it.
 void encode_row(const fb::TypedImage& image, int y, std::vector<std::uint8_t>& row) {
-    const int n = image.components();
-    const int size = fb::component_bytes(image.component());
-    std::size_t at = 0;
     if (image.component() == fb::ComponentType::kBit) {
         std::fill(row.begin(), row.end(), 0);
         for (int x = 0; x < image.width; ++x)
@@ -107,32 +139,21 @@ void encode_row(const fb::TypedImage& image, int y, std::vector<std::uint8_t>& r
                 row[static_cast<std::size_t>(x) / 8] |= static_cast<std::uint8_t>(0x80u >> (x % 8));
         return;
     }
-    for (int x = 0; x < image.width; ++x)
-        for (int c = 0; c < n; ++c) {
-            // Floats go out as their bit patterns, most significant byte first.
-            const std::uint32_t v = image.uint_at(x, y, c);
-            for (int s = (size - 1) * 8; s >= 0; s -= 8)
-                row[at++] = static_cast<std::uint8_t>(v >> s);
-        }
+    const auto [at, count] = row_values(image, y);
+    swap_to_big_endian(image.bytes.data() + at, row.data(), count,
+                       fb::component_bytes(image.component()));
 }
 
 /// Fills row `y` of `image` from the file's bytes.
 void decode_row(std::span<const std::uint8_t> row, int y, fb::TypedImage& image) {
-    const int n = image.components();
-    const int size = fb::component_bytes(image.component());
     if (image.component() == fb::ComponentType::kBit) {
         for (int x = 0; x < image.width; ++x)
             image.set_uint(x, y, 0, (row[static_cast<std::size_t>(x) / 8] >> (7 - x % 8)) & 1u);
         return;
     }
-    std::size_t at = 0;
-    for (int x = 0; x < image.width; ++x)
-        for (int c = 0; c < n; ++c) {
-            std::uint32_t v = 0;
-            for (int i = 0; i < size; ++i)
-                v = v << 8 | row[at++];
-            image.set_uint(x, y, c, v);
-        }
+    const auto [at, count] = row_values(image, y);
+    swap_to_big_endian(row.data(), image.bytes.data() + at, count,
+                       fb::component_bytes(image.component()));
 }
 
 }  // namespace

@@ -5,15 +5,22 @@
 #include <climits>
 #include <filesystem>
 
+#include "output/formats/bmp.h"
+#include "output/formats/exr.h"
 #include "output/formats/format.h"
+#include "output/formats/map_image.h"
 #include "output/formats/mi_image.h"
 #include "output/formats/null_format.h"
+#include "output/formats/oiio_formats.h"
+#include "output/formats/tga.h"
+#include "output/message.h"
 
 namespace fbtrace::output {
 namespace {
 
 using T = fb::DataTypeId;
 using M = MiFormat;
+using O = OiioFormat;
 
 /// `null` accepts every type; rgba, the first, is its default.
 std::vector<T> every_type() {
@@ -25,12 +32,79 @@ std::vector<T> every_type() {
 
 // Keywords, types (default first), compression and descriptions as in the seed's table; the
 // seed's per-type lines of one format are joined, with the magic numbers in parentheses. Only
-// formats that are implemented are listed.
+// formats that are implemented are listed; exr and png, beyond the seed, come last. rgbe is
+// accepted by the 8-bit RGBA formats (seed: "storing RGBE data in any 8-bit RGBA format").
 const std::vector<FormatDesc>& table() {
     static const std::vector<FormatDesc> kFormats = {
+        {.keyword = "jpg",
+         .extensions = {"jpg", "jpeg"},
+         .types = {T::kRgb},
+         .compression = "JPEG",
+         .description = "JFIF picture (quality 1-100, default 90)",
+         .max_dimension = kJpegMaxDimension,
+         .write = write_oiio_image<O::kJpg>,
+         .read = read_oiio_image<O::kJpg>,
+         .sniff = sniff_oiio_image<O::kJpg>,
+         .takes_quality = true},
+        {.keyword = "tif",
+         .extensions = {"tif", "tiff"},
+         .types = {T::kRgba, T::kRgba16, T::kRgb, T::kRgb16, T::kRgbe},
+         .compression = "RLE",
+         .description = "8-bit or 16-bit RGBA or RGB TIFF, PackBits",
+         .max_dimension = INT_MAX,
+         .write = write_oiio_image<O::kTif>,
+         .read = read_oiio_image<O::kTif>,
+         .sniff = sniff_oiio_image<O::kTif>},
+        {.keyword = "tifu",
+         .extensions = {},
+         .types = {T::kRgba, T::kRgba16, T::kRgbaFp, T::kRgb, T::kRgb16, T::kRgbFp, T::kRgbe},
+         .compression = "--",
+         .description = "8-bit, 16-bit or floating-point RGBA or RGB TIFF, uncompressed",
+         .max_dimension = INT_MAX,
+         .write = write_oiio_image<O::kTifu>,
+         .read = read_oiio_image<O::kTif>,  // one TIFF reader for both
+         .sniff = sniff_oiio_image<O::kTif>},
+        {.keyword = "hdr",
+         .extensions = {"hdr", "rgbe"},
+         .types = {T::kRgbe},
+         .compression = "RLE",
+         .description = "Radiance high dynamic range color",
+         .max_dimension = INT_MAX,
+         .write = write_oiio_image<O::kHdr>,
+         .read = read_oiio_image<O::kHdr>,
+         .sniff = sniff_oiio_image<O::kHdr>},
+        {.keyword = "ppm",
+         .extensions = {"ppm", "pnm"},
+         .types = {T::kRgb},
+         .compression = "--",
+         .description = "Portable pixmap, 8-bit P6 binary",
+         .max_dimension = INT_MAX,
+         .write = write_oiio_image<O::kPpm>,
+         .read = read_oiio_image<O::kPpm>,
+         .sniff = sniff_oiio_image<O::kPpm>},
+        {.keyword = "tga",
+         .extensions = {"tga"},
+         .types = {T::kRgba, T::kRgbe},
+         .compression = "--",
+         .description = "Targa color, 32-bit uncompressed",
+         .max_dimension = kTgaMaxDimension,
+         .write = write_tga,
+         .read = read_oiio_image<O::kTga>,
+         .sniff = nullptr,
+         .fits = tga_fits},
+        {.keyword = "bmp",
+         .extensions = {"bmp"},
+         .types = {T::kRgb},
+         .compression = "RLE",
+         .description = "MS Windows color: RLE8 and a palette if <= 256 colors, else 24-bit",
+         .max_dimension = INT_MAX,
+         .write = write_bmp,
+         .read = read_oiio_image<O::kBmp>,
+         .sniff = sniff_oiio_image<O::kBmp>,
+         .fits = bmp_fits},
         {"ct",
          {"ct"},
-         {T::kRgba, T::kRgba16, T::kRgbaFp},
+         {T::kRgba, T::kRgba16, T::kRgbaFp, T::kRgbe},
          "--",
          "mental images 8-bit, 16-bit or floating-point color (3, 6, 11)",
          kMiMaxDimension,
@@ -119,6 +193,15 @@ const std::vector<FormatDesc>& table() {
          write_mi_image<M::kHt>,
          read_mi_image<M::kHt>,
          sniff_mi_image<M::kHt>},
+        {.keyword = "map",
+         .extensions = {"map"},
+         .types = every_type(),
+         .compression = "--",
+         .description = "mental images memory map (host byte order, optional pyramid)",
+         .max_dimension = kMapMaxDimension,
+         .write = write_map,
+         .read = read_map,
+         .sniff = sniff_map},
         {"null",
          {},
          every_type(),
@@ -128,6 +211,32 @@ const std::vector<FormatDesc>& table() {
          write_null,
          nullptr,
          nullptr},
+        {.keyword = "exr",
+         .extensions = {"exr"},
+         .types = {T::kRgbaH, T::kRgbaFp, T::kRgba, T::kRgba16, T::kRgbH, T::kRgbFp, T::kRgb,
+                   T::kRgb16, T::kA, T::kA16, T::kAFp, T::kS, T::kS16, T::kSFp, T::kZ, T::kN, T::kM,
+                   T::kTag, T::kCoverage},
+         .compression = "ZIP",
+         .description = "OpenEXR, several buffers a file (beyond the seed)",
+         .max_dimension = INT_MAX,
+         .write = write_exr,
+         .read = read_exr,
+         .sniff = sniff_exr,
+         .multi_type = true,
+         .alpha = AlphaStore::kAssociated,
+         .compress_modes = exr_compress_modes(),
+         .write_layers = write_exr_layers,
+         .channel_names = exr_channel_names},
+        {.keyword = "png",
+         .extensions = {"png"},
+         .types = {T::kRgb, T::kRgba, T::kRgb16, T::kRgba16},
+         .compression = "Deflate",
+         .description = "PNG, 8-bit or 16-bit RGB or RGBA (beyond the seed)",
+         .max_dimension = INT_MAX,
+         .write = write_oiio_image<O::kPng>,
+         .read = read_oiio_image<O::kPng>,
+         .sniff = sniff_oiio_image<O::kPng>,
+         .alpha = AlphaStore::kUnassociated},
     };
     return kFormats;
 }
@@ -152,6 +261,24 @@ std::string types_column(const FormatDesc& f) {
         if (i == 0) s += '#';
     }
     return s;
+}
+
+/// A types column split after commas into lines of at most 34 characters.
+std::vector<std::string> wrapped(const std::string& column) {
+    constexpr std::size_t kWidth = 34;
+    std::vector<std::string> lines(1);
+    std::size_t at = 0;
+    while (at < column.size()) {
+        std::size_t end = column.find(", ", at);
+        end = end == std::string::npos ? column.size() : end + 1;  // keep the comma
+        const std::string word = column.substr(at, end - at);
+        if (!lines.back().empty() && lines.back().size() + 1 + word.size() > kWidth)
+            lines.emplace_back();
+        if (!lines.back().empty()) lines.back() += ' ';
+        lines.back() += word;
+        at = end < column.size() ? end + 1 : end;
+    }
+    return lines;
 }
 
 void pad_to(std::string& line, std::size_t width) {
@@ -203,15 +330,33 @@ const FormatDesc* detect_format(std::span<const std::uint8_t> head, const std::s
     return nullptr;
 }
 
+bool fits_size(const FormatDesc& f, int width, int height, fb::DataTypeId type, std::string& why) {
+    if (width > f.max_dimension || height > f.max_dimension) {
+        why = in_quotes(f.keyword);
+        why += " cannot hold a " + std::to_string(width);
+        why += 'x';
+        why += std::to_string(height);
+        why += " image (at most " + std::to_string(f.max_dimension);
+        why += " pixels a side)";
+        return false;
+    }
+    return !f.fits || f.fits(width, height, type, why);
+}
+
 std::string format_table() {
+    std::vector<std::vector<std::string>> types;
     std::size_t type_width = 5;
-    for (const FormatDesc& f : table())
-        type_width = std::max(type_width, types_column(f).size());
-    const auto line = [&](std::string_view fmt, const std::string& types, std::string_view compress,
-                          std::string_view description) {
+    for (const FormatDesc& f : table()) {
+        types.push_back(wrapped(types_column(f)));
+        for (const std::string& l : types.back())
+            type_width = std::max(type_width, l.size());
+    }
+    const auto line = [&](std::string_view fmt, const std::string& type_text,
+                          std::string_view compress, std::string_view description) {
         std::string s(fmt);
         pad_to(s, 8);
-        s += types;
+        s += type_text;
+        if (compress.empty() && description.empty()) return s + '\n';
         pad_to(s, 8 + type_width + 2);
         s += compress;
         pad_to(s, 8 + type_width + 2 + 10);
@@ -220,8 +365,12 @@ std::string format_table() {
         return s;
     };
     std::string out = line("format", "types", "compress", "description");
-    for (const FormatDesc& f : table())
-        out += line(f.keyword, types_column(f), f.compression, f.description);
+    for (std::size_t i = 0; i < table().size(); ++i) {
+        const FormatDesc& f = table()[i];
+        out += line(f.keyword, types[i].front(), f.compression, f.description);
+        for (std::size_t k = 1; k < types[i].size(); ++k)
+            out += line("", types[i][k], "", "");
+    }
     out += "# marks the default type\n";
     return out;
 }

@@ -59,6 +59,11 @@ std::vector<Golden> goldens() {
          "ct",
          image_of(T::kRgba, 2, 2, {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}),
          {3, 0, 0, 2, 0, 2, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}},
+        // RGBE bytes stored as RGBA, magic 3 (seed: RGBE in any 8-bit RGBA format).
+        {"ct rgbe",
+         "ct",
+         image_of(T::kRgbe, 1, 2, {128, 64, 32, 129, 255, 0, 7, 144}),
+         {3, 0, 0, 1, 0, 2, 0, 0, 128, 64, 32, 129, 255, 0, 7, 144}},
         {"ct rgba_16",
          "ct",
          image_of(T::kRgba16, 1, 2, {0x0102, 0x0304, 0xfffe, 0, 0xa0b0, 1, 2, 0x8000}),
@@ -131,16 +136,22 @@ TEST(MiImage, GoldenBytes) {
             find_format(g.format)->read(g.expected, "golden", error);
         ASSERT_TRUE(back) << error;
         EXPECT_EQ(back->bytes, g.image.bytes);
+        EXPECT_EQ(back->type, g.image.type == T::kRgbe && std::string_view(g.format) == "ct"
+                                  ? T::kRgba
+                              : g.image.type == T::kCoverage ? T::kAFp
+                                                             : g.image.type);
     }
 }
 
-TEST(MiImage, GoldensCoverEveryPairOfTheRegistry) {
+TEST(MiImage, GoldensCoverEveryPairOfTheMentalImagesFormats) {
     std::set<std::pair<std::string_view, T>> covered;
     for (const Golden& g : goldens())
         covered.insert({g.format, g.image.type});
+    const std::set<std::string_view> mi = {"ct", "st", "vt", "wt",  "zt",
+                                           "nt", "mt", "tt", "bit", "ht"};
     for (const FormatDesc& f : formats())
         for (T t : f.types)
-            if (f.read) {
+            if (mi.count(f.keyword)) {
                 EXPECT_TRUE(covered.count({f.keyword, t}))
                     << f.keyword << " " << fb::data_type(t).name;
             }

@@ -18,7 +18,7 @@ fb::Plan plan_for(const std::vector<std::pair<const char*, const char*>>& output
     }
     Diagnostics diags;
     std::vector<ResolvedStatement> resolved;
-    EXPECT_TRUE(validate_statements(statements, {}, diags, resolved)) << diags.format();
+    EXPECT_TRUE(validate_statements(statements, {}, 64, 64, diags, resolved)) << diags.format();
     return build_plan(resolved, {}, {});
 }
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <set>
 
 #include "tests/support/test_support.h"
@@ -14,9 +16,38 @@ namespace {
 using T = fb::DataTypeId;
 
 /// The type a reader returns for a written type where the file cannot tell them apart.
-fb::DataTypeId read_back_type(fb::DataTypeId written) {
+fb::DataTypeId read_back_type(const FormatDesc& f, fb::DataTypeId written) {
     // st stores coverage and a_fp alike (magic 15).
-    return written == T::kCoverage ? T::kAFp : written;
+    if (written == T::kCoverage && f.keyword == "st") return T::kAFp;
+    // RGBE bytes in an 8-bit RGBA format come back as the RGBA bytes they are.
+    if (written == T::kRgbe && f.keyword != "ht" && f.keyword != "hdr" && f.keyword != "map")
+        return T::kRgba;
+    return written;
+}
+
+/// Lossy formats: the largest difference per 8-bit component a smooth image may show.
+int tolerance(const FormatDesc& f) {
+    return f.keyword == "jpg" ? 3 : 0;
+}
+
+/// A smooth image (gradients) for lossy formats, where noise would measure the codec.
+fb::TypedImage smooth_image(T type, int w, int h) {
+    fb::TypedImage im;
+    im.allocate(type, w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < im.components(); ++c)
+                im.set_uint(x, y, c,
+                            static_cast<std::uint32_t>(40 + x * 120 / std::max(1, w - 1) + y * 10 +
+                                                       c * 20));
+    return im;
+}
+
+int max_difference(const fb::TypedImage& a, const fb::TypedImage& b) {
+    int m = 0;
+    for (std::size_t i = 0; i < a.bytes.size() && i < b.bytes.size(); ++i)
+        m = std::max(m, std::abs(int(a.bytes[i]) - int(b.bytes[i])));
+    return m;
 }
 
 std::vector<std::uint8_t> write_to_memory(const FormatDesc& f, const fb::TypedImage& im) {
@@ -29,8 +60,10 @@ TEST(Registry, ListsTheImplementedFormatsInSeedOrder) {
     std::vector<std::string_view> keywords;
     for (const FormatDesc& f : formats())
         keywords.push_back(f.keyword);
-    EXPECT_EQ(keywords, (std::vector<std::string_view>{"ct", "st", "vt", "wt", "zt", "nt", "mt",
-                                                       "tt", "bit", "ht", "null"}));
+    EXPECT_EQ(keywords,
+              (std::vector<std::string_view>{"jpg", "tif", "tifu", "hdr", "ppm",  "tga", "bmp",
+                                             "ct",  "st",  "vt",   "wt",  "zt",   "nt",  "mt",
+                                             "tt",  "bit", "ht",   "map", "null", "exr", "png"}));
 }
 
 TEST(Registry, EveryRowIsWellFormed) {
@@ -43,8 +76,11 @@ TEST(Registry, EveryRowIsWellFormed) {
         EXPECT_FALSE(f.compression.empty());
         EXPECT_FALSE(f.description.empty());
         EXPECT_GT(f.max_dimension, 0);
-        EXPECT_FALSE(f.multi_type);
-        EXPECT_EQ(f.read != nullptr, f.sniff != nullptr);
+        EXPECT_EQ(f.multi_type, f.write_layers != nullptr);
+        EXPECT_EQ(f.multi_type, f.channel_names != nullptr);
+        // Every format but null has a reader; all but tga (no signature) a sniffer.
+        EXPECT_EQ(f.read == nullptr, f.keyword == "null");
+        EXPECT_EQ(f.sniff == nullptr, f.keyword == "null" || f.keyword == "tga");
         for (std::string_view e : f.extensions)
             EXPECT_TRUE(extensions.insert(e).second) << e;
         EXPECT_EQ(find_format(f.keyword), &f);
@@ -57,7 +93,7 @@ TEST(Registry, LooksUpKeywordsAndTypes) {
     EXPECT_EQ(default_type(*ct), T::kRgba);
     EXPECT_TRUE(accepts(*ct, T::kRgba16));
     EXPECT_FALSE(accepts(*ct, T::kRgb));
-    EXPECT_EQ(accepted_list(*ct), "rgba, rgba_16, rgba_fp");
+    EXPECT_EQ(accepted_list(*ct), "rgba, rgba_16, rgba_fp, rgbe");
     EXPECT_EQ(accepted_list(*find_format("st")), "a, a_16, a_fp, coverage");
     EXPECT_EQ(default_type(*find_format("zt")), T::kZ);
     EXPECT_EQ(default_type(*find_format("ht")), T::kRgbe);
@@ -100,23 +136,31 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
                 trace += fb::data_type(t).name;
                 trace += ' ' + std::to_string(w) + 'x' + std::to_string(h);
                 SCOPED_TRACE(trace);
-                const fb::TypedImage im = test::sample_image(t, w, h, static_cast<unsigned>(w * h));
+                const fb::TypedImage im =
+                    tolerance(f) > 0 ? smooth_image(t, w, h) : test::sample_image(t, w, h, w * h);
                 const std::vector<std::uint8_t> bytes = write_to_memory(f, im);
                 std::string path = "image.";
-                path += f.extensions.front();
-                EXPECT_EQ(detect_format(bytes, path), &f);
+                path += f.extensions.empty() ? f.keyword : f.extensions.front();
+                const FormatDesc* detected = detect_format(bytes, path);
+                ASSERT_NE(detected, nullptr);
+                EXPECT_EQ(detected->read, f.read);  // tif and tifu share a reader
                 std::string error;
                 const std::optional<fb::TypedImage> back = f.read(bytes, path, error);
                 ASSERT_TRUE(back) << error;
-                EXPECT_EQ(back->type, read_back_type(t));
+                EXPECT_EQ(back->type, read_back_type(f, t));
                 EXPECT_EQ(back->width, w);
                 EXPECT_EQ(back->height, h);
-                EXPECT_EQ(back->bytes, im.bytes);
+                if (tolerance(f) == 0)
+                    EXPECT_EQ(back->bytes, im.bytes);
+                else
+                    EXPECT_LE(max_difference(*back, im), tolerance(f));
             }
             ++pairs;
         }
     }
-    EXPECT_EQ(pairs, 15);  // ct 3, st 4, vt, wt, zt, nt, mt, tt, bit, ht
+    // jpg 1, tif 5, tifu 7, hdr, ppm, tga 2, bmp, ct 4, st 4, vt, wt, zt, nt, mt, tt, bit, ht,
+    // map 23, exr 19, png 4.
+    EXPECT_EQ(pairs, 1 + 5 + 7 + 1 + 1 + 2 + 1 + 4 + 4 + 8 + 23 + 19 + 4);
 }
 
 TEST(Registry, WritesThroughAFileSink) {
@@ -149,7 +193,8 @@ TEST(Registry, DetectsByContentThenExtension) {
     const std::vector<std::uint8_t> junk = {42, 1, 2, 3};
     EXPECT_EQ(detect_format(junk, "x.zt"), find_format("zt"));
     EXPECT_EQ(detect_format(junk, "x.null"), nullptr);
-    EXPECT_EQ(detect_format(junk, "x.png"), nullptr);
+    EXPECT_EQ(detect_format(junk, "x.png"), find_format("png"));
+    EXPECT_EQ(detect_format(junk, "x.unknown"), nullptr);
 }
 
 }  // namespace

@@ -61,7 +61,7 @@ struct Validated {
 
 Validated validate(const std::vector<OutputStatement>& statements) {
     Validated v;
-    v.ok = validate_statements(statements, decls(), v.diags, v.out);
+    v.ok = validate_statements(statements, decls(), 64, 48, v.diags, v.out);
     return v;
 }
 
@@ -101,13 +101,13 @@ TEST(Validate, ExplicitTypesAndUserBuffers) {
 
 TEST(Validate, ErrorMessages) {
     EXPECT_EQ(error_of({file("", "xyz", "f")}),
-              "a.mi:3:5: error: unknown format \"xyz\" (known: ct, st, vt, wt, zt, nt, mt, tt, "
-              "bit, ht, null)\n");
+              "a.mi:3:5: error: unknown format \"xyz\" (known: jpg, tif, tifu, hdr, ppm, tga, bmp, "
+              "ct, st, vt, wt, zt, nt, mt, tt, bit, ht, map, null, exr, png)\n");
     EXPECT_EQ(error_of({file("rgba", "zt", "f.zt")}),
               "a.mi:3:5: error: \"zt\" does not accept type \"rgba\" (accepted: z)\n");
     EXPECT_EQ(error_of({file("rgb", "ct", "f.ct")}),
               "a.mi:3:5: error: \"ct\" does not accept type \"rgb\" (accepted: rgba, rgba_16, "
-              "rgba_fp)\n");
+              "rgba_fp, rgbe)\n");
     EXPECT_EQ(error_of({file("fb1", "zt", "f.zt")}),
               "a.mi:3:5: error: \"zt\" does not accept type \"rgba_fp\" of fb1 (accepted: z)\n");
     EXPECT_EQ(error_of({file("rgba,rgba_16", "ct", "f.ct")}),
@@ -260,6 +260,77 @@ TEST(BuildPlan, PrecisionOfVectorsAndRgbe) {
     EXPECT_EQ(
         plan_of({file("", "st", "a.st"), file("a_fp", "st", "b.st")})[BufferId::kRgba].precision,
         Precision::kFloat);
+}
+
+Validated validate_sized(const std::vector<OutputStatement>& statements, int w, int h) {
+    Validated v;
+    v.ok = validate_statements(statements, decls(), w, h, v.diags, v.out);
+    return v;
+}
+
+TEST(Validate, SizesAFormatCannotHoldAreErrorsBeforeRendering) {
+    Validated wide = validate_sized({file("", "ct", "a.ct"), file("", "tga", "b.tga"),
+                                     file("", "jpg", "c.jpg"), file("", "exr", "d.exr")},
+                                    70000, 10);
+    EXPECT_FALSE(wide.ok);
+    EXPECT_EQ(wide.diags.error_count(), 3) << wide.diags.format();
+    EXPECT_TRUE(
+        wide.diags.contains("\"ct\" cannot hold a 70000x10 image (at most 65535 pixels a side)"))
+        << wide.diags.format();
+    EXPECT_TRUE(wide.diags.contains("\"tga\" cannot hold a 70000x10 image"));
+    EXPECT_TRUE(wide.diags.contains("\"jpg\" cannot hold a 70000x10 image (at most 65500"));
+    // The largest size a 16-bit header holds is fine.
+    EXPECT_TRUE(validate_sized({file("", "ct", "a.ct"), file("", "st", "b.st")}, 65535, 1).ok);
+    // A size limit beyond the header fields: BMP's 32-bit file size.
+    Validated big = validate_sized({file("", "bmp", "a.bmp")}, 40000, 40000);
+    EXPECT_FALSE(big.ok);
+    EXPECT_TRUE(
+        big.diags.contains("\"bmp\" cannot hold a 40000x40000 image: its 32-bit "
+                           "file-size field limits a 24-bit file to 4 GiB"))
+        << big.diags.format();
+}
+
+TEST(Validate, ExrTakesATypeListWithDistinctChannels) {
+    Validated v = validate({file("+rgba,-z,n,m,tag,coverage,fb1,fb2,fb4", "exr", "all.exr")});
+    ASSERT_TRUE(v.ok) << v.diags.format();
+    ASSERT_EQ(v.out.size(), 1u);
+    EXPECT_EQ(v.out[0].items.size(), 9u);
+    ASSERT_EQ(v.out[0].contents.size(), 9u);
+    EXPECT_EQ(v.out[0].contents[6], fb::UserContent::kDiffuse);
+    EXPECT_EQ(v.out[0].contents[7], fb::UserContent::kNg);
+    EXPECT_EQ(v.out[0].contents[0], fb::UserContent::kMaterial);
+    EXPECT_EQ(error_of({file("+z,-z", "exr", "z.exr")}),
+              "a.mi:3:12: error: items \"+z\" and \"-z\" would both write channel \"Z\" of the "
+              "\"exr\" file\n");
+    EXPECT_EQ(error_of({file("rgba,a", "exr", "z.exr")}),
+              "a.mi:3:12: error: items \"rgba\" and \"a\" would both write channel \"A\" of the "
+              "\"exr\" file\n");
+    EXPECT_EQ(error_of({file("z,vta", "exr", "z.exr")}),
+              "a.mi:3:5: error: \"exr\" does not accept type \"vta\" (accepted: rgba_h, rgba_fp, "
+              "rgba, rgba_16, rgb_h, rgb_fp, rgb, rgb_16, a, a_16, a_fp, s, s_16, s_fp, z, n, m, "
+              "tag, coverage)\n");
+}
+
+TEST(Validate, QualityAndCompressAreCheckedAgainstTheFormat) {
+    OutputStatement jpg = file("", "jpg", "a.jpg");
+    jpg.quality = 0;
+    EXPECT_EQ(error_of({jpg}), "a.mi:3:5: error: quality must be 1 to 100, not 0\n");
+    jpg.quality = 75;
+    EXPECT_TRUE(validate({jpg}).ok);
+    OutputStatement exr = file("z", "exr", "a.exr");
+    exr.compress = "piz";
+    EXPECT_TRUE(validate({exr}).ok);
+    exr.compress = "lzw";
+    EXPECT_EQ(error_of({exr}),
+              "a.mi:3:5: error: \"exr\" does not know compression \"lzw\" (known: zip, none, "
+              "rle, zips, piz, pxr24, b44, b44a, dwaa, dwab)\n");
+    // Settings a format has no use for are warned about, not refused.
+    OutputStatement ct = file("", "ct", "a.ct");
+    ct.quality = 90;
+    ct.compress = "rle";
+    Validated v = validate({ct});
+    EXPECT_TRUE(v.ok);
+    EXPECT_EQ(v.diags.warning_count(), 2) << v.diags.format();
 }
 
 }  // namespace

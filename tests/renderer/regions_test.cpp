@@ -31,7 +31,8 @@ struct Prepared {
         EXPECT_TRUE(world) << diags.format();
         std::vector<output::ResolvedStatement> statements;
         EXPECT_TRUE(output::validate_statements(world->camera.desc->outputs,
-                                                world->options->user_buffers, diags, statements));
+                                                world->options->user_buffers, world->camera.width,
+                                                world->camera.height, diags, statements));
         plan = output::build_plan(statements, world->options->user_buffers, world->options->filter);
         tracer = RayTracer::create(*world, plan, diags);
         camera =

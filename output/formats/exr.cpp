@@ -1,0 +1,434 @@
+// OpenEXR (`exr`) through OpenImageIO 2.4 (OpenEXR 3.1): a type list writes several buffers
+// into one scanline file, rows top to bottom (lineOrder INCREASING_Y).
+//
+// Format reference: OpenEXR "Technical Introduction" and "Interpreting Deep Pixels" — the
+// standard attributes, channel naming (layer "." channel, R G B A, Z, Y) and the rule that
+// colour is premultiplied by alpha (associated); OpenEXR file layout §"Header" (magic
+// 76 2F 31 01, version 2, attributes, offset table, chunks; all little-endian).
+//
+//   item type        channels                       pixel type   metadata key
+//   rgba*, rgb*      R G B [A]                      see below    fbtrace/RGBA, fbtrace/RGB
+//   a*, s*           A, Y                           see below    fbtrace/A, fbtrace/Y
+//   z                Z                              FLOAT        fbtrace/Z
+//   n                N.X N.Y N.Z                    FLOAT        fbtrace/N
+//   m                motion.X motion.Y motion.Z     FLOAT        fbtrace/motion
+//   tag              tag                            UINT         fbtrace/tag
+//   coverage         coverage                       FLOAT        fbtrace/coverage
+//   fbN              <content>.R ... or <content>   by type      fbtrace/<content>
+//
+// Pixel types: `_h` and 8-bit types HALF (8-bit values v/255 round-trip exactly), `_fp` and
+// 16-bit types FLOAT (v/65535), labels UINT (exact to 2^32 − 1). Each metadata string reads
+// "type=<type>; buffer=<+|-><buffer>; <convention>" and lets our reader restore the type.
+#include "output/formats/exr.h"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <map>
+
+#include "framebuffers/convert.h"
+#include "framebuffers/half.h"
+#include "output/formats/oiio_common.h"
+
+namespace fbtrace::output {
+namespace {
+
+using fb::BufferId;
+using fb::ComponentType;
+using fb::DataTypeId;
+using fb::Semantic;
+
+constexpr const char* kPlugin = "openexr";
+constexpr std::string_view kMetaPrefix = "fbtrace/";
+
+/// What each main buffer's channels are called and what its values mean.
+struct BufferNaming {
+    BufferId buffer;
+    std::string_view prefix;
+    std::string_view convention;
+};
+
+constexpr std::array<BufferNaming, 6> kBuffers = {{
+    {BufferId::kRgba, "",
+     "linear colour; alpha associated (colour premultiplied by alpha); no hit: 0 0 0 0"},
+    {BufferId::kZ, "Z",
+     "depth: positive distance along the camera's view axis (-Z in camera space), scene units; "
+     "no hit: 0"},
+    {BufferId::kN, "N",
+     "unit normal of the frontmost surface facing the ray, world space; no hit: 0 0 0"},
+    {BufferId::kM, "motion",
+     "motion of the hit point over the whole motion interval 0..1, world space, scene units; "
+     "no hit or static: 0 0 0"},
+    {BufferId::kTag, "tag", "32-bit unsigned label of the frontmost object; no hit: 0"},
+    {BufferId::kCoverage, "coverage",
+     "fraction 0..1 of the pixel's samples on its majority object; no hit: 0"},
+}};
+
+/// What each user-buffer content holds (docs/semantics.md "User buffer contents").
+constexpr std::array<std::string_view, 12> kContents = {
+    "the material's fbN constant",
+    "the material's diffuse colour, alpha 1; no hit: 0",
+    "direct diffuse lighting; no hit: 0",
+    "direct specular lighting; no hit: 0",
+    "fraction of the light reaching the point (1 = unshadowed)",
+    "hit position, world space, scene units",
+    "interpolated texture coordinates u, v",
+    "geometric normal facing the ray, world space",
+    "placed instance number + 1; no hit: 0",
+    "triangle number + 1; no hit: 0",
+    "the sample's time in the motion interval 0..1",
+    "samples taken in the pixel",
+};
+
+std::string prefix_of(BufferId buffer, fb::UserContent content) {
+    if (fb::is_user_buffer(buffer))
+        return content == fb::UserContent::kMaterial ? std::string(fb::buffer_name(buffer))
+                                                     : std::string(fb::name_of(content));
+    for (const BufferNaming& b : kBuffers)
+        if (b.buffer == buffer) return std::string(b.prefix);
+    return std::string(fb::buffer_name(buffer));
+}
+
+/// Channel suffixes of a type: colour R G B (A), vectors X Y Z, main alpha A, main intensity
+/// Y; scalars otherwise take the prefix alone ("").
+std::vector<std::string> suffixes(DataTypeId type, bool main_colour_buffer) {
+    const fb::DataTypeDesc& d = fb::data_type(type);
+    switch (d.components) {
+        case 4:
+            return {"R", "G", "B", "A"};
+        case 3:
+            if (d.semantic == Semantic::kColor) return {"R", "G", "B"};
+            return {"X", "Y", "Z"};
+        default:
+            if (main_colour_buffer) return {d.semantic == Semantic::kIntensity ? "Y" : "A"};
+            return {""};
+    }
+}
+
+std::string join(const std::string& prefix, const std::string& suffix) {
+    if (prefix.empty()) return suffix;
+    if (suffix.empty()) return prefix;
+    return prefix + "." + suffix;
+}
+
+/// "RGBA", "A", "Z", "N", "albedo": the layer's metadata key after "fbtrace/".
+std::string label_of(const std::string& prefix, const std::vector<std::string>& suffixes) {
+    if (!prefix.empty()) return prefix;
+    std::string s;
+    for (const std::string& x : suffixes)
+        s += x;
+    return s;
+}
+
+/// The file's pixel type of each component type.
+OIIO::TypeDesc stored_type(ComponentType c) {
+    switch (c) {
+        case ComponentType::kU8:
+        case ComponentType::kHalf:
+            return OIIO::TypeDesc::HALF;
+        case ComponentType::kU32:
+            return OIIO::TypeDesc::UINT32;
+        default:
+            return OIIO::TypeDesc::FLOAT;
+    }
+}
+
+/// Value `c` of pixel (x, y) of `im` as the file's pixel type, into `out`.
+void put_value(const fb::TypedImage& im, int x, int y, int c, std::uint8_t* out) {
+    switch (im.component()) {
+        case ComponentType::kU8: {
+            const std::uint16_t h =
+                fb::float_to_half(static_cast<float>(im.uint_at(x, y, c)) / 255);
+            std::memcpy(out, &h, 2);
+            return;
+        }
+        case ComponentType::kHalf: {
+            const auto h = static_cast<std::uint16_t>(im.uint_at(x, y, c));
+            std::memcpy(out, &h, 2);
+            return;
+        }
+        case ComponentType::kU16: {
+            const float f = static_cast<float>(im.uint_at(x, y, c)) / 65535;
+            std::memcpy(out, &f, 4);
+            return;
+        }
+        default: {
+            const std::uint32_t v = im.uint_at(x, y, c);  // float bits or the label
+            std::memcpy(out, &v, 4);
+            return;
+        }
+    }
+}
+
+std::string_view convention(const Layer& l) {
+    if (fb::is_user_buffer(l.buffer)) return kContents[static_cast<std::size_t>(l.content)];
+    const Semantic sem = fb::data_type(l.image->type).semantic;
+    if (l.buffer == BufferId::kRgba && sem == Semantic::kAlpha) return "alpha 0..1; no hit: 0";
+    if (l.buffer == BufferId::kRgba && sem == Semantic::kIntensity)
+        return "Rec.709 luma of the associated colour; no hit: 0";
+    for (const BufferNaming& b : kBuffers)
+        if (b.buffer == l.buffer) return b.convention;
+    return {};
+}
+
+std::string metadata(const Layer& l) {
+    std::string s = "type=";
+    s += fb::data_type(l.image->type).name;
+    s += "; buffer=";
+    s += l.mode == fb::Interp::kInterpolate ? '+' : '-';
+    s += fb::buffer_name(l.buffer);
+    s += "; ";
+    s += convention(l);
+    return s;
+}
+
+/// One channel of the file as we group them.
+struct Channel {
+    std::string name;
+    std::string prefix;
+    std::string suffix;
+    int index;
+    OIIO::TypeDesc type;
+};
+
+Channel split(const std::string& name, int index, OIIO::TypeDesc type) {
+    static const std::array<std::string_view, 5> kBare = {"R", "G", "B", "A", "Y"};
+    const std::size_t dot = name.rfind('.');
+    if (dot != std::string::npos)
+        return {name, name.substr(0, dot), name.substr(dot + 1), index, type};
+    if (std::find(kBare.begin(), kBare.end(), name) != kBare.end())
+        return {name, "", name, index, type};
+    return {name, name, "", index, type};
+}
+
+/// The type of a group of channels, from our metadata if it fits, else from the channels.
+std::optional<DataTypeId> group_type(const std::string& prefix, const std::vector<Channel>& ch,
+                                     const std::string& meta) {
+    const std::size_t at = meta.find("type=");
+    if (at != std::string::npos) {
+        const std::string name = meta.substr(at + 5, meta.find(';', at) - at - 5);
+        const std::optional<DataTypeId> t = fb::find_data_type(name);
+        if (t && static_cast<std::size_t>(fb::data_type(*t).components) == ch.size()) return t;
+    }
+    const bool half = ch.front().type == OIIO::TypeDesc::HALF;
+    std::string s;
+    for (const Channel& c : ch)
+        s += c.suffix;
+    if (s == "RGBA") return half ? DataTypeId::kRgbaH : DataTypeId::kRgbaFp;
+    if (s == "RGB") return half ? DataTypeId::kRgbH : DataTypeId::kRgbFp;
+    if (s == "XYZ") return prefix == "motion" ? DataTypeId::kM : DataTypeId::kN;
+    if (s == "A") return DataTypeId::kAFp;
+    if (s == "Y") return DataTypeId::kSFp;
+    if (s.empty() && ch.size() == 1) {
+        if (ch.front().type == OIIO::TypeDesc::UINT32 || ch.front().type == OIIO::TypeDesc::UINT)
+            return DataTypeId::kTag;
+        if (prefix == "Z") return DataTypeId::kZ;
+        if (prefix == "coverage") return DataTypeId::kCoverage;
+        return DataTypeId::kAFp;
+    }
+    return std::nullopt;
+}
+
+/// Reads the channels of one layer into an image of `type`.
+bool read_layer(OIIO::ImageInput& in, const std::vector<Channel>& ch, DataTypeId type,
+                fb::TypedImage& out) {
+    const OIIO::ImageSpec& spec = in.spec();
+    out.allocate(type, spec.width, spec.height);
+    const ComponentType c = out.component();
+    const OIIO::TypeDesc read_as = c == ComponentType::kU32    ? OIIO::TypeDesc::UINT32
+                                   : c == ComponentType::kHalf ? OIIO::TypeDesc::HALF
+                                                               : OIIO::TypeDesc::FLOAT;
+    std::vector<std::uint8_t> plane(static_cast<std::size_t>(spec.width) * spec.height *
+                                    read_as.size());
+    for (std::size_t k = 0; k < ch.size(); ++k) {
+        if (!oiio::read_rows(in, ch[k].index, ch[k].index + 1, read_as, spec.width, spec.height,
+                             plane.data()))
+            return false;
+        const int comp = static_cast<int>(k);
+        for (int y = 0; y < spec.height; ++y)
+            for (int x = 0; x < spec.width; ++x) {
+                const std::size_t i = static_cast<std::size_t>(y) * spec.width + x;
+                if (c == ComponentType::kU8 || c == ComponentType::kU16) {
+                    float f;
+                    std::memcpy(&f, &plane[4 * i], 4);
+                    out.set_uint(x, y, comp,
+                                 fb::quantize(f, c == ComponentType::kU8 ? 255 : 65535));
+                } else if (c == ComponentType::kHalf) {
+                    std::uint16_t h;
+                    std::memcpy(&h, &plane[2 * i], 2);
+                    out.set_uint(x, y, comp, h);
+                } else {
+                    std::uint32_t v;
+                    std::memcpy(&v, &plane[4 * i], 4);
+                    out.set_uint(x, y, comp, v);
+                }
+            }
+    }
+    return true;
+}
+
+}  // namespace
+
+const std::vector<std::string_view>& exr_compress_modes() {
+    static const std::vector<std::string_view> kModes = {"zip",   "none", "rle",  "zips", "piz",
+                                                         "pxr24", "b44",  "b44a", "dwaa", "dwab"};
+    return kModes;
+}
+
+std::vector<std::string> exr_channel_names(BufferId buffer, DataTypeId type,
+                                           fb::UserContent content) {
+    const std::string prefix = prefix_of(buffer, content);
+    std::vector<std::string> names;
+    for (const std::string& s : suffixes(type, buffer == BufferId::kRgba))
+        names.push_back(join(prefix, s));
+    return names;
+}
+
+bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink) {
+    if (layers.empty() || !layers.front().image) {
+        sink.fail("internal error: no layer to write");
+        return false;
+    }
+    const int width = layers.front().image->width;
+    const int height = layers.front().image->height;
+    if (width < 1 || height < 1) {
+        sink.fail("cannot write an empty image as \"exr\"");
+        return false;
+    }
+    // Channel by channel: which layer and component, its pixel type and place in a pixel.
+    struct Out {
+        const Layer* layer;
+        int component;
+        OIIO::TypeDesc type;
+        std::size_t offset;
+    };
+    std::vector<Out> outs;
+    OIIO::ImageSpec spec(width, height, 0, OIIO::TypeDesc::FLOAT);
+    spec.alpha_channel = -1;
+    spec.z_channel = -1;
+    std::size_t pixel_bytes = 0;
+    for (const Layer& l : layers) {
+        if (!l.image || l.image->width != width || l.image->height != height) {
+            sink.fail("internal error: the layers of one exr file differ in size");
+            return false;
+        }
+        const std::vector<std::string> names =
+            exr_channel_names(l.buffer, l.image->type, l.content);
+        const OIIO::TypeDesc t = stored_type(l.image->component());
+        for (std::size_t c = 0; c < names.size(); ++c) {
+            if (names[c] == "A" && l.buffer == BufferId::kRgba) spec.alpha_channel = spec.nchannels;
+            if (names[c] == "Z") spec.z_channel = spec.nchannels;
+            spec.channelnames.push_back(names[c]);
+            spec.channelformats.push_back(t);
+            ++spec.nchannels;
+            outs.push_back({&l, static_cast<int>(c), t, pixel_bytes});
+            pixel_bytes += t.size();
+        }
+        std::vector<std::string> suffix = suffixes(l.image->type, l.buffer == BufferId::kRgba);
+        std::string key(kMetaPrefix);
+        key += label_of(prefix_of(l.buffer, l.content), suffix);
+        spec.attribute(key, metadata(l));
+    }
+    spec.attribute("compression", options.compress.empty() ? "zip" : options.compress);
+    spec.attribute("DateTime", "");
+    // Pixels interleaved in the file's types, top row first.
+    std::vector<std::uint8_t> data(static_cast<std::size_t>(width) * height * pixel_bytes);
+    for (int row = 0; row < height; ++row) {
+        const int y = height - 1 - row;
+        std::uint8_t* line = data.data() + static_cast<std::size_t>(row) * width * pixel_bytes;
+        for (const Out& o : outs)
+            for (int x = 0; x < width; ++x)
+                put_value(*o.layer->image, x, y, o.component, line + x * pixel_bytes + o.offset);
+    }
+    return oiio::write_memory(
+        kPlugin, spec,
+        [&](OIIO::ImageOutput& out) {
+            return out.write_image(OIIO::TypeDesc::UNKNOWN, data.data());
+        },
+        sink);
+}
+
+bool write_exr(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
+    Layer layer;
+    layer.buffer = fb::data_type(image.type).buffer;
+    layer.mode = layer.buffer == BufferId::kRgba ? fb::Interp::kInterpolate : fb::Interp::kLast;
+    layer.image = &image;
+    return write_exr_layers(std::span<const Layer>(&layer, 1), options, sink);
+}
+
+std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_t> bytes,
+                                                     const std::string& path, std::string& error) {
+    std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
+    std::unique_ptr<OIIO::ImageInput> in = oiio::open_memory(kPlugin, bytes, path, proxy, error);
+    if (!in) return std::nullopt;
+    const OIIO::ImageSpec& spec = in->spec();
+    // Group the channels by prefix, in the order the prefixes first appear; the bare colour
+    // channels R G B (A) form one group, a bare A or Y without colour its own.
+    std::vector<std::string> order;
+    std::map<std::string, std::vector<Channel>> groups;
+    for (int i = 0; i < spec.nchannels; ++i) {
+        Channel c = split(spec.channelnames[static_cast<std::size_t>(i)], i, spec.channelformat(i));
+        std::string key = c.prefix;
+        if (key.empty() && (c.suffix == "Y" || c.suffix == "A")) key = "\x01" + c.suffix;
+        if (!groups.count(key)) order.push_back(key);
+        groups[key].push_back(c);
+    }
+    // Bare A belongs to the colour when there is one.
+    if (groups.count("") && groups.count("\x01"
+                                         "A")) {
+        groups[""].push_back(groups["\x01"
+                                    "A"]
+                                 .front());
+        groups.erase(
+            "\x01"
+            "A");
+        order.erase(std::find(order.begin(), order.end(),
+                              "\x01"
+                              "A"));
+    }
+    std::vector<ExrLayer> layers;
+    for (const std::string& key : order) {
+        std::vector<Channel>& ch = groups[key];
+        static const std::string kOrder = "RGBAXYZ";
+        std::stable_sort(ch.begin(), ch.end(), [](const Channel& a, const Channel& b) {
+            return kOrder.find(a.suffix) < kOrder.find(b.suffix);
+        });
+        ExrLayer layer;
+        std::vector<std::string> suffix;
+        for (const Channel& c : ch)
+            suffix.push_back(c.suffix);
+        layer.label = label_of(ch.front().prefix, suffix);
+        std::string meta_key(kMetaPrefix);
+        meta_key += layer.label;
+        layer.convention = spec.get_string_attribute(meta_key);
+        const std::optional<DataTypeId> type = group_type(ch.front().prefix, ch, layer.convention);
+        if (!type) continue;  // a channel set we have no type for
+        if (!read_layer(*in, ch, *type, layer.image)) {
+            error = oiio::read_error(path, in->geterror());
+            return std::nullopt;
+        }
+        layers.push_back(std::move(layer));
+    }
+    if (layers.empty()) {
+        error = oiio::read_error(path, "no channel set fbtrace can read");
+        return std::nullopt;
+    }
+    // The colour first.
+    std::stable_partition(layers.begin(), layers.end(),
+                          [](const ExrLayer& l) { return l.label == "RGBA" || l.label == "RGB"; });
+    return layers;
+}
+
+std::optional<fb::TypedImage> read_exr(std::span<const std::uint8_t> bytes, const std::string& path,
+                                       std::string& error) {
+    std::optional<std::vector<ExrLayer>> layers = read_exr_layers(bytes, path, error);
+    if (!layers) return std::nullopt;
+    return std::move(layers->front().image);
+}
+
+bool sniff_exr(std::span<const std::uint8_t> head) {
+    return head.size() >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 &&
+           head[3] == 0x01;
+}
+
+}  // namespace fbtrace::output

@@ -1,0 +1,46 @@
+// OpenEXR (`exr`) through OpenImageIO: one or several buffers in one file, with the channel
+// names compositors expect and metadata stating each buffer's convention.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "output/formats/format.h"
+
+namespace fbtrace::output {
+
+/// The `compress` keywords exr accepts, the default ("zip") first.
+const std::vector<std::string_view>& exr_compress_modes();
+
+/// The channels one item gets (the registry's ChannelNamesFn): R G B A for colour, A, Y, Z,
+/// N.X N.Y N.Z, motion.X motion.Y motion.Z, tag, coverage; user buffers by content name
+/// ("albedo.R" ..., a scalar as the bare name; content "material" as "fbN").
+std::vector<std::string> exr_channel_names(fb::BufferId buffer, fb::DataTypeId type,
+                                           fb::UserContent content);
+
+/// Writes every layer into one scanline OpenEXR file (the registry's WriteLayersFn).
+bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink);
+/// Writes one image as the only layer, named after its type's main buffer.
+bool write_exr(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+
+/// One layer of an OpenEXR file as read back.
+struct ExrLayer {
+    std::string label;       // "RGBA", "A", "Y", "Z", "N", "motion", "tag", "albedo", ...
+    std::string convention;  // our metadata for it ("" in files from elsewhere)
+    fb::TypedImage image;
+};
+
+/// Reads every layer we can name; the type comes from our metadata where the file has it,
+/// else from the channels (half colour rgba_h, float colour rgba_fp, UINT tag, ...).
+std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_t> bytes,
+                                                     const std::string& path, std::string& error);
+/// The first layer (the colour if there is one): the registry's ReadFn.
+std::optional<fb::TypedImage> read_exr(std::span<const std::uint8_t> bytes, const std::string& path,
+                                       std::string& error);
+/// True if `head` starts with OpenEXR's magic 76 2F 31 01.
+bool sniff_exr(std::span<const std::uint8_t> head);
+
+}  // namespace fbtrace::output

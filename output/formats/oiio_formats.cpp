@@ -1,0 +1,272 @@
+// The formats written through OpenImageIO 2.4: jpg, tif, tifu, hdr, ppm, png; and the OIIO
+// reader of those and of the hand-written tga and bmp.
+//
+// Format references: JFIF 1.02 and ITU T.81 (jpg); TIFF 6.0 §9 PackBits, §18 ExtraSamples,
+// Adobe TIFF Technical Note 3 (SampleFormat 3 = IEEE float); Radiance "picture file format"
+// (hdr, FORMATS.md "Radiance HDR"); netpbm ppm(5) (P6); PNG (ISO/IEC 15948) §11.2.2 (alpha is
+// never premultiplied). OIIO writes the headers; what we ask of it:
+//
+//   format  plugin  rows       what we set                                 byte order
+//   jpg     jpeg    top-down   Compression jpeg:<quality, 90>, 4:4:4       big-endian (JFIF)
+//   tif     tiff    top-down   Compression 32773 PackBits; ExtraSamples    host (II on x86)
+//   tifu    tiff    top-down   Compression 1 none; float: SampleFormat 3   host (II on x86)
+//   hdr     hdr     top-down   -Y h +X w, FORMAT=32-bit_rle_rgbe, RLE rows bytes
+//   ppm     pnm     top-down   P6, maxval 255                              bytes
+//   png     png     top-down   colour type 2 / 6, bit depth 8 / 16         big-endian
+//
+// TIFF ExtraSamples of 4-channel files: 1 (associated alpha) when the colour is premultiplied,
+// 2 (unassociated) when `premultiply off`, 0 (unspecified data) for RGBE bytes in RGBA.
+// DateTime is written empty: the same render gives the same bytes (docs/formats.md).
+#include "output/formats/oiio_formats.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "framebuffers/checked.h"
+#include "framebuffers/convert.h"
+#include "output/formats/oiio_common.h"
+
+namespace fbtrace::output {
+namespace {
+
+using fb::DataTypeId;
+
+constexpr int kDefaultJpegQuality = 90;
+// Above this many bytes of pixels a TIFF is written as BigTIFF (classic offsets are 32-bit).
+constexpr std::uint64_t kBigTiffBytes = 0xF0000000u;
+
+/// What OIIO needs to know about one of our formats.
+struct OiioDesc {
+    OiioFormat format;
+    const char* plugin;
+    const char* compression;  // TIFF's "compression" attribute, or nullptr
+    std::string_view signature;
+};
+
+constexpr std::array<OiioDesc, 8> kOiio = {{
+    {OiioFormat::kJpg, "jpeg", nullptr, std::string_view("\xff\xd8\xff", 3)},
+    {OiioFormat::kTif, "tiff", "packbits", {}},
+    {OiioFormat::kTifu, "tiff", "none", {}},
+    {OiioFormat::kHdr, "hdr", nullptr, "#?"},
+    {OiioFormat::kPpm, "pnm", nullptr, "P6"},
+    {OiioFormat::kPng, "png", nullptr, "\x89PNG\r\n\x1a\n"},
+    {OiioFormat::kTga, "targa", nullptr, {}},
+    {OiioFormat::kBmp, "bmp", nullptr, "BM"},
+}};
+
+const OiioDesc& desc(OiioFormat f) {
+    return kOiio[static_cast<std::size_t>(f)];
+}
+
+/// The spec every format starts from: size, channels, no capture date.
+OIIO::ImageSpec base_spec(const fb::TypedImage& image, OIIO::TypeDesc format) {
+    OIIO::ImageSpec spec(image.width, image.height, image.components(), format);
+    spec.alpha_channel = image.components() == 4 ? 3 : -1;
+    spec.attribute("DateTime", "");
+    return spec;
+}
+
+bool write_tiff(const OiioDesc& d, const fb::TypedImage& image, const WriteOptions& o,
+                ByteSink& sink) {
+    OIIO::ImageSpec spec = base_spec(image, oiio::type_of(image.component()));
+    spec.attribute("compression", d.compression);
+    if (image.type == DataTypeId::kRgbe)
+        spec.alpha_channel = -1;  // ExtraSamples 0: the fourth byte is an exponent
+    else if (image.components() == 4 && !o.premultiplied)
+        spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (image.bytes.size() >= kBigTiffBytes) spec.attribute("tiff:bigtiff", 1);
+    return oiio::write_memory(
+        d.plugin, spec, [&](OIIO::ImageOutput& out) { return oiio::write_rows(out, image); }, sink);
+}
+
+bool write_hdr(const OiioDesc& d, const fb::TypedImage& image, ByteSink& sink) {
+    // OIIO encodes floats; our RGBE bytes decode to floats that re-encode to the same bytes.
+    fb::TypedImage rgb;
+    rgb.allocate(DataTypeId::kRgbFp, image.width, image.height);
+    const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
+    for (std::size_t i = 0; i < pixels; ++i) {
+        float f[3];
+        fb::rgbe_decode(&image.bytes[4 * i], f);
+        std::memcpy(&rgb.bytes[12 * i], f, sizeof f);
+    }
+    OIIO::ImageSpec spec = base_spec(rgb, OIIO::TypeDesc::FLOAT);
+    return oiio::write_memory(
+        d.plugin, spec, [&](OIIO::ImageOutput& out) { return oiio::write_rows(out, rgb); }, sink);
+}
+
+/// The colour type of `components` (1 and 2 are widened to 3 and 4) of component type `c`.
+std::optional<DataTypeId> colour_type(int components, fb::ComponentType c) {
+    using C = fb::ComponentType;
+    struct Row {
+        C component;
+        DataTypeId rgb;
+        DataTypeId rgba;
+    };
+    constexpr std::array<Row, 4> kTypes = {{
+        {C::kU8, DataTypeId::kRgb, DataTypeId::kRgba},
+        {C::kU16, DataTypeId::kRgb16, DataTypeId::kRgba16},
+        {C::kHalf, DataTypeId::kRgbH, DataTypeId::kRgbaH},
+        {C::kFloat, DataTypeId::kRgbFp, DataTypeId::kRgbaFp},
+    }};
+    for (const Row& r : kTypes)
+        if (r.component == c) return components == 1 || components == 3 ? r.rgb : r.rgba;
+    return std::nullopt;
+}
+
+/// The component type we keep a file's pixels in: 8, 16 bits and half as they are, the rest
+/// (32-bit integers, doubles, ...) as float.
+fb::ComponentType kept_component(OIIO::TypeDesc t) {
+    if (t == OIIO::TypeDesc::UINT8) return fb::ComponentType::kU8;
+    if (t == OIIO::TypeDesc::UINT16) return fb::ComponentType::kU16;
+    if (t == OIIO::TypeDesc::HALF) return fb::ComponentType::kHalf;
+    return fb::ComponentType::kFloat;
+}
+
+/// Pixels of `channels` components of `bytes` each (grey, grey + alpha, RGB, RGBA) as an
+/// image of `type` (RGB or RGBA): grey is copied to R, G and B.
+fb::TypedImage widened(std::vector<std::uint8_t> raw, int width, int height, int channels,
+                       int bytes, DataTypeId type) {
+    fb::TypedImage out;
+    if (channels >= 3) {
+        out.type = type;
+        out.width = width;
+        out.height = height;
+        out.bytes = std::move(raw);
+        return out;
+    }
+    out.allocate(type, width, height);
+    const std::size_t pixels = static_cast<std::size_t>(width) * height;
+    const std::size_t in_step = static_cast<std::size_t>(channels) * bytes;
+    const std::size_t out_step = static_cast<std::size_t>(out.components()) * bytes;
+    for (std::size_t i = 0; i < pixels; ++i) {
+        const std::uint8_t* from = &raw[i * in_step];
+        std::uint8_t* to = &out.bytes[i * out_step];
+        for (int c = 0; c < 3; ++c)
+            std::memcpy(to + c * bytes, from, static_cast<std::size_t>(bytes));
+        if (channels == 2)
+            std::memcpy(to + 3 * bytes, from + bytes, static_cast<std::size_t>(bytes));
+    }
+    return out;
+}
+
+/// RGBE bytes of a pixel OIIO decoded. OIIO 2.4 decodes m·2^(E−136) (no half step, as
+/// Walter's rgbe.c) with float rounding error, so: the exponent from the largest component
+/// nudged up by 2^-16, then each mantissa rounded to nearest. Exact for every normalised pixel.
+void rgbe_of_decoded(const float rgb[3], std::uint8_t out[4]) {
+    float v = 0.0f;
+    for (int i = 0; i < 3; ++i)
+        v = std::max(v, rgb[i] > 0.0f ? rgb[i] : 0.0f);
+    int e = 0;
+    std::frexp(static_cast<double>(v) * (1.0 + 1.0 / 65536), &e);
+    if (!(v > 0.0f) || e + 128 < 1) {
+        out[0] = out[1] = out[2] = out[3] = 0;
+        return;
+    }
+    e = std::min(e, 127);
+    const double scale = std::ldexp(1.0, 8 - e);
+    for (int i = 0; i < 3; ++i) {
+        const double m = std::floor(std::max(0.0, static_cast<double>(rgb[i])) * scale + 0.5);
+        out[i] = static_cast<std::uint8_t>(std::min(m, 255.0));
+    }
+    out[3] = static_cast<std::uint8_t>(e + 128);
+}
+
+/// Radiance floats (3 a pixel) as RGBE bytes.
+fb::TypedImage rgbe_of(const std::vector<std::uint8_t>& raw, int width, int height) {
+    fb::TypedImage out;
+    out.allocate(DataTypeId::kRgbe, width, height);
+    const std::size_t pixels = static_cast<std::size_t>(width) * height;
+    for (std::size_t i = 0; i < pixels; ++i) {
+        float rgb[3];
+        std::memcpy(rgb, &raw[12 * i], sizeof rgb);
+        rgbe_of_decoded(rgb, &out.bytes[4 * i]);
+    }
+    return out;
+}
+
+}  // namespace
+
+bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& options,
+                ByteSink& sink) {
+    const OiioDesc& d = desc(f);
+    if (image.width < 1 || image.height < 1) {
+        sink.fail("cannot write an empty image");
+        return false;
+    }
+    switch (f) {
+        case OiioFormat::kTif:
+        case OiioFormat::kTifu:
+            return write_tiff(d, image, options, sink);
+        case OiioFormat::kHdr:
+            return write_hdr(d, image, sink);
+        default:
+            break;
+    }
+    OIIO::ImageSpec spec = base_spec(image, oiio::type_of(image.component()));
+    if (f == OiioFormat::kJpg) {
+        std::string compression = "jpeg:";
+        compression += std::to_string(options.quality.value_or(kDefaultJpegQuality));
+        spec.attribute("Compression", compression);
+        spec.attribute("jpeg:subsampling", "4:4:4");
+    }
+    if (f == OiioFormat::kPpm) spec.attribute("pnm:binary", 1);
+    // PNG stores straight alpha; the executor already un-premultiplied (AlphaStore).
+    if (f == OiioFormat::kPng) spec.attribute("oiio:UnassociatedAlpha", 1);
+    return oiio::write_memory(
+        d.plugin, spec, [&](OIIO::ImageOutput& out) { return oiio::write_rows(out, image); }, sink);
+}
+
+std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8_t> bytes,
+                                        const std::string& path, std::string& error) {
+    std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
+    std::unique_ptr<OIIO::ImageInput> in =
+        oiio::open_memory(desc(f).plugin, bytes, path, proxy, error);
+    if (!in) return std::nullopt;
+    const OIIO::ImageSpec& spec = in->spec();
+    // Channels beyond the fourth (extra mattes) are not read.
+    const int channels = std::min(spec.nchannels, 4);
+    const fb::ComponentType kept =
+        f == OiioFormat::kHdr ? fb::ComponentType::kFloat : kept_component(spec.format);
+    const int size = fb::component_bytes(kept);
+    const std::optional<std::size_t> n =
+        fb::checked_image_size(spec.width, spec.height, static_cast<std::size_t>(channels) * size);
+    if (spec.width < 1 || spec.height < 1 || channels < 1 || !n) {
+        error = oiio::read_error(path, "unsupported image size or channel count");
+        return std::nullopt;
+    }
+    std::vector<std::uint8_t> raw(*n);
+    if (!oiio::read_rows(*in, 0, channels, oiio::type_of(kept), spec.width, spec.height,
+                         raw.data())) {
+        error = oiio::read_error(path, in->geterror());
+        return std::nullopt;
+    }
+    if (f == OiioFormat::kHdr) return rgbe_of(raw, spec.width, spec.height);
+    return widened(std::move(raw), spec.width, spec.height, channels, size,
+                   *colour_type(channels, kept));
+}
+
+bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head) {
+    const auto starts = [&](std::string_view s) {
+        return head.size() >= s.size() && std::memcmp(head.data(), s.data(), s.size()) == 0;
+    };
+    switch (f) {
+        case OiioFormat::kTif:
+        case OiioFormat::kTifu:
+            return starts(std::string_view("II*\0", 4)) || starts(std::string_view("MM\0*", 4)) ||
+                   starts(std::string_view("II+\0", 4)) || starts(std::string_view("MM\0+", 4));
+        case OiioFormat::kHdr:
+            return starts("#?RADIANCE") || starts("#?RGBE");
+        case OiioFormat::kPpm:
+            return starts("P6") && head.size() > 2 && std::isspace(head[2]);
+        case OiioFormat::kTga:
+            return false;
+        default:
+            return starts(desc(f).signature);
+    }
+}
+
+}  // namespace fbtrace::output

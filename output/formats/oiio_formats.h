@@ -1,0 +1,47 @@
+// The formats written through OpenImageIO: jpg, tif, tifu, hdr, ppm, png (and the reader
+// shared with the hand-written tga and bmp writers).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "output/formats/format.h"
+
+namespace fbtrace::output {
+
+/// One format written through OpenImageIO.
+enum class OiioFormat : std::uint8_t { kJpg, kTif, kTifu, kHdr, kPpm, kPng, kTga, kBmp };
+
+/// The largest width or height libjpeg accepts (JPEG_MAX_DIMENSION).
+inline constexpr int kJpegMaxDimension = 65500;
+
+/// Writes `image` as `f` (not for kTga, kBmp: those are hand-written).
+bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& options,
+                ByteSink& sink);
+/// Reads a whole file of format `f`: 8-bit, 16-bit, half or float RGB or RGBA as stored (grey
+/// becomes RGB); hdr gives rgbe.
+std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8_t> bytes,
+                                        const std::string& path, std::string& error);
+/// True if `head` starts with the format's signature (tga has none: nullptr in the registry).
+bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head);
+
+/// write_oiio for the registry's WriteFn.
+template <OiioFormat F>
+bool write_oiio_image(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
+    return write_oiio(F, image, options, sink);
+}
+/// read_oiio for the registry's ReadFn.
+template <OiioFormat F>
+std::optional<fb::TypedImage> read_oiio_image(std::span<const std::uint8_t> bytes,
+                                              const std::string& path, std::string& error) {
+    return read_oiio(F, bytes, path, error);
+}
+/// sniff_oiio for the registry's SniffFn.
+template <OiioFormat F>
+bool sniff_oiio_image(std::span<const std::uint8_t> head) {
+    return sniff_oiio(F, head);
+}
+
+}  // namespace fbtrace::output
