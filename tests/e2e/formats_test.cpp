@@ -1,0 +1,180 @@
+// End-to-end tests of the file formats through build/fbtrace: a render writes every format,
+// an EXR type list holds every buffer with exact labels, sizes a format cannot hold stop the
+// render before it starts, and alpha association follows `premultiply` where a format can
+// say so.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "output/formats/exr.h"
+#include "output/formats/format.h"
+#include "tests/support/test_support.h"
+
+namespace fbtrace {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string fbtrace_cmd(const std::string& args) {
+    return test::shell_quote((test::binary_dir() / "fbtrace").string()) + " " + args;
+}
+
+/// Two tagged squares (labels above 2^24), half covering an 8 × 4 image, behind the given
+/// output statements; `options` go into the options block.
+std::string scene(const std::string& outputs, const std::string& options = "") {
+    std::string s =
+        "options \"o\" samples 0 0 frame buffer 0 \"+rgba_fp\" \"fb0 content\" "
+        "\"albedo\" ";
+    s += options;
+    s += " end options\n"
+         "light \"l\" \"mib_light_point\" ( \"color\" 1 1 1 ) origin 0 0 0 end light\n"
+         "instance \"li\" \"l\" end instance\n"
+         "material \"m\" \"mib_illum_lambert\" ( \"diffuse\" 0.8 0.4 0.2 ) end material\n"
+         "camera \"c\"\n";
+    s += outputs;
+    s += "  focal 1 aperture 1 aspect 2 resolution 8 4 end camera\n"
+         "instance \"ci\" \"c\" end instance\n";
+    const char* tags[2] = {"4294967295", "16777217"};
+    for (int k = 0; k < 2; ++k) {
+        const std::string x0 = k == 0 ? "-0.5" : "0", x1 = k == 0 ? "0" : "0.5";
+        s += "object \"o" + std::to_string(k) + "\" tag " + tags[k] + " group " + x0 + " -0.2 -2 " +
+             x1 + " -0.2 -2 " + x1 + " 0.2 -2 " + x0 +
+             " 0.2 -2 v 0 v 1 v 2 v 3 c 0 1 2 3 end group end object\n";
+        s += "instance \"i" + std::to_string(k) + "\" \"o" + std::to_string(k) +
+             "\" material \"m\" end instance\n";
+    }
+    s += "instgroup \"r\" \"ci\" \"li\" \"i0\" \"i1\" end instgroup render \"r\" \"ci\" \"o\"\n";
+    return s;
+}
+
+test::RunResult render(const test::TempDir& dir, const std::string& text,
+                       const std::string& extra = "") {
+    test::write_text(dir / "s.mi", text);
+    return test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + " --quiet --outdir " +
+                                 test::shell_quote(dir.path().string()) + extra));
+}
+
+std::optional<fb::TypedImage> read_back(const fs::path& p) {
+    const auto bytes = test::read_bytes(p);
+    const output::FormatDesc* f = output::detect_format(bytes, p.string());
+    if (!f || !f->read) return std::nullopt;
+    std::string error;
+    auto im = f->read(bytes, p.string(), error);
+    EXPECT_TRUE(im) << error;
+    return im;
+}
+
+TEST(Formats, OneRenderWritesEveryFormat) {
+    test::TempDir dir;
+    const std::vector<std::pair<std::string, std::string>> files = {
+        {"jpg", "a.jpg"}, {"tif", "a.tif"}, {"tifu", "u.tif"}, {"hdr", "a.hdr"},
+        {"ppm", "a.ppm"}, {"tga", "a.tga"}, {"bmp", "a.bmp"},  {"ct", "a.ct"},
+        {"map", "a.map"}, {"exr", "a.exr"}, {"png", "a.png"}};
+    std::string outputs;
+    for (const auto& [format, file] : files)
+        outputs += "  output \"" + format + "\" \"" + file + "\"\n";
+    const auto r = render(dir, scene(outputs));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const auto& [format, file] : files) {
+        SCOPED_TRACE(file);
+        const auto im = read_back(dir / file);
+        ASSERT_TRUE(im);
+        EXPECT_EQ(im->width, 8);
+        EXPECT_EQ(im->height, 4);
+    }
+}
+
+TEST(Formats, ExrTypeListHoldsEveryBufferWithExactLabels) {
+    test::TempDir dir;
+    const auto r = render(dir, scene("  output \"+rgba,-z,n,m,tag,coverage,fb0\" \"exr\" "
+                                     "compress \"piz\" \"all.exr\"\n"
+                                     "  output \"tag\" \"tt\" \"l.tt\"\n"
+                                     "  output \"-z\" \"zt\" \"d.zt\"\n",
+                                     "motion on"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const test::RunResult hdr =
+        test::run("timeout 60 exrheader " + test::shell_quote((dir / "all.exr").string()));
+    ASSERT_EQ(hdr.exit_code, 0) << hdr.err;
+    for (const char* ch : {"R,", "G,", "B,", "A,", "Z,", "N.X,", "N.Y,", "N.Z,", "motion.X,",
+                           "motion.Y,", "motion.Z,", "tag, 32-bit unsigned integer", "coverage,",
+                           "albedo.R,", "albedo.A,", "compression (type compression): piz"})
+        EXPECT_NE(hdr.out.find(ch), std::string::npos) << ch << "\n" << hdr.out;
+    std::string error;
+    const auto layers =
+        output::read_exr_layers(test::read_bytes(dir / "all.exr"), "all.exr", error);
+    ASSERT_TRUE(layers) << error;
+    const auto layer = [&](const std::string& label) -> const fb::TypedImage& {
+        for (const auto& l : *layers)
+            if (l.label == label) return l.image;
+        ADD_FAILURE() << "no layer " << label;
+        return layers->front().image;
+    };
+    // The same labels and depths as the mental images files of the same render.
+    const auto tt = read_back(dir / "l.tt");
+    const auto zt = read_back(dir / "d.zt");
+    ASSERT_TRUE(tt && zt);
+    EXPECT_EQ(layer("tag").bytes, tt->bytes);
+    EXPECT_EQ(layer("Z").bytes, zt->bytes);
+    bool big = false;
+    for (int x = 0; x < 8; ++x)
+        big = big || layer("tag").uint_at(x, 2, 0) == 4294967295u;
+    EXPECT_TRUE(big);
+    EXPECT_EQ(layer("RGBA").type, fb::DataTypeId::kRgba);
+    EXPECT_EQ(layer("albedo").type, fb::DataTypeId::kRgbaFp);
+}
+
+TEST(Formats, SizesAFormatCannotHoldStopBeforeRendering) {
+    test::TempDir dir;
+    const auto r = render(dir, scene("  output \"ct\" \"a.ct\"\n  output \"exr\" \"a.exr\"\n"),
+                          " --resolution 70000 2");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("s.mi:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("\"ct\" cannot hold a 70000x2 image (at most 65535 pixels a side)"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir / "a.ct"));
+    EXPECT_FALSE(fs::exists(dir / "a.exr"));  // nothing rendered, nothing written
+}
+
+TEST(Formats, AlphaAssociationFollowsPremultiplyWhereTheFormatCanSaySo) {
+    // Half-covered edge pixels have alpha between 0 and 1; compare straight and premultiplied
+    // files of the same render.
+    for (bool premultiply : {true, false}) {
+        SCOPED_TRACE(premultiply ? "premultiply on" : "premultiply off");
+        test::TempDir dir;
+        const auto r = render(dir,
+                              scene("  output \"rgba_fp\" \"ct\" \"f.ct\"\n"
+                                    "  output \"rgba_h\" \"exr\" \"a.exr\"\n"
+                                    "  output \"rgba\" \"png\" \"a.png\"\n"
+                                    "  output \"rgba\" \"tif\" \"a.tif\"\n",
+                                    premultiply ? "premultiply on" : "premultiply off"),
+                              " --samples 2 2");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto tags = test::run("tiffdump " + test::shell_quote((dir / "a.tif").string()));
+        EXPECT_NE(tags.out.find(premultiply ? "ExtraSamples (338) SHORT (3) 1<1>"
+                                            : "ExtraSamples (338) SHORT (3) 1<2>"),
+                  std::string::npos)
+            << tags.out;
+        const auto ct = read_back(dir / "f.ct");
+        const auto exr = read_back(dir / "a.exr");
+        const auto png = read_back(dir / "a.png");
+        ASSERT_TRUE(ct && exr && png);
+        int partial = 0;
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < 8; ++x) {
+                const float a = ct->float_at(x, y, 3);
+                if (!(a > 0.05f && a < 0.95f)) continue;
+                ++partial;
+                const float stored = ct->float_at(x, y, 0);  // as `premultiply` says
+                const float assoc = premultiply ? stored : stored * a;
+                const float straight = premultiply ? stored / a : stored;
+                // OpenEXR always holds associated colour, PNG always straight colour.
+                EXPECT_NEAR(exr->float_at(x, y, 0), assoc, 2e-3f * std::max(1.0f, assoc));
+                EXPECT_NEAR(png->uint_at(x, y, 0) / 255.0f, std::min(straight, 1.0f), 1.0f / 255);
+            }
+        EXPECT_GT(partial, 0);
+    }
+}
+
+}  // namespace
+}  // namespace fbtrace
