@@ -6,6 +6,8 @@
 //   fbbench --memory   peak RSS of a 1920×1080 render with every buffer at 1 and 64 spp, each
 //                      in a fresh process
 //   fbbench --resolve  resolve cost per sample for each buffer kind on a synthetic tile
+//   fbbench --write    write throughput (MB/s of pixel data) of every format's default type
+//                      on a 1920×1080 image, into a file in --dir
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,7 +21,9 @@
 #include <string>
 #include <vector>
 
+#include "framebuffers/convert.h"
 #include "framebuffers/resolve.h"
+#include "output/formats/format.h"
 #include "renderer/sample_pattern.h"
 #include "renderer/session.h"
 #include "tools/mesh_gen.h"
@@ -286,6 +290,84 @@ int resolve_costs() {
     return 0;
 }
 
+// A render-like plane of `components` floats (or labels) per pixel: gradients, a few flat
+// regions and a little deterministic noise.
+fbtrace::fb::Plane bench_plane(int components, bool integer, int w, int h) {
+    fbtrace::fb::Plane p;
+    p.components = components;
+    p.integer = integer;
+    const std::size_t n = static_cast<std::size_t>(w) * h * components;
+    if (integer)
+        p.u.resize(n);
+    else
+        p.f.resize(n);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const bool object = (x / 240 + y / 270) % 3 != 0;
+            const std::uint64_t r = fbtrace::render::mix64(static_cast<std::uint64_t>(y) * w + x);
+            for (int c = 0; c < components; ++c) {
+                const std::size_t i = p.index(w, x, y) + static_cast<std::size_t>(c);
+                if (integer) {
+                    p.u[i] = object ? static_cast<std::uint32_t>(x / 240 * 7 + y / 270 + 1) : 0;
+                    continue;
+                }
+                const float noise = static_cast<float>(r >> (8 * c) & 255) / 255.0f * 0.02f;
+                const float v = object ? 0.2f + 0.6f * x / w + 0.1f * c + noise : 0.0f;
+                p.f[i] = components == 4 && c == 3 ? (object ? 1.0f : 0.0f) : v;
+            }
+        }
+    return p;
+}
+
+// Write throughput of every format's default type: converted once, then written to a file
+// (temporary name, renamed) repeatedly; the best run counts. MB = 10^6 bytes of the converted
+// pixels handed to the writer.
+int write_throughput(const fs::path& dir, int repeats) {
+    using namespace fbtrace;
+    constexpr int kW = 1920, kH = 1080;
+    const fb::Plane rgba = bench_plane(4, false, kW, kH), scalar = bench_plane(1, false, kW, kH),
+                    vector = bench_plane(3, false, kW, kH), labels = bench_plane(1, true, kW, kH);
+    std::printf("fbbench --write: %dx%d, default type of each format, best of %d\n", kW, kH,
+                repeats);
+    std::printf("%-6s %-8s %10s %10s %9s %10s\n", "format", "type", "pixel MB", "file MB", "ms",
+                "MB/s");
+    for (const output::FormatDesc& f : output::formats()) {
+        if (f.keyword == "null") continue;
+        const fb::DataTypeId t = output::default_type(f);
+        const fb::DataTypeDesc& d = fb::data_type(t);
+        const fb::Plane& plane = d.semantic == fb::Semantic::kLabel ? labels
+                                 : d.buffer == fb::BufferId::kRgba  ? rgba
+                                 : d.components == 3                ? vector
+                                                                    : scalar;
+        std::string error;
+        const std::optional<fb::TypedImage> image = fb::convert(plane, kW, kH, t, {}, error);
+        if (!image) {
+            std::fprintf(stderr, "fbbench: %s: %s\n", std::string(f.keyword).c_str(),
+                         error.c_str());
+            return 1;
+        }
+        const fs::path path = dir / ("bench." + std::string(f.keyword));
+        double best = 1e30;
+        for (int r = 0; r < repeats; ++r) {
+            const auto start = std::chrono::steady_clock::now();
+            output::ByteSink sink;
+            if (!sink.open_file(path) || !f.write(*image, {}, sink) || !sink.commit()) {
+                std::fprintf(stderr, "fbbench: %s\n", sink.error().c_str());
+                return 1;
+            }
+            best = std::min(
+                best,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        }
+        const double mb = static_cast<double>(image->bytes.size()) / 1e6;
+        std::printf("%-6s %-8s %10.2f %10.2f %9.2f %10.1f\n", std::string(f.keyword).c_str(),
+                    std::string(d.name).c_str(), mb, static_cast<double>(fs::file_size(path)) / 1e6,
+                    best * 1e3, mb / best);
+        fs::remove(path);
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -308,17 +390,20 @@ int main(int argc, char** argv) {
             mode = "memory";
         } else if (a == "--resolve") {
             mode = "resolve";
+        } else if (a == "--write") {
+            mode = "write";
         } else if (a == "--memory-child" && i + 2 < argc) {
             return memory_child(argv[i + 1], std::atoi(argv[i + 2]));
         } else {
             std::fprintf(stderr,
                          "usage: fbbench [--dir DIR] [--threads N] [--repeats N] [--small]\n"
-                         "       fbbench --memory | --resolve\n");
+                         "       fbbench --memory | --resolve | --write [--repeats N]\n");
             return 2;
         }
     }
     fs::create_directories(dir);
     if (mode == "memory") return memory(dir, "/proc/self/exe");
     if (mode == "resolve") return resolve_costs();
+    if (mode == "write") return write_throughput(dir, repeats);
     return throughput(dir, threads, repeats, big);
 }

@@ -112,6 +112,15 @@ fb::TypedImage half_size(const fb::TypedImage& in) {
     return out;
 }
 
+/// Component `c` of `w` interleaved pixels of `n` components of `Size` bytes, as one plane.
+template <std::size_t Size>
+void deinterleave(const std::uint8_t* in, std::uint8_t* plane, std::size_t w, int n, int c) {
+    const std::size_t step = static_cast<std::size_t>(n) * Size;
+    in += static_cast<std::size_t>(c) * Size;
+    for (std::size_t x = 0; x < w; ++x)
+        std::memcpy(plane + x * Size, in + x * step, Size);
+}
+
 /// Level bytes in file order: rows bottom-up, planar within a row, host byte order.
 void put_level(const fb::TypedImage& im, ByteSink& sink) {
     const int n = im.components();
@@ -122,8 +131,17 @@ void put_level(const fb::TypedImage& im, ByteSink& sink) {
         const std::uint8_t* in = im.bytes.data() + static_cast<std::size_t>(y) * w * n * size;
         for (int c = 0; c < n; ++c) {
             std::uint8_t* plane = row.data() + static_cast<std::size_t>(c) * w * size;
-            for (std::size_t x = 0; x < w; ++x)
-                std::memcpy(plane + x * size, in + (x * n + c) * size, size);
+            switch (size) {
+                case 1:
+                    deinterleave<1>(in, plane, w, n, c);
+                    break;
+                case 2:
+                    deinterleave<2>(in, plane, w, n, c);
+                    break;
+                default:
+                    deinterleave<4>(in, plane, w, n, c);
+                    break;
+            }
         }
         sink.put_bytes(row);
     }

@@ -133,10 +133,17 @@ std::pair<std::size_t, std::size_t> row_values(const fb::TypedImage& image, int 
 /// One row of `image` as the file stores it.
 void encode_row(const fb::TypedImage& image, int y, std::vector<std::uint8_t>& row) {
     if (image.component() == fb::ComponentType::kBit) {
-        std::fill(row.begin(), row.end(), 0);
-        for (int x = 0; x < image.width; ++x)
-            if (image.uint_at(x, y, 0) != 0)
-                row[static_cast<std::size_t>(x) / 8] |= static_cast<std::uint8_t>(0x80u >> (x % 8));
+        // One byte a pixel in the image, eight pixels a byte in the file, MSB first.
+        const std::uint8_t* in = image.bytes.data() + static_cast<std::size_t>(y) * image.width;
+        const std::size_t w = static_cast<std::size_t>(image.width);
+        for (std::size_t b = 0; b < row.size(); ++b) {
+            std::uint8_t v = 0;
+            for (std::size_t k = 0; k < 8; ++k) {
+                const std::size_t x = 8 * b + k;
+                v = static_cast<std::uint8_t>(v << 1 | (x < w && in[x] != 0 ? 1 : 0));
+            }
+            row[b] = v;
+        }
         return;
     }
     const auto [at, count] = row_values(image, y);
