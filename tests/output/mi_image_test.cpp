@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <set>
 
+#include "tests/output/images.h"
 #include "tests/support/test_support.h"
 
 namespace fbtrace::output {
@@ -14,18 +15,7 @@ namespace {
 using T = fb::DataTypeId;
 using Bytes = std::vector<std::uint8_t>;
 
-/// An image of `t` whose pixel (x, y) components are given row by row, bottom row first.
-fb::TypedImage image_of(T t, int w, int h, const std::vector<std::uint32_t>& values) {
-    fb::TypedImage im;
-    im.allocate(t, w, h);
-    std::size_t i = 0;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            for (int c = 0; c < im.components(); ++c)
-                im.set_uint(x, y, c, values.at(i++));
-    EXPECT_EQ(i, values.size());
-    return im;
-}
+using test::image_of;
 
 Bytes write(std::string_view format, const fb::TypedImage& im) {
     const FormatDesc* f = find_format(format);

@@ -99,13 +99,9 @@ TEST(Independent, PngThroughPillowAndImageMagick) {
         const bool sixteen = im.component() == fb::ComponentType::kU16;
         if (!sixteen) {
             // Pillow reads 8-bit PNG only as 8-bit.
-            const auto pil = test::pillow(p);
-            ASSERT_TRUE(pil);
-            test::expect_same_pixels(im, *pil, n, 0, "Pillow");
+            test::expect_same_pixels(im, test::pillow(p), n, 0, "Pillow");
         }
-        const auto magick = test::imagemagick(p, sixteen ? 16 : 8);
-        ASSERT_TRUE(magick);
-        test::expect_same_pixels(im, *magick, n, 0, "ImageMagick");
+        test::expect_same_pixels(im, test::imagemagick(p, sixteen ? 16 : 8), n, 0, "ImageMagick");
     }
 }
 
@@ -125,12 +121,8 @@ TEST(Independent, JpegThroughImageMagickAndFfmpeg) {
     // IDCT and upsampling) within 2 of ours.
     for (std::size_t i = 0; i < im.bytes.size(); ++i)
         ASSERT_LE(std::abs(int(ours.bytes[i]) - int(im.bytes[i])), 3) << i;
-    const auto magick = test::imagemagick(p, 8);
-    ASSERT_TRUE(magick);
-    test::expect_same_pixels(ours, *magick, 3, 2, "ImageMagick");
-    const auto ff = test::ffmpeg(p);
-    ASSERT_TRUE(ff);
-    test::expect_same_pixels(ours, *ff, 3, 2, "ffmpeg");
+    test::expect_same_pixels(ours, test::imagemagick(p, 8), 3, 2, "ImageMagick");
+    test::expect_same_pixels(ours, test::ffmpeg(p), 3, 2, "ffmpeg");
     // Quality is honoured.
     WriteOptions low;
     low.quality = 10;
@@ -156,13 +148,10 @@ TEST(Independent, TiffPackBitsTagsAndPixels) {
         EXPECT_EQ(tags.find("ExtraSamples (338) SHORT (3) 1<2>") != std::string::npos, alpha)
             << tags;
         if (!sixteen) {
-            const auto pil = test::pillow(p);
-            ASSERT_TRUE(pil);
-            test::expect_same_pixels(im, *pil, im.components(), 0, "Pillow");
+            test::expect_same_pixels(im, test::pillow(p), im.components(), 0, "Pillow");
         }
-        const auto magick = test::imagemagick(p, sixteen ? 16 : 8);
-        ASSERT_TRUE(magick);
-        test::expect_same_pixels(im, *magick, im.components(), 0, "ImageMagick");
+        test::expect_same_pixels(im, test::imagemagick(p, sixteen ? 16 : 8), im.components(), 0,
+                                 "ImageMagick");
     }
     // Premultiplied colour is labelled associated alpha (ExtraSamples 1), and Pillow, which
     // understands the label, un-premultiplies it on reading.
@@ -180,9 +169,7 @@ TEST(Independent, TiffPackBitsTagsAndPixels) {
                 const std::uint32_t a = im.uint_at(x, y, 3);
                 straight.set_uint(x, y, c, a ? (im.uint_at(x, y, c) * 255 + a / 2) / a : 0);
             }
-    const auto pil = test::pillow(p);
-    ASSERT_TRUE(pil);
-    test::expect_same_pixels(straight, *pil, 4, 1, "Pillow");
+    test::expect_same_pixels(straight, test::pillow(p), 4, 1, "Pillow");
 }
 
 TEST(Independent, UncompressedFloatTiffIsSampleFormat3) {
@@ -274,9 +261,7 @@ TEST(Rgbe, InCtTifAndTgaDecodesWithinRgbePrecision) {
         expect_rgbe_close(as_rgbe, plane);
         if (std::string(format) != "ct") {
             // An independent reader sees the four bytes unchanged (no premultiplication).
-            const auto pil = test::pillow(p);
-            ASSERT_TRUE(pil);
-            test::expect_same_pixels(*rgbe, *pil, 4, 0, "Pillow");
+            test::expect_same_pixels(*rgbe, test::pillow(p), 4, 0, "Pillow");
         }
     }
     EXPECT_NE(tiff_tags((dir / "hdr.tif").string()).find("ExtraSamples (338) SHORT (3) 1<0>"),
@@ -313,12 +298,8 @@ TEST(Independent, PpmThroughNetpbmAndPillow) {
     const fb::TypedImage im = pattern(T::kRgb, 9, 4);
     const std::string p = write_file(dir, "a.ppm", "ppm", im);
     EXPECT_EQ(test::read_text(p).rfind("P6\n", 0), 0u);
-    const auto pbm = test::netpbm(p);
-    ASSERT_TRUE(pbm);
-    test::expect_same_pixels(im, *pbm, 3, 0, "netpbm");
-    const auto pil = test::pillow(p);
-    ASSERT_TRUE(pil);
-    test::expect_same_pixels(im, *pil, 3, 0, "Pillow");
+    test::expect_same_pixels(im, test::netpbm(p), 3, 0, "netpbm");
+    test::expect_same_pixels(im, test::pillow(p), 3, 0, "Pillow");
 }
 
 TEST(Independent, TgaThroughPillowAndFfmpeg) {
@@ -326,12 +307,8 @@ TEST(Independent, TgaThroughPillowAndFfmpeg) {
     test::TempDir dir;
     const fb::TypedImage im = pattern(T::kRgba, 7, 5);
     const std::string p = write_file(dir, "a.tga", "tga", im);
-    const auto pil = test::pillow(p);
-    ASSERT_TRUE(pil);
-    test::expect_same_pixels(im, *pil, 4, 0, "Pillow");
-    const auto ff = test::ffmpeg(p);
-    ASSERT_TRUE(ff);
-    test::expect_same_pixels(im, *ff, 4, 0, "ffmpeg");
+    test::expect_same_pixels(im, test::pillow(p), 4, 0, "Pillow");
+    test::expect_same_pixels(im, test::ffmpeg(p), 4, 0, "ffmpeg");
 }
 
 TEST(Independent, BmpRle8And24BitThroughPillowAndImageMagick) {
@@ -344,12 +321,8 @@ TEST(Independent, BmpRle8And24BitThroughPillowAndImageMagick) {
         ASSERT_GT(b.size(), 34u);
         EXPECT_EQ(b[30], palette ? 1 : 0);   // BI_RLE8 or BI_RGB
         EXPECT_EQ(b[28], palette ? 8 : 24);  // bits per pixel
-        const auto pil = test::pillow(p);
-        ASSERT_TRUE(pil);
-        test::expect_same_pixels(im, *pil, 3, 0, "Pillow");
-        const auto magick = test::imagemagick(p, 8);
-        ASSERT_TRUE(magick);
-        test::expect_same_pixels(im, *magick, 3, 0, "ImageMagick");
+        test::expect_same_pixels(im, test::pillow(p), 3, 0, "Pillow");
+        test::expect_same_pixels(im, test::imagemagick(p, 8), 3, 0, "ImageMagick");
         EXPECT_EQ(read_ours(p).bytes, im.bytes);
     }
 }

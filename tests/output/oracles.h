@@ -165,4 +165,11 @@ inline void expect_same_pixels(const fb::TypedImage& ours, const Decoded& d, int
             }
 }
 
+/// As above for a decoder's result, which must exist.
+inline void expect_same_pixels(const fb::TypedImage& ours, const std::optional<Decoded>& d,
+                               int components, double tolerance, const std::string& who) {
+    ASSERT_TRUE(d) << who << " gave no image";
+    expect_same_pixels(ours, *d, components, tolerance, who);
+}
+
 }  // namespace fbtrace::test
