@@ -21,9 +21,9 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <cstring>
+#include <string_view>
 #include <vector>
 
 #include "framebuffers/checked.h"
@@ -39,24 +39,33 @@ constexpr int kDefaultJpegQuality = 90;
 // Above this many bytes of pixels a TIFF is written as BigTIFF (classic offsets are 32-bit).
 constexpr std::uint64_t kBigTiffBytes = 0xF0000000u;
 
-/// What OIIO needs to know about one of our formats.
+/// What OIIO needs to know about one of our formats, and how its files begin.
 struct OiioDesc {
     OiioFormat format;
     const char* plugin;
-    const char* compression;  // TIFF's "compression" attribute, or nullptr
-    std::string_view signature;
+    const char* compression;                     // TIFF's "compression" attribute, or nullptr
+    std::array<std::string_view, 4> signatures;  // any of them starts a file; none for Targa
 };
 
+using namespace std::string_view_literals;
+
 constexpr std::array<OiioDesc, 8> kOiio = {{
-    {OiioFormat::kJpg, "jpeg", nullptr, std::string_view("\xff\xd8\xff", 3)},
-    {OiioFormat::kTif, "tiff", "packbits", {}},
-    {OiioFormat::kTifu, "tiff", "none", {}},
-    {OiioFormat::kHdr, "hdr", nullptr, "#?"},
-    {OiioFormat::kPpm, "pnm", nullptr, "P6"},
-    {OiioFormat::kPng, "png", nullptr, "\x89PNG\r\n\x1a\n"},
+    {OiioFormat::kJpg, "jpeg", nullptr, {"\xff\xd8\xff"sv}},
+    {OiioFormat::kTif, "tiff", "packbits", {"II*\0"sv, "MM\0*"sv, "II+\0"sv, "MM\0+"sv}},
+    {OiioFormat::kTifu, "tiff", "none", {"II*\0"sv, "MM\0*"sv, "II+\0"sv, "MM\0+"sv}},
+    {OiioFormat::kHdr, "hdr", nullptr, {"#?RADIANCE"sv, "#?RGBE"sv}},
+    {OiioFormat::kPpm, "pnm", nullptr, {"P6\n"sv, "P6 "sv, "P6\r"sv, "P6\t"sv}},
+    {OiioFormat::kPng, "png", nullptr, {"\x89PNG\r\n\x1a\n"sv}},
     {OiioFormat::kTga, "targa", nullptr, {}},
-    {OiioFormat::kBmp, "bmp", nullptr, "BM"},
+    {OiioFormat::kBmp, "bmp", nullptr, {"BM"sv}},
 }};
+
+constexpr bool table_in_order() {
+    for (std::size_t i = 0; i < kOiio.size(); ++i)
+        if (static_cast<std::size_t>(kOiio[i].format) != i) return false;
+    return true;
+}
+static_assert(table_in_order(), "kOiio must be in OiioFormat order");
 
 const OiioDesc& desc(OiioFormat f) {
     return kOiio[static_cast<std::size_t>(f)];
@@ -250,23 +259,11 @@ std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8
 }
 
 bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head) {
-    const auto starts = [&](std::string_view s) {
-        return head.size() >= s.size() && std::memcmp(head.data(), s.data(), s.size()) == 0;
-    };
-    switch (f) {
-        case OiioFormat::kTif:
-        case OiioFormat::kTifu:
-            return starts(std::string_view("II*\0", 4)) || starts(std::string_view("MM\0*", 4)) ||
-                   starts(std::string_view("II+\0", 4)) || starts(std::string_view("MM\0+", 4));
-        case OiioFormat::kHdr:
-            return starts("#?RADIANCE") || starts("#?RGBE");
-        case OiioFormat::kPpm:
-            return starts("P6") && head.size() > 2 && std::isspace(head[2]);
-        case OiioFormat::kTga:
-            return false;
-        default:
-            return starts(desc(f).signature);
-    }
+    for (std::string_view s : desc(f).signatures)
+        if (!s.empty() && head.size() >= s.size() &&
+            std::memcmp(head.data(), s.data(), s.size()) == 0)
+            return true;
+    return false;
 }
 
 }  // namespace fbtrace::output
