@@ -476,3 +476,41 @@ TEST(Exr, EightAndSixteenBitTypesAreHalfAndFloatChannels) {
 
 }  // namespace
 }  // namespace fbtrace::output
+
+namespace fbtrace::output {
+namespace {
+
+TEST(Exr, EveryCompressModeKeepsLabelsExact) {
+    fb::TypedImage tag;
+    tag.allocate(fb::DataTypeId::kTag, 37, 5);
+    for (int y = 0; y < 5; ++y)
+        for (int x = 0; x < 37; ++x)
+            tag.set_uint(x, y, 0, 0xfffffff0u - static_cast<std::uint32_t>(x * 977 + y * 31));
+    for (std::string_view mode : exr_compress_modes()) {
+        SCOPED_TRACE(std::string(mode));
+        WriteOptions o;
+        o.compress = std::string(mode);
+        ByteSink sink;
+        ASSERT_TRUE(write_exr(tag, o, sink)) << sink.error();
+        std::string error;
+        const auto back = read_exr(sink.bytes(), "t.exr", error);
+        ASSERT_TRUE(back) << error;
+        EXPECT_EQ(back->type, fb::DataTypeId::kTag);
+        EXPECT_EQ(back->bytes, tag.bytes);
+    }
+}
+
+TEST(OiioReaders, ErrorsNameThePathAndOffset) {
+    const std::vector<std::uint8_t> junk = {0x89, 'P', 'N', 'G', 1, 2, 3};
+    for (const char* format : {"png", "jpg", "tif", "exr", "hdr", "bmp", "tga"}) {
+        SCOPED_TRACE(format);
+        std::string error;
+        const std::string path = std::string("in/broken.") + format;
+        EXPECT_FALSE(find_format(format)->read(junk, path, error));
+        EXPECT_EQ(error.rfind(path + ": offset 0: ", 0), 0u) << error;
+        EXPECT_GT(error.size(), path.size() + 12) << error;
+    }
+}
+
+}  // namespace
+}  // namespace fbtrace::output
