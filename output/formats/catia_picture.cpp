@@ -6,11 +6,22 @@
 
 namespace fbtrace::output {
 
+namespace {
+
+constexpr const char* kRefusal =
+    "format \"picture\" (CATIA PICTURE) cannot be written: no description of its layout was "
+    "found, and a guessed one could be misread by CATIA (see docs/formats-legacy.md); write "
+    "\"rgb\" (SGI) or \"iff\" (Maya) instead";
+
+}  // namespace
+
 bool write_catia_picture(const fb::TypedImage&, const WriteOptions&, ByteSink& sink) {
-    sink.fail(
-        "format \"picture\" (CATIA PICTURE) cannot be written: no description of its layout "
-        "was found, and a guessed one could be misread by CATIA (see docs/formats-legacy.md); "
-        "write \"rgb\" (SGI) or \"iff\" (Maya) instead");
+    sink.fail(kRefusal);
+    return false;
+}
+
+bool catia_picture_fits(int, int, fb::DataTypeId, std::string& why) {
+    why = kRefusal;
     return false;
 }
 

@@ -31,14 +31,22 @@ std::uint8_t to_byte(double v) {
     return static_cast<std::uint8_t>(std::clamp(std::floor(v + 0.5), 0.0, 255.0));
 }
 
+// Empty if a width × height image is a frame of this standard, else why not.
+std::string size_problem(int width, int frame_height, int w, int h, std::string_view keyword,
+                         std::string_view standard) {
+    if (w == width && h == frame_height) return {};
+    return cat("cannot write a ", w, " x ", h, " image as ", in_quotes(keyword), ": ", standard,
+               " frame is exactly ", width, " x ", frame_height, " pixels (render at resolution ",
+               width, " ", frame_height, ")");
+}
+
 bool write_frame(const fb::TypedImage& image, int height, std::string_view keyword,
                  std::string_view standard, ByteSink& sink) {
     if (image.type != fb::DataTypeId::kRgb) return refuse_type(keyword, image.type, "rgb", sink);
-    if (image.width != kQuantelWidth || image.height != height) {
-        sink.fail(cat("cannot write a ", image.width, " x ", image.height, " image as ",
-                      in_quotes(keyword), ": ", standard, " frame is exactly ", kQuantelWidth,
-                      " x ", height, " pixels (render at resolution ", kQuantelWidth, " ", height,
-                      ")"));
+    const std::string problem =
+        size_problem(kQuantelWidth, height, image.width, image.height, keyword, standard);
+    if (!problem.empty()) {
+        sink.fail(problem);
         return false;
     }
     if (!check_write_size(image, keyword, kQuantelWidth, height, "", sink)) return false;
@@ -119,6 +127,16 @@ std::optional<fb::TypedImage> read_quantel(std::span<const std::uint8_t> bytes,
 
 bool sniff_quantel(std::span<const std::uint8_t>) {
     return false;
+}
+
+bool qntpal_fits(int width, int height, fb::DataTypeId, std::string& why) {
+    why = size_problem(kQuantelWidth, kQuantelPalHeight, width, height, "qntpal", "a PAL");
+    return why.empty();
+}
+
+bool qntntsc_fits(int width, int height, fb::DataTypeId, std::string& why) {
+    why = size_problem(kQuantelWidth, kQuantelNtscHeight, width, height, "qntntsc", "an NTSC");
+    return why.empty();
 }
 
 }  // namespace fbtrace::output

@@ -23,6 +23,9 @@ bool write_qntntsc(const fb::TypedImage& image, const WriteOptions& options, Byt
 /// Reads a PAL or an NTSC frame (told apart by the file's size) as rgb.
 std::optional<fb::TypedImage> read_quantel(std::span<const std::uint8_t> bytes,
                                            const std::string& path, std::string& error);
+/// Validation before rendering: only a 720 x 576 (PAL) or 720 x 486 (NTSC) image fits.
+bool qntpal_fits(int width, int height, fb::DataTypeId type, std::string& why);
+bool qntntsc_fits(int width, int height, fb::DataTypeId type, std::string& why);
 /// Always false: the frames have no header, they are recognised by their extension.
 bool sniff_quantel(std::span<const std::uint8_t> head);
 

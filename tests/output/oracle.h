@@ -16,6 +16,7 @@
 #include "framebuffers/typed_image.h"
 #include "output/byte_sink.h"
 #include "output/formats/format.h"
+#include "tests/output/images.h"
 #include "tests/support/test_support.h"
 
 namespace fbtrace::test {
@@ -246,20 +247,6 @@ inline void expect_golden(std::string_view keyword, const fb::TypedImage& image,
     EXPECT_EQ(back->type, image.type) << keyword;
     EXPECT_EQ(back->width, image.width) << keyword;
     EXPECT_EQ(back->bytes, image.bytes) << keyword;
-}
-
-/// An image of `t` whose components are given row by row, bottom row first.
-inline fb::TypedImage image_of(fb::DataTypeId t, int w, int h,
-                               const std::vector<std::uint32_t>& values) {
-    fb::TypedImage im;
-    im.allocate(t, w, h);
-    std::size_t i = 0;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            for (int c = 0; c < im.components(); ++c)
-                im.set_uint(x, y, c, values.at(i++));
-    EXPECT_EQ(i, values.size());
-    return im;
 }
 
 /// An image whose every pixel is `pixel`'s components.

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <set>
 
 #include "tests/support/test_support.h"
@@ -15,9 +17,22 @@ namespace {
 using T = fb::DataTypeId;
 
 /// The type a reader returns for a written type where the file cannot tell them apart.
-fb::DataTypeId read_back_type(fb::DataTypeId written) {
+fb::DataTypeId read_back_type(const FormatDesc& f, fb::DataTypeId written) {
     // st stores coverage and a_fp alike (magic 15).
-    return written == T::kCoverage ? T::kAFp : written;
+    if (written == T::kCoverage && f.keyword == "st") return T::kAFp;
+    // RGBE bytes in an 8-bit RGBA format come back as the RGBA bytes they are.
+    if (written == T::kRgbe && f.keyword != "ht" && f.keyword != "hdr" && f.keyword != "map")
+        return T::kRgba;
+    return written;
+}
+
+/// Lossy formats: the largest difference per 8-bit component a smooth image may show (jpg),
+/// or the mean difference (Quantel's 4:2:2 Y'CbCr, which a gradient survives within 2 levels).
+int tolerance(const FormatDesc& f) {
+    return f.keyword == "jpg" ? 3 : 0;
+}
+double mean_tolerance(const FormatDesc& f) {
+    return f.keyword == "qntpal" || f.keyword == "qntntsc" ? 2.0 : 0.0;
 }
 
 /// The one frame size of a format that holds only one (Quantel), or {0, 0}.
@@ -27,7 +42,7 @@ std::pair<int, int> fixed_size(std::string_view keyword) {
     return {0, 0};
 }
 
-/// A smooth image for lossy formats: gradients that 4:2:2 chroma keeps to within a level.
+/// A smooth image for 4:2:2 chroma: gradients it keeps to within a level.
 fb::TypedImage gradient(fb::DataTypeId type, int w, int h) {
     fb::TypedImage im;
     im.allocate(type, w, h);
@@ -37,6 +52,26 @@ fb::TypedImage gradient(fb::DataTypeId type, int w, int h) {
                 im.set_uint(x, y, c,
                             static_cast<std::uint32_t>((x / 4 + y / 3 + 60 * c) % 200 + 20));
     return im;
+}
+
+/// A smooth image (gradients) for lossy formats, where noise would measure the codec.
+fb::TypedImage smooth_image(T type, int w, int h) {
+    fb::TypedImage im;
+    im.allocate(type, w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < im.components(); ++c)
+                im.set_uint(x, y, c,
+                            static_cast<std::uint32_t>(40 + x * 120 / std::max(1, w - 1) + y * 10 +
+                                                       c * 20));
+    return im;
+}
+
+int max_difference(const fb::TypedImage& a, const fb::TypedImage& b) {
+    int m = 0;
+    for (std::size_t i = 0; i < a.bytes.size() && i < b.bytes.size(); ++i)
+        m = std::max(m, std::abs(int(a.bytes[i]) - int(b.bytes[i])));
+    return m;
 }
 
 std::vector<std::uint8_t> write_to_memory(const FormatDesc& f, const fb::TypedImage& im) {
@@ -50,9 +85,10 @@ TEST(Registry, ListsTheImplementedFormatsInSeedOrder) {
     for (const FormatDesc& f : formats())
         keywords.push_back(f.keyword);
     EXPECT_EQ(keywords, (std::vector<std::string_view>{
-                            "rla",     "rlb",    "pic",     "Zpic", "alias", "rgb", "iff",
-                            "picture", "qntpal", "qntntsc", "ct",   "st",    "vt",  "wt",
-                            "zt",      "nt",     "mt",      "tt",   "bit",   "ht",  "null"}));
+                            "rla",     "rlb", "pic",     "Zpic", "alias", "rgb", "jpg", "tif",
+                            "tifu",    "iff", "picture", "hdr",  "ppm",   "tga", "bmp", "qntpal",
+                            "qntntsc", "ct",  "st",      "vt",   "wt",    "zt",  "nt",  "mt",
+                            "tt",      "bit", "ht",      "map",  "null",  "exr", "png"}));
 }
 
 TEST(Registry, EveryRowIsWellFormed) {
@@ -65,8 +101,13 @@ TEST(Registry, EveryRowIsWellFormed) {
         EXPECT_FALSE(f.compression.empty());
         EXPECT_FALSE(f.description.empty());
         EXPECT_GT(f.max_dimension, 0);
-        EXPECT_FALSE(f.multi_type);
-        EXPECT_EQ(f.read != nullptr, f.sniff != nullptr);
+        EXPECT_EQ(f.multi_type, f.write_layers != nullptr);
+        EXPECT_EQ(f.multi_type, f.channel_names != nullptr);
+        // Every format but null and picture (no published layout) has a reader; all but tga
+        // (no signature) a sniffer.
+        EXPECT_EQ(f.read == nullptr, f.keyword == "null" || f.keyword == "picture");
+        EXPECT_EQ(f.sniff == nullptr,
+                  f.keyword == "null" || f.keyword == "tga" || f.keyword == "picture");
         for (std::string_view e : f.extensions)
             EXPECT_TRUE(extensions.insert(e).second) << e;
         EXPECT_EQ(find_format(f.keyword), &f);
@@ -79,7 +120,7 @@ TEST(Registry, LooksUpKeywordsAndTypes) {
     EXPECT_EQ(default_type(*ct), T::kRgba);
     EXPECT_TRUE(accepts(*ct, T::kRgba16));
     EXPECT_FALSE(accepts(*ct, T::kRgb));
-    EXPECT_EQ(accepted_list(*ct), "rgba, rgba_16, rgba_fp");
+    EXPECT_EQ(accepted_list(*ct), "rgba, rgba_16, rgba_fp, rgbe");
     EXPECT_EQ(accepted_list(*find_format("st")), "a, a_16, a_fp, coverage");
     EXPECT_EQ(default_type(*find_format("zt")), T::kZ);
     EXPECT_EQ(default_type(*find_format("ht")), T::kRgbe);
@@ -111,56 +152,63 @@ TEST(Registry, FormatTable) {
 
 // Every pair of the registry: write, detect, read back, same typed image. Files go to disk: a
 // Zpic is read with the size of the .pic of the same name beside it. Quantel frames have one
-// size and are lossy (4:2:2 Y'CbCr): a gradient comes back within 2 levels on average.
+// size.
 TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
     const std::vector<std::pair<int, int>> sizes = {{1, 1}, {3, 5}, {257, 3}};
     int pairs = 0;
     for (const FormatDesc& f : formats()) {
         if (!f.read) continue;
         const std::pair<int, int> fixed = fixed_size(f.keyword);
-        const bool lossy = fixed.first != 0;
         for (T t : f.types) {
-            for (auto [w, h] : lossy ? std::vector<std::pair<int, int>>{fixed} : sizes) {
+            for (auto [w, h] : fixed.first ? std::vector<std::pair<int, int>>{fixed} : sizes) {
                 std::string trace(f.keyword);
                 trace += ' ';
                 trace += fb::data_type(t).name;
                 trace += ' ' + std::to_string(w) + 'x' + std::to_string(h);
                 SCOPED_TRACE(trace);
-                const fb::TypedImage im =
-                    lossy ? gradient(t, w, h)
-                          : test::sample_image(t, w, h, static_cast<unsigned>(w * h));
+                const fb::TypedImage im = mean_tolerance(f) > 0 ? gradient(t, w, h)
+                                          : tolerance(f) > 0    ? smooth_image(t, w, h)
+                                                             : test::sample_image(t, w, h, w * h);
                 const std::vector<std::uint8_t> bytes = write_to_memory(f, im);
                 test::TempDir dir;
-                const std::string path = (dir / ("image." + std::string(f.extensions.front())));
+                std::string name = "image.";
+                name += f.extensions.empty() ? f.keyword : f.extensions.front();
+                const std::string path = (dir / name).string();
                 test::write_text(path, std::string(bytes.begin(), bytes.end()));
                 if (f.keyword == "Zpic") {
                     const std::vector<std::uint8_t> pic =
                         write_to_memory(*find_format("pic"), test::sample_image(T::kRgba, w, h));
                     test::write_text(dir / "image.pic", std::string(pic.begin(), pic.end()));
                 }
-                EXPECT_EQ(detect_format(bytes, path), &f);
+                const FormatDesc* detected = detect_format(bytes, path);
+                ASSERT_NE(detected, nullptr);
+                EXPECT_EQ(detected->read, f.read);  // tif and tifu share a reader
                 std::string error;
                 const std::optional<fb::TypedImage> back = f.read(bytes, path, error);
                 ASSERT_TRUE(back) << error;
-                EXPECT_EQ(back->type, read_back_type(t));
+                EXPECT_EQ(back->type, read_back_type(f, t));
                 EXPECT_EQ(back->width, w);
                 EXPECT_EQ(back->height, h);
-                if (!lossy) {
+                if (mean_tolerance(f) > 0) {
+                    ASSERT_EQ(back->bytes.size(), im.bytes.size());
+                    double sum = 0;
+                    for (std::size_t i = 0; i < im.bytes.size(); ++i)
+                        sum += std::abs(int{back->bytes[i]} - int{im.bytes[i]});
+                    EXPECT_LE(sum / static_cast<double>(im.bytes.size()), mean_tolerance(f));
+                } else if (tolerance(f) == 0) {
                     EXPECT_EQ(back->bytes, im.bytes);
-                    continue;
+                } else {
+                    EXPECT_LE(max_difference(*back, im), tolerance(f));
                 }
-                ASSERT_EQ(back->bytes.size(), im.bytes.size());
-                double error_sum = 0;
-                for (std::size_t i = 0; i < im.bytes.size(); ++i)
-                    error_sum += std::abs(int{back->bytes[i]} - int{im.bytes[i]});
-                EXPECT_LE(error_sum / static_cast<double>(im.bytes.size()), 2.0);
             }
             ++pairs;
         }
     }
-    // rla 2, rlb, pic, Zpic, alias, rgb 4, iff 4, qntpal, qntntsc; ct 3, st 4, vt, wt, zt, nt,
-    // mt, tt, bit, ht (picture has no reader).
-    EXPECT_EQ(pairs, 31);
+    // rla 2, rlb, pic, Zpic, alias, rgb 4, jpg, tif 5, tifu 7, iff 4, hdr, ppm, tga 2, bmp,
+    // qntpal, qntntsc, ct 4, st 4, vt, wt, zt, nt, mt, tt, bit, ht, map 23, exr 19, png 4
+    // (picture has no reader).
+    EXPECT_EQ(pairs, 2 + 1 + 1 + 1 + 1 + 4 + 1 + 5 + 7 + 4 + 1 + 1 + 2 + 1 + 1 + 1 + 4 + 4 + 8 +
+                         23 + 19 + 4);
 }
 
 TEST(Registry, WritesThroughAFileSink) {
@@ -193,7 +241,8 @@ TEST(Registry, DetectsByContentThenExtension) {
     const std::vector<std::uint8_t> junk = {42, 1, 2, 3};
     EXPECT_EQ(detect_format(junk, "x.zt"), find_format("zt"));
     EXPECT_EQ(detect_format(junk, "x.null"), nullptr);
-    EXPECT_EQ(detect_format(junk, "x.png"), nullptr);
+    EXPECT_EQ(detect_format(junk, "x.png"), find_format("png"));
+    EXPECT_EQ(detect_format(junk, "x.unknown"), nullptr);
 }
 
 }  // namespace
