@@ -98,6 +98,31 @@ TEST(Cli, UnknownFormatAndRejectedTypeAreReportedBeforeRendering) {
     EXPECT_FALSE(fs::exists(dir / "ok.ct"));  // validation comes before rendering
 }
 
+TEST(Cli, FormatsThatCannotHoldTheImageAreRefusedBeforeRendering) {
+    test::TempDir dir;
+    test::write_text(dir / "s.mi",
+                     "options \"o\" samples 0 0 end options\n"
+                     "camera \"c\"\n"
+                     "  output \"+rgba\" \"ct\" \"a.ct\"\n"
+                     "  output \"rgb\" \"qntpal\" \"a.yuv\"\n"
+                     "  output \"rgb\" \"picture\" \"a.picture\"\n"
+                     "  resolution 64 48\n"
+                     "end camera\n"
+                     "instance \"ci\" \"c\" end instance\n"
+                     "instgroup \"r\" \"ci\" end instgroup\n"
+                     "render \"r\" \"ci\" \"o\"\n");
+    const auto r = test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + " --outdir " +
+                                         test::shell_quote(dir.path().string())));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("s.mi:4:3: error: cannot write a 64 x 48 image as \"qntpal\""),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("s.mi:5:3: error: format \"picture\" (CATIA PICTURE) cannot be written"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir / "a.ct"));
+}
+
 TEST(Cli, UsageErrorsExitTwo) {
     for (const std::string& args :
          {std::string(""), std::string("--no-such-option x.mi"), std::string("x.mi --threads 0"),
