@@ -236,8 +236,12 @@ std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8
         oiio::open_memory(desc(f).plugin, bytes, path, proxy, error);
     if (!in) return std::nullopt;
     const OIIO::ImageSpec& spec = in->spec();
-    // Channels beyond the fourth (extra mattes) are not read.
-    const int channels = std::min(spec.nchannels, 4);
+    // Channels beyond the fourth (extra mattes) are not read. A 32-bit BMP with the version 3
+    // header (BITMAPINFOHEADER) has no alpha: its fourth byte is reserved (alpha masks come
+    // with the version 4 header), whatever it holds; OpenImageIO 2.4 reads it as alpha.
+    int channels = std::min(spec.nchannels, 4);
+    if (f == OiioFormat::kBmp && channels == 4 && spec.get_int_attribute("bmp:version", 0) < 4)
+        channels = 3;
     const fb::ComponentType kept =
         f == OiioFormat::kHdr ? fb::ComponentType::kFloat : kept_component(spec.format);
     const int size = fb::component_bytes(kept);

@@ -1,5 +1,5 @@
-// Wavefront RLA (`rla`, 8- and 16-bit RGBA) and RLB (`rlb`, the older header, 8-bit RGBA), and
-// a reader of both.
+// Wavefront RLA (`rla`, 8-bit, 16-bit and floating-point RGBA) and RLB (`rlb`, the older header,
+// 8-bit RGBA), and a reader of both.
 //
 // Format reference: Wavefront Technologies, "RLA image file format" (the `rla_header.h` and
 // `rlb_header.h` structures of Wavefront's TAV, as reproduced in the Utah Raster Toolkit's
@@ -9,7 +9,7 @@
 //   0       8     window l, r, b, t (i16)  same                   0, W−1, 0, H−1
 //   8       8     active window            same                   0, W−1, 0, H−1
 //   16      2     frame                    same                   1
-//   18      2     colour channel type      storage type           0 (bytes)
+//   18      2     colour channel type      storage type           0 (bytes), 4 (floats)
 //   20      2     colour channels          same                   3
 //   22      2     matte channels           same                   1
 //   24      2     aux channels             same                   0
@@ -26,9 +26,9 @@
 //   612     2     field rendered           same                   0
 //   614     12    time                     filter type, magic ... 0
 //   626     32    filter                   ...                    zero
-//   658     2     colour bits              (spare, zero)          8 or 16 (RLA)
-//   660     2     matte type               (spare)                0 (RLA)
-//   662     2     matte bits               (spare)                8 or 16 (RLA)
+//   658     2     colour bits              (spare, zero)          8, 16 or 32 (RLA)
+//   660     2     matte type               (spare)                0 or 4 (RLA)
+//   662     2     matte bits               (spare)                8, 16 or 32 (RLA)
 //   664     4     aux type, aux bits       (spare)                0
 //   668     68    aux format, reserved     (spare)                zero
 //   736     4     next image offset        (spare)                0
@@ -37,10 +37,13 @@
 // Each scanline: per channel (R, G, B, then the matte) a u16 byte count and the channel's
 // run-length bytes; a channel wider than 8 bits codes each byte plane, most significant first,
 // back to back. Run-length: a signed count byte c; c ≥ 0: the next byte repeats c + 1 times;
-// c < 0: −c bytes follow as they are. Float channels (type 4) are raw little-endian floats.
+// c < 0: −c bytes follow as they are. Float channels (type 4) are raw little-endian floats, as
+// in real files (samples: ginsu_rgb_ncf.rla) and OpenImageIO's reader; rgba_fp is ours beyond
+// the seed's table, so that float RLA files convert back to RLA without loss.
 #include "output/formats/rla.h"
 
 #include <array>
+#include <bit>
 #include <cstring>
 #include <vector>
 
@@ -86,13 +89,32 @@ void encode_plane(const std::vector<std::uint8_t>& plane, std::vector<RlePacket>
     }
 }
 
-/// Writes `image` (rgba or rgba_16) with `header`'s first 740 bytes.
+/// Appends one channel of row `y` as its record's bytes: raw little-endian floats, or each
+/// byte plane of the integers, most significant first, run-length coded.
+void encode_channel(const fb::TypedImage& image, int y, int c, std::vector<std::uint8_t>& plane,
+                    std::vector<RlePacket>& packets, std::vector<std::uint8_t>& record) {
+    if (image.component() == fb::ComponentType::kFloat) {
+        for (int x = 0; x < image.width; ++x) {
+            const std::uint32_t bits = std::bit_cast<std::uint32_t>(image.float_at(x, y, c));
+            for (int b = 0; b < 4; ++b)
+                record.push_back(static_cast<std::uint8_t>(bits >> (8 * b)));
+        }
+        return;
+    }
+    for (int p = fb::component_bytes(image.component()) - 1; p >= 0; --p) {
+        for (int x = 0; x < image.width; ++x)
+            plane[static_cast<std::size_t>(x)] =
+                static_cast<std::uint8_t>(image.uint_at(x, y, c) >> (8 * p));
+        encode_plane(plane, packets, record);
+    }
+}
+
+/// Writes `image` (rgba, rgba_16 or rgba_fp) with `header`'s first 740 bytes.
 bool write_family(const fb::TypedImage& image, const Header& header, std::string_view keyword,
                   ByteSink& sink) {
     if (!check_write_size(image, keyword, kRlaMaxDimension, kRlaMaxDimension,
                           "RLA and RLB windows hold 1 to 32767 pixels in each direction", sink))
         return false;
-    const int planes = fb::component_bytes(image.component());
     const std::size_t table = kHeaderSize + 4 * static_cast<std::size_t>(image.height);
     std::vector<std::uint32_t> offsets(static_cast<std::size_t>(image.height));
     std::vector<std::uint8_t> data, record, plane(static_cast<std::size_t>(image.width));
@@ -101,12 +123,7 @@ bool write_family(const fb::TypedImage& image, const Header& header, std::string
         offsets[static_cast<std::size_t>(y)] = static_cast<std::uint32_t>(table + data.size());
         for (int c = 0; c < 4; ++c) {
             record.clear();
-            for (int p = planes - 1; p >= 0; --p) {
-                for (int x = 0; x < image.width; ++x)
-                    plane[static_cast<std::size_t>(x)] =
-                        static_cast<std::uint8_t>(image.uint_at(x, y, c) >> (8 * p));
-                encode_plane(plane, packets, record);
-            }
+            encode_channel(image, y, c, plane, packets, record);
             if (record.size() > 0xffff) {
                 sink.fail(cat("cannot write the image as ", in_quotes(keyword), ": scanline ", y,
                               " channel ", c, " codes to ", record.size(),
@@ -247,12 +264,16 @@ std::optional<Channels> channels(const ByteReader& in, bool rla, bool matte) {
 }  // namespace
 
 bool write_rla(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    if (image.type != DataTypeId::kRgba && image.type != DataTypeId::kRgba16)
-        return refuse_type("rla", image.type, "rgba, rgba_16", sink);
+    if (image.type != DataTypeId::kRgba && image.type != DataTypeId::kRgba16 &&
+        image.type != DataTypeId::kRgbaFp)
+        return refuse_type("rla", image.type, "rgba, rgba_16, rgba_fp", sink);
     Header h = common_header(image);
     const int bits = 8 * fb::component_bytes(image.component());
+    const int storage = image.component() == fb::ComponentType::kFloat ? kFloatType : 0;
+    set_i16(h, 18, storage);
     set_i16(h, 26, kRevision);
     set_i16(h, 658, bits);
+    set_i16(h, 660, storage);
     set_i16(h, 662, bits);
     return write_family(image, h, "rla", sink);
 }

@@ -1,4 +1,5 @@
-// Softimage PICTURE (`pic`, 8-bit RGBA) and Softimage depth (`Zpic`), and readers of both.
+// Softimage PICTURE (`pic`, 8-bit and 16-bit RGBA) and Softimage depth (`Zpic`), and readers of
+// both.
 //
 // Format reference: Softimage, "Softimage 3D Picture File Format" (Softimage wiki, "INFO: PIC
 // file format"); Zpic: Softimage documentation and our no-hit value (SPEC.md §5); layout facts
@@ -14,11 +15,17 @@
 //   96      4     pixel ratio   1.0 (float)
 //   100     2     fields        3 (full frame)
 //   102     2     pad           0
-//   104     4·n   channel packets: chained (1 if another follows), bits (8), type (0
+//   104     4·n   channel packets: chained (1 if another follows), bits (8 or 16), type (0
 //                 uncompressed, 1 pure run-length, 2 mixed run-length), channel mask (R 0x80,
-//                 G 0x40, B 0x20, A 0x10); written: {1, 8, 2, RGB} and {0, 8, 2, A}
+//                 G 0x40, B 0x20, A 0x10); written: {1, b, 2, RGB} and {0, b, 2, A}, b = 8
+//                 (rgba) or 16 (rgba_16)
 //   ...           pixels, scanlines top to bottom; in each scanline every packet's channels in
-//                 turn, a pixel being the packet's channels in R, G, B, A order
+//                 turn, a pixel being the packet's channels in R, G, B, A order, each 1 byte
+//                 (8-bit packets) or a big-endian u16 (16-bit packets)
+//
+// 16-bit packets are rare (the seed's table has 8-bit `pic` only; rgba_16 is ours): a file may
+// mix depths per packet (samples: mixed-bitdepth.pic, a 16-bit R and an 8-bit G packet). Such
+// a file reads as 16-bit, 8-bit values widened by v · 257, which keeps them exactly.
 //
 // Mixed run-length: a count byte n; n < 128: n + 1 pixels follow; n = 128: a u16 count and one
 // pixel repeated that often; n > 128: one pixel repeated n − 127 times. Pure run-length: a count
@@ -54,15 +61,22 @@ enum PacketType : std::uint8_t { kUncompressed = 0, kPureRle = 1, kMixedRle = 2 
 /// One channel packet: which of R, G, B, A (components 0 to 3) it holds and how.
 struct Packet {
     int type;
+    int bytes;  // per channel value: 1 (8 bits) or 2 (16 bits)
     std::vector<int> components;
 };
 
 /// Appends one scanline of `components` of row `y`, mixed run-length coded.
 void encode_scanline(const fb::TypedImage& image, int y, const std::vector<int>& components,
                      std::vector<RlePacket>& packets, ByteSink& sink) {
+    const bool wide = image.component() == fb::ComponentType::kU16;
     const auto pixel = [&](std::size_t x) {
-        for (int c : components)
-            sink.put_u8(static_cast<std::uint8_t>(image.uint_at(static_cast<int>(x), y, c)));
+        for (int c : components) {
+            const std::uint32_t v = image.uint_at(static_cast<int>(x), y, c);
+            if (wide)
+                sink.put_u16_be(static_cast<std::uint16_t>(v));
+            else
+                sink.put_u8(static_cast<std::uint8_t>(v));
+        }
     };
     plan_rle(
         static_cast<std::size_t>(image.width), kMaxRun, kMaxLiteral,
@@ -102,13 +116,14 @@ std::optional<std::vector<Packet>> read_packets(const ByteReader& in, std::size_
         const int bits = in.u8(at + 1);
         const int type = in.u8(at + 2);
         const int mask = in.u8(at + 3);
-        if (bits != 8) return in.fail(at + 1, cat("unsupported ", bits, "-bit channels (8)"));
+        if (bits != 8 && bits != 16)
+            return in.fail(at + 1, cat("unsupported ", bits, "-bit channels (8 or 16)"));
         if (type > kMixedRle)
             return in.fail(at + 2, cat("unknown packet type ", type,
                                        " (0 uncompressed, 1 pure RLE, 2 mixed RLE)"));
         if (mask == 0 || (mask & 0x0f) != 0)
             return in.fail(at + 3, cat("channel mask ", mask, " names no channel or unknown ones"));
-        Packet p{type, {}};
+        Packet p{type, bits / 8, {}};
         for (int c = 0; c < 4; ++c)
             if (mask & (0x80 >> c)) p.components.push_back(c);
         packets.push_back(std::move(p));
@@ -121,12 +136,17 @@ std::optional<std::vector<Packet>> read_packets(const ByteReader& in, std::size_
 bool decode_scanline(const ByteReader& in, std::size_t& at, const Packet& p, int scanline, int y,
                      bool rgb_only, fb::TypedImage& image) {
     const std::size_t width = static_cast<std::size_t>(image.width);
-    const std::size_t size = p.components.size();
+    const std::size_t size = p.components.size() * static_cast<std::size_t>(p.bytes);
+    // An 8-bit packet in a 16-bit image widens by v · 257 (0xff → 0xffff).
+    const std::uint32_t widen =
+        image.component() == fb::ComponentType::kU16 && p.bytes == 1 ? 257 : 1;
     const auto store = [&](std::size_t x, std::size_t from) {
-        for (std::size_t k = 0; k < size; ++k) {
+        for (std::size_t k = 0; k < p.components.size(); ++k) {
             const int c = p.components[k];
             if (rgb_only && c == 3) continue;
-            image.set_uint(static_cast<int>(x), y, c, in.u8(from + k));
+            const std::uint32_t v =
+                p.bytes == 2 ? in.u16_be(from + 2 * k) : in.u8(from + k) * widen;
+            image.set_uint(static_cast<int>(x), y, c, v);
         }
     };
     std::size_t x = 0;
@@ -186,7 +206,8 @@ bool companion_size(const std::filesystem::path& pic, int& width, int& height, s
 }  // namespace
 
 bool write_pic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    if (image.type != DataTypeId::kRgba) return refuse_type("pic", image.type, "rgba", sink);
+    if (image.type != DataTypeId::kRgba && image.type != DataTypeId::kRgba16)
+        return refuse_type("pic", image.type, "rgba, rgba_16", sink);
     if (!check_write_size(image, "pic", kPicMaxDimension, kPicMaxDimension,
                           "Softimage pictures hold 1 to 65535 pixels in each direction", sink))
         return false;
@@ -199,7 +220,8 @@ bool write_pic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
     sink.put_f32_be(1.0f);
     sink.put_u16_be(3);
     sink.put_u16_be(0);
-    const std::uint8_t packets[8] = {1, 8, kMixedRle, 0xe0, 0, 8, kMixedRle, 0x10};
+    const std::uint8_t bits = image.type == DataTypeId::kRgba16 ? 16 : 8;
+    const std::uint8_t packets[8] = {1, bits, kMixedRle, 0xe0, 0, bits, kMixedRle, 0x10};
     sink.put_bytes(packets, sizeof packets);
     const std::vector<int> rgb = {0, 1, 2}, a = {3};
     std::vector<RlePacket> plan;
@@ -222,18 +244,21 @@ std::optional<fb::TypedImage> read_pic(std::span<const std::uint8_t> bytes, cons
     std::size_t at = kHeaderSize;
     const std::optional<std::vector<Packet>> packets = read_packets(in, at);
     if (!packets) return std::nullopt;
-    bool alpha = false;
-    for (const Packet& p : *packets)
+    bool alpha = false, wide = false;
+    for (const Packet& p : *packets) {
+        wide = wide || p.bytes == 2;
         for (int c : p.components)
             alpha = alpha || c == 3;
-    const DataTypeId type = alpha ? DataTypeId::kRgba : DataTypeId::kRgb;
+    }
+    const DataTypeId type = wide ? (alpha ? DataTypeId::kRgba16 : DataTypeId::kRgb16)
+                                 : (alpha ? DataTypeId::kRgba : DataTypeId::kRgb);
     if (!check_read_size(in, 92, width, height, type)) return std::nullopt;
     // At least the bytes the scanlines take with the longest runs (a count byte and a pixel
     // each; uncompressed: every pixel) are in the file before anything is allocated.
     const std::size_t w = static_cast<std::size_t>(width);
     std::size_t least = 0;
     for (const Packet& p : *packets) {
-        const std::size_t n = p.components.size();
+        const std::size_t n = p.components.size() * static_cast<std::size_t>(p.bytes);
         least += p.type == kUncompressed ? w * n
                  : p.type == kPureRle    ? (w + 254) / 255 * (1 + n)
                                          : (w + kMaxRun - 1) / kMaxRun * (1 + n);

@@ -242,7 +242,7 @@ TEST(LegacyMalformedPic, LyingCountsPacketsAndHugeSizes) {
               "width of 4");
     b = valid;
     b[108] = 1;  // the A packet says another follows: the pixels are read as a packet
-    EXPECT_EQ(error_of(read_pic, b), "bad: offset 113: unsupported 9-bit channels (8)");
+    EXPECT_EQ(error_of(read_pic, b), "bad: offset 113: unsupported 9-bit channels (8 or 16)");
     Bytes chain(104 + 40, 0);
     std::copy(valid.begin(), valid.begin() + 104, chain.begin());
     for (std::size_t at = 104; at < chain.size(); at += 4)

@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <sstream>
 
 #include "tests/output/oracle.h"
 
@@ -167,6 +169,43 @@ TEST(Rla, OpenImageIoReadsWhatWeWrite) {
     }
 }
 
+// Floating-point RLA (channel type 4, raw little-endian floats; beyond the seed's table):
+// OpenImageIO reads back every value, including ones outside 0..1, and so do we.
+TEST(Rla, FloatChannelsRoundTripAndOpenImageIoReadsThem) {
+    FB_REQUIRE_TOOL("oiiotool");
+    const int w = 7, h = 3;
+    fb::TypedImage im;
+    im.allocate(T::kRgbaFp, w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 4; ++c)
+                im.set_float(x, y, c, static_cast<float>(x - 2 * y + c) / 3.0f + 0.001f * c);
+    const std::vector<std::uint8_t> bytes = test::encode("rla", im);
+    const auto back = test::decode("rla", bytes, "a.rla");
+    ASSERT_TRUE(back);
+    EXPECT_EQ(back->type, T::kRgbaFp);
+    EXPECT_EQ(back->bytes, im.bytes);
+    test::TempDir dir;
+    test::write_bytes(dir / "a.rla", bytes);
+    const test::RunResult r = test::run_decoder("oiiotool --dumpdata " + test::q(dir / "a.rla"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::istringstream lines(r.out);
+    std::string line;
+    int pixels = 0;
+    while (std::getline(lines, line)) {
+        int x = 0, row = 0;
+        float v[4];
+        if (std::sscanf(line.c_str(), " Pixel (%d, %d): %f %f %f %f", &x, &row, &v[0], &v[1], &v[2],
+                        &v[3]) != 6)
+            continue;
+        ++pixels;
+        for (int c = 0; c < 4; ++c)
+            EXPECT_NEAR(v[c], im.float_at(x, h - 1 - row, c), 1e-8)
+                << "pixel " << x << ", row " << row << " from the top, channel " << c;
+    }
+    EXPECT_EQ(pixels, w * h) << r.out;
+}
+
 // GraphicsMagick reads 8-bit RLA, and RLB when told the format (OpenImageIO 2.4.7's oiiotool
 // hangs on RLB headers, so it is no oracle for them).
 TEST(Rla, GraphicsMagickReadsWhatWeWrite8BitRlaAndRlb) {
@@ -274,7 +313,8 @@ TEST(Rla, FieldRenderedFilesKeepAllTheirScanlines) {
 TEST(Rla, RefusesOtherTypesAndSizes) {
     ByteSink a, b, c;
     EXPECT_FALSE(find_format("rla")->write(test::sample_image(T::kRgb, 1, 1), {}, a));
-    EXPECT_EQ(a.error(), "format \"rla\" cannot hold type \"rgb\" (accepted: rgba, rgba_16)");
+    EXPECT_EQ(a.error(),
+              "format \"rla\" cannot hold type \"rgb\" (accepted: rgba, rgba_16, rgba_fp)");
     EXPECT_FALSE(find_format("rlb")->write(test::sample_image(T::kRgba16, 1, 1), {}, b));
     EXPECT_EQ(b.error(), "format \"rlb\" cannot hold type \"rgba_16\" (accepted: rgba)");
     fb::TypedImage tall;

@@ -218,19 +218,54 @@ TEST(SoftimagePic, ReadsAmigaUncompressedPackets) {
     EXPECT_EQ(im->uint_at(63, 0, 2), bytes.back());
 }
 
-TEST(SoftimagePic, RefusesSixteenBitPackets) {
+// A 16-bit R packet and an 8-bit G packet, uncompressed (the file OpenImageIO's fix for mixed
+// depths was made with): R stored big-endian, G widened by v · 257, no B, no alpha.
+TEST(SoftimagePic, ReadsMixedSixteenAndEightBitPackets) {
     FB_REQUIRE_SAMPLES();
     const fs::path file =
         test::samples_dir() / "oiio-testsuite/testsuite/softimage/src/mixed-bitdepth.pic";
+    const auto im = test::decode("pic", test::read_bytes(file), file.string());
+    ASSERT_TRUE(im);
+    EXPECT_EQ(im->type, T::kRgb16);
+    ASSERT_EQ(im->width, 2);
+    ASSERT_EQ(im->height, 1);
+    const std::uint32_t expected[2][3] = {{0x1122, 0x5555, 0}, {0x3344, 0x6666, 0}};
+    for (int x = 0; x < 2; ++x)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(im->uint_at(x, 0, c), expected[x][c]) << "x " << x << " c " << c;
+}
+
+// rgba_16 (ours beyond the seed's table): 16-bit packets, each value a big-endian u16, runs
+// compared on the whole 16-bit value.
+TEST(SoftimagePic, GoldenSixteenBitPackets) {
+    const fb::TypedImage im = test::image_of(T::kRgba16, 3, 1,
+                                             {0x0102, 0x0304, 0x0506, 0xffff, 0x0102, 0x0304,
+                                              0x0506, 0xffff, 0x0102, 0x0304, 0x0507, 0x0001});
+    Bytes expected = header(3, 1);
+    expected[105] = 16;
+    expected[109] = 16;
+    append(expected, {0x81, 1, 2, 3, 4, 5, 6, 0x00, 1, 2, 3, 4, 5, 7});  // a run of 2, a literal
+    append(expected, {0x81, 0xff, 0xff, 0x00, 0x00, 0x01});              // alpha: 2, then 1
+    test::expect_golden("pic", im, expected);
+    const fb::TypedImage busy = test::sample_image(T::kRgba16, 37, 5, 3);
+    const auto back = test::decode("pic", test::encode("pic", busy), "busy.pic");
+    ASSERT_TRUE(back);
+    EXPECT_EQ(back->bytes, busy.bytes);
+}
+
+TEST(SoftimagePic, RefusesOtherBitDepths) {
+    Bytes b = header(1, 1);
+    b[105] = 12;
+    append(b, {0x00, 1, 2, 3, 0x00, 4});
     std::string error;
-    EXPECT_FALSE(find_format("pic")->read(test::read_bytes(file), "m.pic", error));
-    EXPECT_EQ(error, "m.pic: offset 105: unsupported 16-bit channels (8)");
+    EXPECT_FALSE(find_format("pic")->read(b, "m.pic", error));
+    EXPECT_EQ(error, "m.pic: offset 105: unsupported 12-bit channels (8 or 16)");
 }
 
 TEST(SoftimagePic, RefusesOtherTypesAndSizes) {
     ByteSink a, b;
     EXPECT_FALSE(find_format("pic")->write(test::sample_image(T::kRgb, 1, 1), {}, a));
-    EXPECT_EQ(a.error(), "format \"pic\" cannot hold type \"rgb\" (accepted: rgba)");
+    EXPECT_EQ(a.error(), "format \"pic\" cannot hold type \"rgb\" (accepted: rgba, rgba_16)");
     EXPECT_FALSE(find_format("Zpic")->write(test::sample_image(T::kRgba, 1, 1), {}, b));
     EXPECT_EQ(b.error(), "format \"Zpic\" cannot hold type \"rgba\" (accepted: z)");
 }
