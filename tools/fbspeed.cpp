@@ -286,10 +286,44 @@ int main(int argc, char** argv) {
                           slope(t, rgba));
             md << line;
         }
+    {
+        double lo = 0, hi = 0;
+        bool any = false;
+        for (const Bench& b : benches)
+            for (const std::string& filter : filters) {
+                const std::string f = filter.substr(0, filter.find(' '));
+                std::vector<double> spp, rgba;
+                for (const Row& r : rows)
+                    if (r.scene == b.name && r.filter == f && r.family == std::string("fixed") &&
+                        r.min >= 0 && r.e.rgba_rmse > 0)
+                        spp.push_back(r.spp), rgba.push_back(r.e.rgba_rmse);
+                if (spp.size() < 2) continue;
+                const double s = slope(spp, rgba);
+                lo = any ? std::min(lo, s) : s, hi = any ? std::max(hi, s) : s, any = true;
+            }
+        std::snprintf(line, sizeof line,
+                      "\nMeasured rgba slopes: %.2f to %.2f. Theory: -0.5 for independent random "
+                      "samples, -0.75 for jittered (stratified) samples on edges, -1 or steeper "
+                      "where the pixel is smooth; an image mixes both, so a measured slope "
+                      "between -0.5 and -1 means the stratification pays.\n",
+                      lo, hi);
+        md << line;
+    }
     md << "\n### Best setting per time budget (lowest rgba RMSE within the budget)\n\n"
           "| scene | budget s | best setting | time s | rgba RMSE |\n|---|---|---|---|---|\n";
-    for (const Bench& b : benches)
-        for (double budget : {0.03, 0.1, 0.3, 1.0, 3.0}) {
+    // Budgets from the fastest setting of each scene up, in steps of about 3x (two significant
+    // digits), so that every row has a candidate whatever the machine's speed.
+    for (const Bench& b : benches) {
+        double fastest = 0;
+        for (const Row& r : rows)
+            if (r.scene == b.name && (fastest == 0 || r.seconds < fastest)) fastest = r.seconds;
+        std::vector<double> budgets;
+        for (double m : {1.0, 3.0, 10.0, 30.0, 100.0, 300.0}) {
+            const double v = fastest * m * 1.05;
+            const double p = std::pow(10.0, std::floor(std::log10(v)) - 1);
+            budgets.push_back(std::ceil(v / p) * p);
+        }
+        for (double budget : budgets) {
             const Row* best = nullptr;
             for (const Row& r : rows)
                 if (r.scene == b.name && r.seconds <= budget &&
@@ -297,11 +331,12 @@ int main(int argc, char** argv) {
                     best = &r;
             if (!best) continue;
             std::snprintf(line, sizeof line,
-                          "| %s | %.2f | %s, %s, samples %d %d | %.3f | %.4f |\n", b.name, budget,
+                          "| %s | %.3g | %s, %s, samples %d %d | %.3f | %.4f |\n", b.name, budget,
                           best->filter.c_str(), best->family.c_str(), best->min, best->max,
                           best->seconds, best->e.rgba_rmse);
             md << line;
         }
+    }
     std::ofstream(out.string() + ".md") << md.str();
     std::printf("%s", md.str().c_str());
     return 0;
