@@ -139,12 +139,62 @@ double slope(const std::vector<double>& x, const std::vector<double>& y) {
     return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
+// Reads the CSV a full run wrote and compares every error figure of `rows` with its row there
+// (same scene, filter, family and setting): errors are deterministic, so they must agree to the
+// CSV's six significant digits. Times are not compared (they are the machine's noise).
+int check_rows(const std::vector<Row>& rows, const fs::path& csv_path) {
+    std::ifstream csv(csv_path);
+    if (!csv) {
+        std::fprintf(stderr, "fbspeed: %s: cannot read\n", csv_path.c_str());
+        return 2;
+    }
+    std::map<std::string, std::vector<double>> recorded;
+    std::string line;
+    std::getline(csv, line);  // the header
+    while (std::getline(csv, line)) {
+        std::vector<std::string> f;
+        std::stringstream fields(line);
+        for (std::string v; std::getline(fields, v, ',');)
+            f.push_back(v);
+        if (f.size() != 12) continue;
+        std::vector<double> values;
+        for (std::size_t i = 6; i < 12; ++i)
+            values.push_back(std::strtod(f[i].c_str(), nullptr));
+        recorded[f[0] + "," + f[1] + "," + f[2] + "," + f[3] + "," + f[4]] = values;
+    }
+    int bad = 0;
+    const char* names[6] = {"spp", "rgba_rmse", "z_rel", "n_deg", "label_rate", "coverage"};
+    for (const Row& r : rows) {
+        const std::string key = r.scene + "," + r.filter + "," + r.family + "," +
+                                std::to_string(r.min) + "," + std::to_string(r.max);
+        const auto it = recorded.find(key);
+        if (it == recorded.end()) {
+            std::printf("%s: not in %s\n", key.c_str(), csv_path.c_str());
+            ++bad;
+            continue;
+        }
+        const double now[6] = {r.spp,     r.e.rgba_rmse,  r.e.z_rel,
+                               r.e.n_deg, r.e.label_rate, r.e.coverage};
+        for (int i = 0; i < 6; ++i) {
+            const double want = it->second[i];
+            const bool same = std::fabs(now[i] - want) <= 2e-5 * std::fabs(want) + 1e-12;
+            std::printf("%s %-10s recorded %-12.6g now %-12.6g %s\n", key.c_str(), names[i], want,
+                        now[i], same ? "ok" : "DIFFERENT");
+            bad += !same;
+        }
+    }
+    std::printf("fbspeed --check: %zu settings, %d figures differ from %s\n", rows.size(), bad,
+                csv_path.c_str());
+    return bad ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     fs::path dir = fs::temp_directory_path() / "fbtrace-speed";
     fs::path out = "speed-vs-error";
     bool quick = false;
+    fs::path check;
     int repeats = 2;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -154,10 +204,14 @@ int main(int argc, char** argv) {
             out = argv[++i];
         else if (a == "--quick")
             quick = true, repeats = 1;
+        else if (a == "--check" && i + 1 < argc)
+            check = argv[++i], quick = true, repeats = 1;
         else {
             std::fprintf(stderr,
-                         "usage: fbspeed [--dir DIR] [--out PREFIX] [--quick]\n"
-                         "  writes PREFIX.md (report), PREFIX.csv and PREFIX.gnuplot\n");
+                         "usage: fbspeed [--dir DIR] [--out PREFIX] [--quick | --check CSV]\n"
+                         "  writes PREFIX.md (report), PREFIX.csv and PREFIX.gnuplot;\n"
+                         "  --check: re-renders a few settings of the 100k scene and compares\n"
+                         "  their error figures with CSV (a full run's), exit 1 if any differ\n");
             return 2;
         }
     }
@@ -168,7 +222,7 @@ int main(int argc, char** argv) {
     };
     std::vector<Bench> benches = {{"100k", 100000}};
     if (!quick) benches.push_back({"1M", 1000000});
-    const std::vector<std::string> filters =
+    std::vector<std::string> filters =
         quick ? std::vector<std::string>{"box 1 1", "gauss 3 3"}
               : std::vector<std::string>{"box 1 1", "triangle 2 2", "gauss 3 3", "mitchell 4 4",
                                          "lanczos 4 4"};
@@ -180,6 +234,12 @@ int main(int argc, char** argv) {
     // The reference must lie above every setting measured (quick: up to samples 2 2).
     const int reference_level = 4;
     if (quick) fixed.pop_back(), adaptive.pop_back();
+    if (!check.empty()) {
+        // A sample of the full run: fixed 1 and 4 spp and the cheapest adaptive setting.
+        filters.resize(1);
+        fixed = {{0, 0}, {1, 1}};
+        adaptive = {{-2, 0}};
+    }
 
     std::vector<Row> rows;
     for (const Bench& b : benches) {
@@ -220,6 +280,8 @@ int main(int argc, char** argv) {
             }
         }
     }
+
+    if (!check.empty()) return check_rows(rows, check);
 
     // CSV and gnuplot script (one curve per scene, filter and family).
     {
