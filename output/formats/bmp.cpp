@@ -39,6 +39,18 @@ constexpr std::uint32_t kHeadersSize = 54;
 constexpr std::uint32_t kPixelsPerMetre = 2835;
 constexpr std::size_t kMaxPalette = 256;
 constexpr int kMaxRun = 255;
+constexpr std::size_t kInfoHeaderAt = 14;
+constexpr std::uint32_t kCoreHeaderSize = 12;  // OS/2 BITMAPCOREHEADER: unsigned height
+
+/// The compression field's values (BITMAPINFOHEADER biCompression).
+constexpr std::array<std::string_view, 7> kCompressions = {
+    "--", "RLE8", "RLE4", "bitfields", "JPEG", "PNG", "alpha bitfields"};
+
+std::uint32_t u32_le(std::span<const std::uint8_t> b, std::size_t at) {
+    return static_cast<std::uint32_t>(b[at]) | static_cast<std::uint32_t>(b[at + 1]) << 8 |
+           static_cast<std::uint32_t>(b[at + 2]) << 16 |
+           static_cast<std::uint32_t>(b[at + 3]) << 24;
+}
 
 std::uint32_t packed(const std::uint8_t* rgb) {
     return static_cast<std::uint32_t>(rgb[0]) << 16 | static_cast<std::uint32_t>(rgb[1]) << 8 |
@@ -188,6 +200,19 @@ bool bmp_fits(int width, int height, fb::DataTypeId, std::string& why) {
     why += std::to_string(height);
     why += " image: its 32-bit file-size field limits a 24-bit file to 4 GiB";
     return false;
+}
+
+std::optional<FileLayout> bmp_layout(std::span<const std::uint8_t> bytes) {
+    if (bytes.size() < kInfoHeaderAt + 4 || bytes[0] != 'B' || bytes[1] != 'M') return std::nullopt;
+    const std::uint32_t header = u32_le(bytes, kInfoHeaderAt);
+    if (header == kCoreHeaderSize) return FileLayout{LineOrder::kBottomUp, "--"};
+    if (header < 40 || bytes.size() < 34) return std::nullopt;
+    // A negative height means the rows go top to bottom.
+    const auto height = static_cast<std::int32_t>(u32_le(bytes, 22));
+    const std::uint32_t compression = u32_le(bytes, 30);
+    if (compression >= kCompressions.size()) return std::nullopt;
+    return FileLayout{height < 0 ? LineOrder::kTopDown : LineOrder::kBottomUp,
+                      std::string(kCompressions[compression])};
 }
 
 bool write_bmp(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {

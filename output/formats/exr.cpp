@@ -395,8 +395,10 @@ std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_
         });
         ExrLayer layer;
         std::vector<std::string> suffix;
-        for (const Channel& c : ch)
+        for (const Channel& c : ch) {
             suffix.push_back(c.suffix);
+            layer.channels.push_back(c.name);
+        }
         layer.label = label_of(ch.front().prefix, suffix);
         std::string meta_key(kMetaPrefix);
         meta_key += layer.label;
@@ -424,6 +426,21 @@ std::optional<fb::TypedImage> read_exr(std::span<const std::uint8_t> bytes, cons
     std::optional<std::vector<ExrLayer>> layers = read_exr_layers(bytes, path, error);
     if (!layers) return std::nullopt;
     return std::move(layers->front().image);
+}
+
+std::optional<FileLayout> exr_layout(std::span<const std::uint8_t> bytes) {
+    if (!sniff_exr(bytes)) return std::nullopt;
+    const std::optional<OIIO::ImageSpec> spec = oiio::read_spec(kPlugin, bytes);
+    if (!spec) return std::nullopt;
+    // OpenEXR lineOrder: INCREASING_Y stores the top row (lowest y) first; RANDOM_Y is for tiles.
+    const std::string order = spec->get_string_attribute("openexr:lineOrder", "increasingY");
+    const LineOrder line_order = order == "increasingY"   ? LineOrder::kTopDown
+                                 : order == "decreasingY" ? LineOrder::kBottomUp
+                                                          : LineOrder::kUnstated;
+    if (line_order == LineOrder::kUnstated) return std::nullopt;
+    std::string compression = spec->get_string_attribute("compression", "none");
+    if (compression == "none") compression = "--";
+    return FileLayout{line_order, compression};
 }
 
 bool sniff_exr(std::span<const std::uint8_t> head) {

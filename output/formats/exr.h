@@ -27,19 +27,19 @@ bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options
 bool write_exr(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
 
 /// One layer of an OpenEXR file as read back.
-struct ExrLayer {
-    std::string label;       // "RGBA", "A", "Y", "Z", "N", "motion", "tag", "albedo", ...
-    std::string convention;  // our metadata for it ("" in files from elsewhere)
-    fb::TypedImage image;
-};
+using ExrLayer = ImageLayer;
 
-/// Reads every layer we can name; the type comes from our metadata where the file has it,
-/// else from the channels (half colour rgba_h, float colour rgba_fp, UINT tag, ...).
+/// Reads every layer we can name (the registry's ReadLayersFn); the type comes from our metadata
+/// where the file has it, else from the channels (half colour rgba_h, float colour rgba_fp, UINT
+/// tag, ...).
 std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_t> bytes,
                                                      const std::string& path, std::string& error);
 /// The first layer (the colour if there is one): the registry's ReadFn.
 std::optional<fb::TypedImage> read_exr(std::span<const std::uint8_t> bytes, const std::string& path,
                                        std::string& error);
+/// The registry's LayoutFn: the header's lineOrder (increasing y: rows from the top) and
+/// compression.
+std::optional<FileLayout> exr_layout(std::span<const std::uint8_t> bytes);
 /// True if `head` starts with OpenEXR's magic 76 2F 31 01.
 bool sniff_exr(std::span<const std::uint8_t> head);
 

@@ -29,6 +29,31 @@ enum class AlphaStore : std::uint8_t {
     kUnassociated,  // always straight (the PNG specification's rule)
 };
 
+/// The order of the rows a file stores (SPEC.md §5: mental images files go bottom to top).
+enum class LineOrder : std::uint8_t {
+    kUnstated,  // a registry row that forgot to say (the registry test refuses it)
+    kBottomUp,  // the first row stored is the image's bottom row
+    kTopDown,   // the first row stored is the image's top row
+    kNone,      // no rows stored: null writes nothing, picture has no published layout
+};
+
+/// "bottom-to-top", "top-to-bottom", "none" (or "unstated").
+std::string_view line_order_name(LineOrder order);
+
+/// What a file's header says about its layout, where a format lets files differ.
+struct FileLayout {
+    LineOrder line_order = LineOrder::kUnstated;
+    std::string compression;  // "--" for none, else the header's name for it
+};
+
+/// One image of a file that holds several (an OpenEXR layer), as read back.
+struct ImageLayer {
+    std::string label;                  // "RGBA", "Z", "N", "motion", "tag", "albedo", ...
+    std::vector<std::string> channels;  // the file's channel names, in component order
+    std::string convention;             // our metadata for it ("" in files from elsewhere)
+    fb::TypedImage image;
+};
+
 /// One item of a multi-type statement, converted to its type, with what it holds.
 struct Layer {
     fb::BufferId buffer = fb::BufferId::kRgba;
@@ -58,6 +83,15 @@ using WriteLayersFn = bool (*)(std::span<const Layer> layers, const WriteOptions
 using ChannelNamesFn = std::vector<std::string> (*)(fb::BufferId buffer, fb::DataTypeId type,
                                                     fb::UserContent content);
 
+/// Reads every image of a multi_type file; nullopt with "path: offset N: …" on failure.
+using ReadLayersFn = std::optional<std::vector<ImageLayer>> (*)(std::span<const std::uint8_t> bytes,
+                                                                const std::string& path,
+                                                                std::string& error);
+
+/// The layout a file states in its header (line order, compression); nullopt if the bytes
+/// do not say (then the registry row's values hold).
+using LayoutFn = std::optional<FileLayout> (*)(std::span<const std::uint8_t> bytes);
+
 /// Size limits beyond max_dimension (a file-size field, say): false with `why` set if a
 /// width × height image of `type` cannot be stored.
 using FitsFn = bool (*)(int width, int height, fb::DataTypeId type, std::string& why);
@@ -68,6 +102,7 @@ struct FormatDesc {
     std::vector<std::string_view> extensions;
     std::vector<fb::DataTypeId> types;  // accepted types, the default first
     std::string_view compression;       // as in the seed's table: "RLE", "--", "JPEG", ...
+    LineOrder line_order;               // the rows' order in the files fbtrace writes
     std::string_view description;
     int max_dimension;  // largest width or height the header can hold
     WriteFn write;
@@ -80,6 +115,8 @@ struct FormatDesc {
     ChannelNamesFn channel_names = nullptr;             // multi_type formats
     FitsFn fits = nullptr;                              // nullptr: max_dimension only
     bool takes_quality = false;                         // `quality` means something (jpg)
+    ReadLayersFn read_layers = nullptr;                 // multi_type formats: every image
+    LayoutFn layout = nullptr;  // formats whose files may state another layout than ours
 };
 
 /// Every registered format, in the order of the seed's table.
@@ -95,6 +132,10 @@ std::string accepted_list(const FormatDesc& f);
 
 /// The format that can read a file: by content first, then by extension; nullptr if none.
 const FormatDesc* detect_format(std::span<const std::uint8_t> head, const std::string& path);
+
+/// The layout of a file of format `f` with these bytes: what its header says where `f` has a
+/// LayoutFn and the header says it, else the row's line order and compression.
+FileLayout file_layout(const FormatDesc& f, std::span<const std::uint8_t> bytes);
 
 /// Can `f` hold a width × height image of `type`? False with a message naming the limit.
 bool fits_size(const FormatDesc& f, int width, int height, fb::DataTypeId type, std::string& why);

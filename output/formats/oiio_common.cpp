@@ -76,6 +76,14 @@ std::unique_ptr<OIIO::ImageInput> open_memory(const char* plugin,
     }
 }
 
+std::optional<OIIO::ImageSpec> read_spec(const char* plugin, std::span<const std::uint8_t> bytes) {
+    std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
+    std::string error;
+    const std::unique_ptr<OIIO::ImageInput> in = open_memory(plugin, bytes, "memory", proxy, error);
+    if (!in) return std::nullopt;
+    return in->spec();
+}
+
 bool read_rows(OIIO::ImageInput& in, int begin, int end, OIIO::TypeDesc format, int width,
                int height, std::uint8_t* data) {
     const OIIO::stride_t row = static_cast<OIIO::stride_t>(width) * (end - begin) *

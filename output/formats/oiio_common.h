@@ -37,6 +37,10 @@ std::unique_ptr<OIIO::ImageInput> open_memory(const char* plugin,
                                               std::unique_ptr<OIIO::Filesystem::IOMemReader>& proxy,
                                               std::string& error);
 
+/// The header of a file of `plugin` held in `bytes` (its attributes: "compression",
+/// "Orientation", "openexr:lineOrder", ...); nullopt if OIIO cannot open it.
+std::optional<OIIO::ImageSpec> read_spec(const char* plugin, std::span<const std::uint8_t> bytes);
+
 /// Reads channels [begin, end) of the open image as `format` into `data`: width × height
 /// pixels of (end − begin) interleaved values, rows bottom-up as TypedImage keeps them.
 bool read_rows(OIIO::ImageInput& in, int begin, int end, OIIO::TypeDesc format, int width,

@@ -258,6 +258,20 @@ std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8
                    *colour_type(channels, kept));
 }
 
+std::optional<FileLayout> tiff_layout(std::span<const std::uint8_t> bytes) {
+    if (!sniff_oiio(OiioFormat::kTif, bytes)) return std::nullopt;
+    const std::optional<OIIO::ImageSpec> spec =
+        oiio::read_spec(desc(OiioFormat::kTif).plugin, bytes);
+    if (!spec) return std::nullopt;
+    // TIFF 6.0 Orientation: 1 top-left, 2 top-right, 3 bottom-right, 4 bottom-left; 5-8 store
+    // columns, not rows.
+    const int orientation = spec->get_int_attribute("Orientation", 1);
+    if (orientation < 1 || orientation > 4) return std::nullopt;
+    std::string compression = spec->get_string_attribute("compression", "none");
+    if (compression == "none") compression = "--";
+    return FileLayout{orientation <= 2 ? LineOrder::kTopDown : LineOrder::kBottomUp, compression};
+}
+
 bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head) {
     for (std::string_view s : desc(f).signatures)
         if (!s.empty() && head.size() >= s.size() &&

@@ -27,6 +27,11 @@ std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8
 /// True if `head` starts with the format's signature (tga has none: nullptr in the registry).
 bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head);
 
+/// The registry's LayoutFn for TIFF: the Orientation tag (1, 2: rows from the top; 3, 4: from
+/// the bottom) and the Compression tag; nullopt for transposed orientations or unreadable
+/// headers.
+std::optional<FileLayout> tiff_layout(std::span<const std::uint8_t> bytes);
+
 /// write_oiio for the registry's WriteFn.
 template <OiioFormat F>
 bool write_oiio_image(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {

@@ -1,6 +1,7 @@
 // The format registry: one table names every file format fbtrace writes (DESIGN.md). A new
 // format adds its own source file, one line here, its test and its goldens.
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <climits>
 #include <filesystem>
@@ -28,6 +29,7 @@ namespace {
 using T = fb::DataTypeId;
 using M = MiFormat;
 using O = OiioFormat;
+using L = LineOrder;
 
 /// `null` accepts every type; rgba, the first, is its default.
 std::vector<T> every_type() {
@@ -41,12 +43,15 @@ std::vector<T> every_type() {
 // seed's per-type lines of one format are joined, with the magic numbers in parentheses. Only
 // formats that are implemented are listed; exr and png, beyond the seed, come last. rgbe is
 // accepted by the 8-bit RGBA formats (seed: "storing RGBE data in any 8-bit RGBA format").
+// Line orders as each format's source file (and FORMATS.md, SPEC.md §5) states them for the
+// files we write; tif, tga, bmp and exr files may say otherwise in their headers (layout).
 const std::vector<FormatDesc>& table() {
     static const std::vector<FormatDesc> kFormats = {
         {"rla",
          {"rla"},
          {T::kRgba, T::kRgba16},
          "RLE",
+         L::kBottomUp,
          "8-bit or 16-bit Utah/Wavefront color, type A",
          kRlaMaxDimension,
          write_rla,
@@ -56,6 +61,7 @@ const std::vector<FormatDesc>& table() {
          {"rlb"},
          {T::kRgba},
          "RLE",
+         L::kBottomUp,
          "Utah/Wavefront color, type B",
          kRlaMaxDimension,
          write_rlb,
@@ -65,6 +71,7 @@ const std::vector<FormatDesc>& table() {
          {"pic"},
          {T::kRgba},
          "RLE",
+         L::kTopDown,
          "Softimage color",
          kPicMaxDimension,
          write_pic,
@@ -75,6 +82,7 @@ const std::vector<FormatDesc>& table() {
          {"zpic"},
          {T::kZ},
          "--",
+         L::kTopDown,
          "Softimage depth map (read with the .pic beside it)",
          kPicMaxDimension,
          write_zpic,
@@ -84,6 +92,7 @@ const std::vector<FormatDesc>& table() {
          {"pix", "als"},
          {T::kRgb},
          "RLE",
+         L::kTopDown,
          "Alias color",
          kAliasMaxDimension,
          write_alias_pix,
@@ -93,6 +102,7 @@ const std::vector<FormatDesc>& table() {
          {"rgb", "rgba", "sgi", "bw"},
          {T::kRgba, T::kRgb, T::kRgba16, T::kRgb16},
          "RLE",
+         L::kBottomUp,
          "Silicon Graphics 8-bit or 16-bit RGBA or RGB color",
          kSgiMaxDimension,
          write_sgi,
@@ -102,6 +112,7 @@ const std::vector<FormatDesc>& table() {
          .extensions = {"jpg", "jpeg"},
          .types = {T::kRgb},
          .compression = "JPEG",
+         .line_order = L::kTopDown,
          .description = "JFIF picture (quality 1-100, default 90)",
          .max_dimension = kJpegMaxDimension,
          .write = write_oiio_image<O::kJpg>,
@@ -112,24 +123,29 @@ const std::vector<FormatDesc>& table() {
          .extensions = {"tif", "tiff"},
          .types = {T::kRgba, T::kRgba16, T::kRgb, T::kRgb16, T::kRgbe},
          .compression = "RLE",
+         .line_order = L::kTopDown,
          .description = "8-bit or 16-bit RGBA or RGB TIFF, PackBits",
          .max_dimension = INT_MAX,
          .write = write_oiio_image<O::kTif>,
          .read = read_oiio_image<O::kTif>,
-         .sniff = sniff_oiio_image<O::kTif>},
+         .sniff = sniff_oiio_image<O::kTif>,
+         .layout = tiff_layout},
         {.keyword = "tifu",
          .extensions = {},
          .types = {T::kRgba, T::kRgba16, T::kRgbaFp, T::kRgb, T::kRgb16, T::kRgbFp, T::kRgbe},
          .compression = "--",
+         .line_order = L::kTopDown,
          .description = "8-bit, 16-bit or floating-point RGBA or RGB TIFF, uncompressed",
          .max_dimension = INT_MAX,
          .write = write_oiio_image<O::kTifu>,
          .read = read_oiio_image<O::kTif>,  // one TIFF reader for both
-         .sniff = sniff_oiio_image<O::kTif>},
+         .sniff = sniff_oiio_image<O::kTif>,
+         .layout = tiff_layout},
         {"iff",
          {"iff"},
          {T::kRgb, T::kRgba, T::kRgb16, T::kRgba16},
          "RLE",
+         L::kBottomUp,
          "Alias|Wavefront Maya 8-bit or 16-bit RGB or RGBA image",
          kIffMaxDimension,
          write_maya_iff,
@@ -140,6 +156,7 @@ const std::vector<FormatDesc>& table() {
          .extensions = {},
          .types = {T::kRgb},
          .compression = "RLE",
+         .line_order = L::kNone,
          .description = "Dassault Systemes CATIA PICTURE (refused: no published layout)",
          .max_dimension = INT_MAX,
          .write = write_catia_picture,
@@ -150,6 +167,7 @@ const std::vector<FormatDesc>& table() {
          .extensions = {"hdr", "rgbe"},
          .types = {T::kRgbe},
          .compression = "RLE",
+         .line_order = L::kTopDown,
          .description = "Radiance high dynamic range color",
          .max_dimension = INT_MAX,
          .write = write_oiio_image<O::kHdr>,
@@ -159,6 +177,7 @@ const std::vector<FormatDesc>& table() {
          .extensions = {"ppm", "pnm"},
          .types = {T::kRgb},
          .compression = "--",
+         .line_order = L::kTopDown,
          .description = "Portable pixmap, 8-bit P6 binary",
          .max_dimension = INT_MAX,
          .write = write_oiio_image<O::kPpm>,
@@ -168,27 +187,32 @@ const std::vector<FormatDesc>& table() {
          .extensions = {"tga"},
          .types = {T::kRgba, T::kRgbe},
          .compression = "--",
+         .line_order = L::kBottomUp,
          .description = "Targa color, 32-bit uncompressed",
          .max_dimension = kTgaMaxDimension,
          .write = write_tga,
          .read = read_oiio_image<O::kTga>,
          .sniff = nullptr,
-         .fits = tga_fits},
+         .fits = tga_fits,
+         .layout = tga_layout},
         {.keyword = "bmp",
          .extensions = {"bmp"},
          .types = {T::kRgb},
          .compression = "RLE",
+         .line_order = L::kBottomUp,
          .description = "MS Windows color: RLE8 and a palette if <= 256 colors, else 24-bit",
          .max_dimension = INT_MAX,
          .write = write_bmp,
          .read = read_oiio_image<O::kBmp>,
          .sniff = sniff_oiio_image<O::kBmp>,
-         .fits = bmp_fits},
+         .fits = bmp_fits,
+         .layout = bmp_layout},
         // Headerless frames of one size; the reader tells PAL and NTSC apart by the file size.
         {.keyword = "qntpal",
          .extensions = {"qntpal", "yuv"},
          .types = {T::kRgb},
          .compression = "YUV",
+         .line_order = L::kTopDown,
          .description = "Abekas/Quantel, PAL (720x576)",
          .max_dimension = kQuantelWidth,
          .write = write_qntpal,
@@ -199,6 +223,7 @@ const std::vector<FormatDesc>& table() {
          .extensions = {"qntntsc"},
          .types = {T::kRgb},
          .compression = "YUV",
+         .line_order = L::kTopDown,
          .description = "Abekas/Quantel, NTSC (720x486)",
          .max_dimension = kQuantelWidth,
          .write = write_qntntsc,
@@ -209,6 +234,7 @@ const std::vector<FormatDesc>& table() {
          {"ct"},
          {T::kRgba, T::kRgba16, T::kRgbaFp, T::kRgbe},
          "--",
+         L::kBottomUp,
          "mental images 8-bit, 16-bit or floating-point color (3, 6, 11)",
          kMiMaxDimension,
          write_mi_image<M::kCt>,
@@ -218,6 +244,7 @@ const std::vector<FormatDesc>& table() {
          {"st"},
          {T::kA, T::kA16, T::kAFp, T::kCoverage},
          "--",
+         L::kBottomUp,
          "mental images 8-bit, 16-bit or floating-point alpha, coverage (4, 7, 15)",
          kMiMaxDimension,
          write_mi_image<M::kSt>,
@@ -227,6 +254,7 @@ const std::vector<FormatDesc>& table() {
          {"vt"},
          {T::kVta},
          "--",
+         L::kBottomUp,
          "mental images alpha basis vectors (5)",
          kMiMaxDimension,
          write_mi_image<M::kVt>,
@@ -236,6 +264,7 @@ const std::vector<FormatDesc>& table() {
          {"wt"},
          {T::kVts},
          "--",
+         L::kBottomUp,
          "mental images intensity basis vectors (16)",
          kMiMaxDimension,
          write_mi_image<M::kWt>,
@@ -245,6 +274,7 @@ const std::vector<FormatDesc>& table() {
          {"zt"},
          {T::kZ},
          "--",
+         L::kBottomUp,
          "mental images depth map (8)",
          kMiMaxDimension,
          write_mi_image<M::kZt>,
@@ -254,6 +284,7 @@ const std::vector<FormatDesc>& table() {
          {"nt"},
          {T::kN},
          "--",
+         L::kBottomUp,
          "mental images normal-vector map (9)",
          kMiMaxDimension,
          write_mi_image<M::kNt>,
@@ -263,6 +294,7 @@ const std::vector<FormatDesc>& table() {
          {"mt"},
          {T::kM},
          "--",
+         L::kBottomUp,
          "mental images motion-vector map (12)",
          kMiMaxDimension,
          write_mi_image<M::kMt>,
@@ -273,6 +305,7 @@ const std::vector<FormatDesc>& table() {
          {"tt"},
          {T::kTag},
          "--",
+         L::kBottomUp,
          "mental images label map (10)",
          kMiMaxDimension,
          write_mi_image<M::kTt>,
@@ -282,6 +315,7 @@ const std::vector<FormatDesc>& table() {
          {"bit"},
          {T::kBit},
          "--",
+         L::kBottomUp,
          "mental images mask bitmap (13)",
          kMiMaxDimension,
          write_mi_image<M::kBit>,
@@ -291,6 +325,7 @@ const std::vector<FormatDesc>& table() {
          {"ht"},
          {T::kRgbe},
          "--",
+         L::kBottomUp,
          "mental images high dynamic range color, RGBE (14)",
          kMiMaxDimension,
          write_mi_image<M::kHt>,
@@ -300,6 +335,7 @@ const std::vector<FormatDesc>& table() {
          .extensions = {"map"},
          .types = every_type(),
          .compression = "--",
+         .line_order = L::kBottomUp,
          .description = "mental images memory map (host byte order, optional pyramid)",
          .max_dimension = kMapMaxDimension,
          .write = write_map,
@@ -309,6 +345,7 @@ const std::vector<FormatDesc>& table() {
          {},
          every_type(),
          "--",
+         L::kNone,
          "null, deleted on close, write only",
          INT_MAX,
          write_null,
@@ -320,6 +357,7 @@ const std::vector<FormatDesc>& table() {
                    T::kRgb16, T::kA, T::kA16, T::kAFp, T::kS, T::kS16, T::kSFp, T::kZ, T::kN, T::kM,
                    T::kTag, T::kCoverage},
          .compression = "ZIP",
+         .line_order = L::kTopDown,
          .description = "OpenEXR, several buffers a file (beyond the seed)",
          .max_dimension = INT_MAX,
          .write = write_exr,
@@ -329,11 +367,14 @@ const std::vector<FormatDesc>& table() {
          .alpha = AlphaStore::kAssociated,
          .compress_modes = exr_compress_modes(),
          .write_layers = write_exr_layers,
-         .channel_names = exr_channel_names},
+         .channel_names = exr_channel_names,
+         .read_layers = read_exr_layers,
+         .layout = exr_layout},
         {.keyword = "png",
          .extensions = {"png"},
          .types = {T::kRgb, T::kRgba, T::kRgb16, T::kRgba16},
          .compression = "Deflate",
+         .line_order = L::kTopDown,
          .description = "PNG, 8-bit or 16-bit RGB or RGBA (beyond the seed)",
          .max_dimension = INT_MAX,
          .write = write_oiio_image<O::kPng>,
@@ -431,6 +472,18 @@ const FormatDesc* detect_format(std::span<const std::uint8_t> head, const std::s
     for (const FormatDesc& f : table())
         if (f.read && has_extension(f, ext)) return &f;
     return nullptr;
+}
+
+std::string_view line_order_name(LineOrder order) {
+    static constexpr std::array<std::string_view, 4> kNames = {"unstated", "bottom-to-top",
+                                                               "top-to-bottom", "none"};
+    return kNames[static_cast<std::size_t>(order)];
+}
+
+FileLayout file_layout(const FormatDesc& f, std::span<const std::uint8_t> bytes) {
+    if (f.layout)
+        if (std::optional<FileLayout> stated = f.layout(bytes)) return *stated;
+    return {f.line_order, std::string(f.compression)};
 }
 
 bool fits_size(const FormatDesc& f, int width, int height, fb::DataTypeId type, std::string& why) {

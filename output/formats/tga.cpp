@@ -37,6 +37,15 @@ constexpr std::uint8_t kDescriptor = 0x08;  // 8 attribute (alpha) bits, bottom-
 constexpr std::uint8_t kAttrUndefinedRetain = 2;
 constexpr std::uint8_t kAttrStraight = 3;
 constexpr std::uint8_t kAttrPremultiplied = 4;
+constexpr std::uint8_t kTopOriginBit = 0x20;  // descriptor bit 5: the first row is the top one
+
+/// Compression of each image type (field 3): 1-3 raw, 9-11 their run-length variants.
+struct ImageType {
+    std::uint8_t code;
+    std::string_view compression;
+};
+constexpr std::array<ImageType, 6> kImageTypes = {
+    {{1, "--"}, {2, "--"}, {3, "--"}, {9, "RLE"}, {10, "RLE"}, {11, "RLE"}}};
 
 }  // namespace
 
@@ -49,6 +58,16 @@ bool tga_fits(int width, int height, fb::DataTypeId, std::string& why) {
     why += std::to_string(height);
     why += " image: its footer's 32-bit extension offset limits the file to 4 GiB";
     return false;
+}
+
+std::optional<FileLayout> tga_layout(std::span<const std::uint8_t> bytes) {
+    if (bytes.size() < kHeaderSize) return std::nullopt;
+    for (const ImageType& t : kImageTypes)
+        if (t.code == bytes[2])
+            return FileLayout{
+                (bytes[17] & kTopOriginBit) ? LineOrder::kTopDown : LineOrder::kBottomUp,
+                std::string(t.compression)};
+    return std::nullopt;
 }
 
 bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {

@@ -245,5 +245,64 @@ TEST(Registry, DetectsByContentThenExtension) {
     EXPECT_EQ(detect_format(junk, "x.unknown"), nullptr);
 }
 
+TEST(Registry, EveryFormatStatesItsLineOrder) {
+    for (const FormatDesc& f : formats()) {
+        SCOPED_TRACE(std::string(f.keyword));
+        EXPECT_NE(f.line_order, LineOrder::kUnstated);
+        // Only formats without stored rows say none: null and picture (no published layout).
+        EXPECT_EQ(f.line_order == LineOrder::kNone, f.keyword == "null" || f.keyword == "picture");
+        // SPEC.md §5: mental images files go bottom to top.
+        if (f.description.starts_with("mental images")) {
+            EXPECT_EQ(f.line_order, LineOrder::kBottomUp);
+        }
+    }
+    EXPECT_EQ(find_format("png")->line_order, LineOrder::kTopDown);
+    EXPECT_EQ(find_format("pic")->line_order, LineOrder::kTopDown);  // Softimage: top row first
+    EXPECT_EQ(find_format("rla")->line_order, LineOrder::kBottomUp);
+    EXPECT_EQ(line_order_name(LineOrder::kBottomUp), "bottom-to-top");
+    EXPECT_EQ(line_order_name(LineOrder::kTopDown), "top-to-bottom");
+    EXPECT_EQ(line_order_name(LineOrder::kNone), "none");
+}
+
+TEST(Registry, FilesWeWriteStateTheRowsLineOrder) {
+    for (const FormatDesc& f : formats()) {
+        if (!f.layout) continue;
+        SCOPED_TRACE(std::string(f.keyword));
+        const std::vector<std::uint8_t> bytes =
+            write_to_memory(f, test::sample_image(default_type(f), 3, 2));
+        const FileLayout layout = file_layout(f, bytes);
+        EXPECT_EQ(layout.line_order, f.line_order);
+        EXPECT_FALSE(layout.compression.empty());
+        // Bytes the header parser cannot read fall back to the row.
+        const std::vector<std::uint8_t> junk = {1, 2, 3};
+        EXPECT_EQ(file_layout(f, junk).line_order, f.line_order);
+        EXPECT_EQ(file_layout(f, junk).compression, f.compression);
+    }
+    const std::vector<std::uint8_t> tifu =
+        write_to_memory(*find_format("tifu"), test::sample_image(T::kRgba, 3, 2));
+    EXPECT_EQ(file_layout(*find_format("tifu"), tifu).compression, "--");
+}
+
+TEST(Registry, HeadersThatStateTheOtherLineOrderAreBelieved) {
+    // Targa: bit 5 of the image descriptor (byte 17) puts the first row at the top.
+    std::vector<std::uint8_t> tga =
+        write_to_memory(*find_format("tga"), test::sample_image(T::kRgba, 3, 2));
+    EXPECT_EQ(file_layout(*find_format("tga"), tga).line_order, LineOrder::kBottomUp);
+    tga[17] |= 0x20;
+    EXPECT_EQ(file_layout(*find_format("tga"), tga).line_order, LineOrder::kTopDown);
+    EXPECT_EQ(file_layout(*find_format("tga"), tga).compression, "--");
+    // BMP: a negative height (bytes 22-25, little-endian) means top to bottom.
+    std::vector<std::uint8_t> bmp =
+        write_to_memory(*find_format("bmp"), test::sample_image(T::kRgb, 3, 2));
+    const FileLayout stored = file_layout(*find_format("bmp"), bmp);
+    EXPECT_EQ(stored.line_order, LineOrder::kBottomUp);
+    const std::int32_t height = -2;
+    for (int k = 0; k < 4; ++k)
+        bmp[22 + static_cast<std::size_t>(k)] =
+            static_cast<std::uint8_t>(static_cast<std::uint32_t>(height) >> (8 * k));
+    EXPECT_EQ(file_layout(*find_format("bmp"), bmp).line_order, LineOrder::kTopDown);
+    EXPECT_EQ(file_layout(*find_format("bmp"), bmp).compression, stored.compression);
+}
+
 }  // namespace
 }  // namespace fbtrace::output
