@@ -57,21 +57,60 @@ const output::FormatDesc* format_for_path(const std::filesystem::path& path) {
     return nullptr;
 }
 
-std::optional<LoadedImage> load_image(const std::filesystem::path& path, std::string& error) {
+namespace {
+
+/// The whole file and the format that reads it; nullopt with `error` set if none does.
+std::optional<std::pair<std::vector<std::uint8_t>, const output::FormatDesc*>> read_file(
+    const std::filesystem::path& path, std::string& error) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         error = path.string() + ": cannot open: " + std::strerror(errno);
         return std::nullopt;
     }
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+    if (in.bad()) {
+        error = path.string() + ": cannot read: " + std::strerror(errno);
+        return std::nullopt;
+    }
     const output::FormatDesc* f = output::detect_format(bytes, path.string());
     if (!f || !f->read) {
         error = path.string() + ": not a file of a format fbtrace reads";
         return std::nullopt;
     }
-    auto image = f->read(bytes, path.string(), error);
+    return std::make_pair(std::move(bytes), f);
+}
+
+}  // namespace
+
+std::optional<LoadedImage> load_image(const std::filesystem::path& path, std::string& error) {
+    auto file = read_file(path, error);
+    if (!file) return std::nullopt;
+    auto image = file->second->read(file->first, path.string(), error);
     if (!image) return std::nullopt;
-    return LoadedImage{std::move(*image), f};
+    return LoadedImage{std::move(*image), file->second};
+}
+
+std::optional<LoadedFile> load_file(const std::filesystem::path& path, std::string& error) {
+    auto file = read_file(path, error);
+    if (!file) return std::nullopt;
+    const output::FormatDesc& f = *file->second;
+    LoadedFile out;
+    out.format = &f;
+    out.file_size = file->first.size();
+    out.layout = output::file_layout(f, file->first);
+    out.layered = f.read_layers != nullptr;
+    if (f.read_layers) {
+        auto layers = f.read_layers(file->first, path.string(), error);
+        if (!layers) return std::nullopt;
+        out.layers = std::move(*layers);
+        return out;
+    }
+    auto image = f.read(file->first, path.string(), error);
+    if (!image) return std::nullopt;
+    output::ImageLayer layer;
+    layer.image = std::move(*image);
+    out.layers.push_back(std::move(layer));
+    return out;
 }
 
 bool save_image(const std::filesystem::path& path, const output::FormatDesc& format,

@@ -2,9 +2,11 @@
 // registry reads, write any it writes, and choose the type a conversion keeps.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "framebuffers/typed_image.h"
 #include "output/formats/format.h"
@@ -16,6 +18,20 @@ struct LoadedImage {
     fb::TypedImage image;
     const output::FormatDesc* format = nullptr;
 };
+
+/// A file read back with every image it holds: one for most formats, every layer of a
+/// multi-buffer file (exr). `layout` is what the header says (else the registry row's).
+struct LoadedFile {
+    const output::FormatDesc* format = nullptr;
+    std::uintmax_t file_size = 0;
+    output::FileLayout layout;
+    bool layered = false;  // the format holds several buffers a file (layer labels meaningful)
+    std::vector<output::ImageLayer> layers;
+};
+
+/// Reads every image of `path` (format by content, else by extension). On failure returns
+/// nullopt with `error` = "path: …".
+std::optional<LoadedFile> load_file(const std::filesystem::path& path, std::string& error);
 
 /// Reads `path` with the format its content (or else its extension) names. On failure
 /// returns nullopt with `error` = "path: …".
