@@ -24,3 +24,14 @@ add_executable(fbconvert fbconvert.cpp)
 target_link_libraries(fbconvert PRIVATE fbtrace_image_io fbtrace_warnings)
 add_executable(fbdiff fbdiff.cpp)
 target_link_libraries(fbdiff PRIVATE fbtrace_image_io fbtrace_warnings)
+
+# What fbinfo and fbsheet share: how each kind of data is named, measured and drawn.
+add_library(fbtrace_tool_kit STATIC image_kind.cpp image_stats.cpp bitmap_font.cpp
+            contact_sheet.cpp)
+target_include_directories(fbtrace_tool_kit PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fbtrace_tool_kit PUBLIC fbtrace_image_io PRIVATE fbtrace_warnings)
+
+add_executable(fbinfo fbinfo.cpp)
+target_link_libraries(fbinfo PRIVATE fbtrace_tool_kit fbtrace_warnings)
+add_executable(fbsheet fbsheet.cpp)
+target_link_libraries(fbsheet PRIVATE fbtrace_tool_kit fbtrace_warnings)
