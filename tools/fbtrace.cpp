@@ -52,7 +52,11 @@ constexpr const char* kHelp =
     "                       libraries it links), their buffers and parameters\n"
     "  --version            print the version\n"
     "\n"
-    "Exit codes: 0 success, 1 a render or output failed, 2 bad usage or bad input.\n";
+    "Exit codes: 0 success, 1 a render or output failed, 2 bad usage or bad input.\n"
+    "\n"
+    "Companion tools (each with --help): fbinfo [-p] FILE... (what a file holds, statistics),\n"
+    "fbsheet FILE|DIR... -o SHEET.png (a contact sheet of the buffers), fbconvert IN OUT\n"
+    "[FORMAT [TYPE]], fbdiff A B [--threshold T].\n";
 
 int usage_error(const std::string& message) {
     std::cerr << "fbtrace: error: " << message << "\n" << kUsage;
