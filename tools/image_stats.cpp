@@ -18,40 +18,13 @@ bool is_colour(Semantic s) {
     return s == Semantic::kColorAlpha || s == Semantic::kColor || s == Semantic::kRgbe;
 }
 
-/// Range, mean and population deviation of channel `c` of a float plane (Welford's update,
-/// so a large mean does not swallow the deviation).
-ChannelStats float_channel(const fb::Plane& plane, std::size_t pixels, int c) {
+/// Range, mean and population deviation of a run of values (Welford's update, so that a
+/// large mean does not swallow the deviation).
+struct Accumulator {
     ChannelStats s;
     double mean = 0, m2 = 0;
-    for (std::size_t p = 0; p < pixels; ++p) {
-        const float v =
-            plane.f[p * static_cast<std::size_t>(plane.components) + static_cast<std::size_t>(c)];
-        if (std::isnan(v)) {
-            ++s.nan;
-            continue;
-        }
-        if (std::isinf(v)) {
-            ++s.inf;
-            continue;
-        }
-        if (s.finite == 0) s.min = s.max = v;
-        s.min = std::min(s.min, double(v));
-        s.max = std::max(s.max, double(v));
-        ++s.finite;
-        const double d = v - mean;
-        mean += d / double(s.finite);
-        m2 += d * (v - mean);
-    }
-    s.mean = mean;
-    s.stddev = s.finite ? std::sqrt(m2 / double(s.finite)) : 0.0;
-    return s;
-}
 
-ChannelStats label_channel(const fb::Plane& plane, std::size_t pixels) {
-    ChannelStats s;
-    double mean = 0, m2 = 0;
-    for (std::size_t p = 0; p < pixels; ++p) {
-        const double v = plane.u[p];
+    void add(double v) {
         if (s.finite == 0) s.min = s.max = v;
         s.min = std::min(s.min, v);
         s.max = std::max(s.max, v);
@@ -60,9 +33,34 @@ ChannelStats label_channel(const fb::Plane& plane, std::size_t pixels) {
         mean += d / double(s.finite);
         m2 += d * (v - mean);
     }
-    s.mean = mean;
-    s.stddev = s.finite ? std::sqrt(m2 / double(s.finite)) : 0.0;
-    return s;
+    ChannelStats done() {
+        s.mean = mean;
+        s.stddev = s.finite ? std::sqrt(m2 / double(s.finite)) : 0.0;
+        return s;
+    }
+};
+
+/// Channel `c` of a float plane; NaN and infinities are counted, not accumulated.
+ChannelStats float_channel(const fb::Plane& plane, std::size_t pixels, int c) {
+    Accumulator a;
+    for (std::size_t p = 0; p < pixels; ++p) {
+        const float v =
+            plane.f[p * static_cast<std::size_t>(plane.components) + static_cast<std::size_t>(c)];
+        if (std::isnan(v))
+            ++a.s.nan;
+        else if (std::isinf(v))
+            ++a.s.inf;
+        else
+            a.add(v);
+    }
+    return a.done();
+}
+
+ChannelStats label_channel(const fb::Plane& plane, std::size_t pixels) {
+    Accumulator a;
+    for (std::size_t p = 0; p < pixels; ++p)
+        a.add(plane.u[p]);
+    return a.done();
 }
 
 Histogram luminance(const fb::Plane& plane, std::size_t pixels) {

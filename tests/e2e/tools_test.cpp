@@ -74,6 +74,13 @@ bool has_line(const std::vector<std::string>& block, const std::string& line) {
     return false;
 }
 
+/// Every one of `lines` is a line of `block` (`out`: the whole output, for the message).
+void expect_lines(const std::vector<std::string>& block, const std::vector<std::string>& lines,
+                  const std::string& out) {
+    for (const std::string& line : lines)
+        EXPECT_TRUE(has_line(block, line)) << "missing \"" << line << "\" in\n" << out;
+}
+
 /// 4 × 2 float colour: R = 0/7 … 7/7, G = 0.25 with one NaN, B = 0.5 with one +Inf, A = 1.
 fb::TypedImage known_colour() {
     fb::TypedImage im;
@@ -116,26 +123,24 @@ TEST(Tools, FbinfoPrintsFormatSizeTypeAndLineOrder) {
                                                 q(dir / "p.png") + " " + q(dir / "t.tga")));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto ct = block_of(r.out, (dir / "c.ct").string());
-    EXPECT_TRUE(has_line(ct, "  resolution  5 x 3")) << r.out;
-    EXPECT_TRUE(has_line(ct, "  type        rgba_16 (colour)")) << r.out;
-    EXPECT_TRUE(has_line(ct, "  components  4: R G B A")) << r.out;
-    EXPECT_TRUE(has_line(ct, "  bits        16 per component (16-bit unsigned)")) << r.out;
-    EXPECT_TRUE(has_line(ct, "  line order  bottom-to-top")) << r.out;
-    EXPECT_TRUE(has_line(ct, "  compression --")) << r.out;
+    expect_lines(ct,
+                 {"  resolution  5 x 3", "  type        rgba_16 (colour)",
+                  "  components  4: R G B A", "  bits        16 per component (16-bit unsigned)",
+                  "  line order  bottom-to-top", "  compression --"},
+                 r.out);
     // The mental images header (8 bytes) and 5 × 3 pixels of 4 16-bit components.
     EXPECT_TRUE(has_line(ct, "  file size   " + std::to_string(8 + 5 * 3 * 4 * 2) + " bytes"))
         << r.out;
     EXPECT_EQ(row(ct, "format").at(1), "ct");
     const auto zt = block_of(r.out, (dir / "d.zt").string());
-    EXPECT_TRUE(has_line(zt, "  type        z (depth)")) << r.out;
-    EXPECT_TRUE(has_line(zt, "  bits        32 per component (32-bit float)")) << r.out;
+    expect_lines(zt, {"  type        z (depth)", "  bits        32 per component (32-bit float)"},
+                 r.out);
     const auto png = block_of(r.out, (dir / "p.png").string());
-    EXPECT_TRUE(has_line(png, "  line order  top-to-bottom")) << r.out;
-    EXPECT_TRUE(has_line(png, "  resolution  7 x 2")) << r.out;
-    EXPECT_TRUE(has_line(png, "  components  3: R G B")) << r.out;
+    expect_lines(png,
+                 {"  line order  top-to-bottom", "  resolution  7 x 2", "  components  3: R G B"},
+                 r.out);
     const auto tga = block_of(r.out, (dir / "t.tga").string());
-    EXPECT_TRUE(has_line(tga, "  line order  bottom-to-top")) << r.out;
-    EXPECT_TRUE(has_line(tga, "  resolution  2 x 9")) << r.out;
+    expect_lines(tga, {"  line order  bottom-to-top", "  resolution  2 x 9"}, r.out);
 }
 
 TEST(Tools, FbinfoListsEveryLayerOfAnExrFile) {
@@ -158,17 +163,14 @@ TEST(Tools, FbinfoListsEveryLayerOfAnExrFile) {
     const auto r = test::run(tool("fbinfo", "-p " + q(dir / "all.exr")));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto b = block_of(r.out, (dir / "all.exr").string());
-    EXPECT_TRUE(has_line(b, "  layers      3")) << r.out;
-    EXPECT_TRUE(has_line(b, "  line order  top-to-bottom")) << r.out;
-    EXPECT_TRUE(has_line(b, "  layer \"RGBA\"")) << r.out;
-    EXPECT_TRUE(has_line(b, "  layer \"Z\"")) << r.out;
-    EXPECT_TRUE(has_line(b, "  layer \"tag\"")) << r.out;
-    EXPECT_TRUE(has_line(b, "    type        rgba_h (colour)")) << r.out;
-    EXPECT_TRUE(has_line(b, "    type        z (depth)")) << r.out;
-    EXPECT_TRUE(has_line(b, "    type        tag (label)")) << r.out;
-    EXPECT_TRUE(has_line(b, "    bits        16 per component (16-bit half float)")) << r.out;
-    EXPECT_TRUE(has_line(b, "    hits 5 (depth 1.5 .. 4), no hit (z = 0) 3, invalid 0")) << r.out;
-    EXPECT_TRUE(has_line(b, "    distinct labels 3, no hit (0) 2")) << r.out;
+    expect_lines(
+        b,
+        {"  layers      3", "  line order  top-to-bottom", "  layer \"RGBA\"", "  layer \"Z\"",
+         "  layer \"tag\"", "    type        rgba_h (colour)", "    type        z (depth)",
+         "    type        tag (label)", "    bits        16 per component (16-bit half float)",
+         "    hits 5 (depth 1.5 .. 4), no hit (z = 0) 3, invalid 0",
+         "    distinct labels 3, no hit (0) 2"},
+        r.out);
 }
 
 TEST(Tools, FbinfoStatisticsOfKnownImages) {
