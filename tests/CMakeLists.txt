@@ -40,7 +40,7 @@ if(REN_TESTS)
 endif()
 if(E2E_TESTS)
     fbtrace_test(fbtrace_e2e_tests "fbtrace_renderer;fbtrace_test_support" e2e ${E2E_TESTS})
-    add_dependencies(fbtrace_e2e_tests fbtrace fbconvert fbdiff)
+    add_dependencies(fbtrace_e2e_tests fbtrace fbconvert fbdiff fbinfo fbsheet)
     target_compile_definitions(fbtrace_e2e_tests PRIVATE
         FBTRACE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/../shared/samples")
 endif()
