@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <string>
 #include <vector>
@@ -104,9 +105,15 @@ struct RayTracer::Impl {
 };
 
 bool RayTracer::Impl::build(Diagnostics& diags) {
-    device = rtcNewDevice("verbose=0");
+    // FBTRACE_EMBREE_CONFIG is appended to Embree's device configuration ("isa=avx2" pins the
+    // kernels, so machines with other vector units trace the same hits: the golden tests).
+    std::string config = "verbose=0";
+    const char* extra = std::getenv("FBTRACE_EMBREE_CONFIG");
+    if (extra && *extra) config += std::string(",") + extra;
+    device = rtcNewDevice(config.c_str());
     if (!device) {
-        diags.error({}, "cannot create the Embree device (error " +
+        diags.error({}, "cannot create the Embree device with configuration \"" + config +
+                            "\" (error " +
                             std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
         return false;
     }
