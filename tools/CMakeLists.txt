@@ -16,7 +16,7 @@ target_link_libraries(fbbench PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_
 add_executable(fbspeed fbspeed.cpp)
 target_link_libraries(fbspeed PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)
 
-add_library(fbtrace_image_io STATIC image_io.cpp)
+add_library(fbtrace_image_io STATIC image_io.cpp image_diff.cpp)
 target_include_directories(fbtrace_image_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fbtrace_image_io PUBLIC fbtrace_output PRIVATE fbtrace_warnings)
 
