@@ -80,6 +80,7 @@ struct FormatDesc {
     ChannelNamesFn channel_names = nullptr;             // multi_type formats
     FitsFn fits = nullptr;                              // nullptr: max_dimension only
     bool takes_quality = false;                         // `quality` means something (jpg)
+    bool library_bytes = false;  // OpenImageIO writes the bytes: they may change with its version
 };
 
 /// Every registered format, in the order of the seed's table.
