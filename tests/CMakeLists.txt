@@ -38,8 +38,42 @@ endif()
 if(REN_TESTS)
     fbtrace_test(fbtrace_renderer_tests "fbtrace_renderer;fbtrace_test_support" unit ${REN_TESTS})
 endif()
+# Golden end-to-end tests (tests/golden/README.md): the comparer, its runner, and one ctest per
+# scene. A scene is a .mi file under scenes/ or tests/e2e/scenes/ with a render statement (the
+# same rule as golden::is_scene; golden.inventory checks that both agree).
+add_library(fbtrace_golden STATIC ${CMAKE_CURRENT_SOURCE_DIR}/e2e/golden/golden.cpp)
+target_link_libraries(fbtrace_golden PUBLIC fbtrace_image_io PRIVATE fbtrace_warnings)
+add_executable(fbgolden ${CMAKE_CURRENT_SOURCE_DIR}/e2e/golden/fbgolden.cpp)
+target_link_libraries(fbgolden PRIVATE fbtrace_golden fbtrace_warnings)
+set_target_properties(fbgolden PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+add_dependencies(fbgolden fbtrace)
+
+file(GLOB_RECURSE FB_GOLDEN_CANDIDATES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/*.mi)
+file(GLOB FB_GOLDEN_E2E CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/e2e/scenes/*.mi)
+list(APPEND FB_GOLDEN_CANDIDATES ${FB_GOLDEN_E2E})
+set(FB_GOLDEN_IDS)
+foreach(scene ${FB_GOLDEN_CANDIDATES})
+    file(STRINGS ${scene} render_lines REGEX "^[ \t]*render[ \t]")
+    if(NOT render_lines)
+        continue()
+    endif()
+    file(RELATIVE_PATH id ${PROJECT_SOURCE_DIR} ${scene})
+    string(REGEX REPLACE "^scenes/" "" id ${id})
+    string(REGEX REPLACE "^tests/e2e/scenes/" "e2e/" id ${id})
+    string(REGEX REPLACE "\\.mi$" "" id ${id})
+    list(APPEND FB_GOLDEN_IDS ${id})
+    add_test(NAME golden.${id}
+             COMMAND fbgolden check --root ${PROJECT_SOURCE_DIR} --fbtrace $<TARGET_FILE:fbtrace>
+                     --failures ${PROJECT_BINARY_DIR}/golden-failures ${id})
+    set_tests_properties(golden.${id} PROPERTIES LABELS e2e TIMEOUT 120)
+endforeach()
+add_test(NAME golden.inventory
+         COMMAND fbgolden inventory --root ${PROJECT_SOURCE_DIR} ${FB_GOLDEN_IDS})
+set_tests_properties(golden.inventory PROPERTIES LABELS e2e)
+
 if(E2E_TESTS)
-    fbtrace_test(fbtrace_e2e_tests "fbtrace_renderer;fbtrace_test_support" e2e ${E2E_TESTS})
+    fbtrace_test(fbtrace_e2e_tests "fbtrace_renderer;fbtrace_golden;fbtrace_test_support" e2e
+                 ${E2E_TESTS})
     add_dependencies(fbtrace_e2e_tests fbtrace)
 endif()
 if(HARD_TESTS)
