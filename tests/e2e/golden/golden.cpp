@@ -205,6 +205,43 @@ std::string indent(const std::string& text) {
     return out;
 }
 
+/// A scene rendered for its goldens: the folder of its files and its golden thresholds.
+struct Rendered {
+    fs::path out;
+    Thresholds thresholds;
+};
+
+/// Finds scene `id`, reads its thresholds and renders it into `work`/out; nullopt with the
+/// reason in `report` on failure.
+std::optional<Rendered> render_for_goldens(const fs::path& root, const fs::path& fbtrace,
+                                           const std::string& id, const WorkDir& work,
+                                           std::string& report) {
+    const auto scene = find_scene(root, id);
+    if (!scene) {
+        report += "golden " + id + ": no scene with this id under scenes/ or tests/e2e/scenes/ " +
+                  "(re-run cmake to refresh the test list)\n";
+        return std::nullopt;
+    }
+    std::string error;
+    auto thresholds = read_thresholds(golden_dir(root, id) / kThresholdsFile, error);
+    if (!thresholds) {
+        report += error + "\n";
+        return std::nullopt;
+    }
+    Rendered r{work.path() / "out", std::move(*thresholds)};
+    std::error_code ec;
+    if (!work.ok() || !fs::create_directory(r.out, ec)) {
+        report += "golden " + id + ": cannot make a temporary folder\n";
+        return std::nullopt;
+    }
+    std::string log;
+    if (!render_scene(fbtrace, *scene, r.out, log)) {
+        report += "golden " + id + ": render failed: " + log;
+        return std::nullopt;
+    }
+    return r;
+}
+
 }  // namespace
 
 std::string scene_id(const fs::path& root, const fs::path& scene) {
@@ -430,40 +467,20 @@ std::string describe(const std::vector<FileResult>& results) {
 
 bool check_scene(const fs::path& root, const fs::path& fbtrace, const fs::path& failures,
                  const std::string& id, std::string& report) {
-    const auto scene = find_scene(root, id);
-    if (!scene) {
-        report += "golden " + id + ": no scene with this id under scenes/ or tests/e2e/scenes/ " +
-                  "(re-run cmake to refresh the test list)\n";
-        return false;
-    }
     const fs::path gdir = golden_dir(root, id);
     std::error_code ec;
-    if (!fs::is_directory(gdir, ec)) {
+    if (const auto scene = find_scene(root, id); scene && !fs::is_directory(gdir, ec)) {
         report += "golden " + id + ": " + scene->file.string() + " has no goldens (" +
                   gdir.string() + " is missing): run " + kUpdateCommand +
                   ", review the files it writes and commit them\n";
         return false;
     }
-    std::string error;
-    const auto thresholds = read_thresholds(gdir / kThresholdsFile, error);
-    if (!thresholds) {
-        report += error + "\n";
-        return false;
-    }
     WorkDir work;
-    const fs::path out = work.path() / "out";
-    if (!work.ok() || !fs::create_directory(out, ec)) {
-        report += "golden " + id + ": cannot make a temporary folder\n";
-        return false;
-    }
-    std::string log;
-    if (!render_scene(fbtrace, *scene, out, log)) {
-        report += "golden " + id + ": render failed: " + log;
-        return false;
-    }
+    const auto rendered = render_for_goldens(root, fbtrace, id, work, report);
+    if (!rendered) return false;
     const fs::path fail_dir = failures / id;
     fs::remove_all(fail_dir, ec);
-    const auto results = compare_folders(out, gdir, *thresholds, fail_dir);
+    const auto results = compare_folders(rendered->out, gdir, rendered->thresholds, fail_dir);
     const bool pass = all_pass(results);
     report += "golden " + id + ": " + std::to_string(results.size()) + " files, " +
               (pass ? "all match" : "FAILED") + "\n" + describe(results);
@@ -478,34 +495,16 @@ bool check_scene(const fs::path& root, const fs::path& fbtrace, const fs::path& 
 
 bool update_scene(const fs::path& root, const fs::path& fbtrace, const std::string& id,
                   std::string& report) {
-    const auto scene = find_scene(root, id);
-    if (!scene) {
-        report += id + ": no scene with this id\n";
-        return false;
-    }
-    const fs::path gdir = golden_dir(root, id);
-    std::string error;
-    const auto thresholds = read_thresholds(gdir / kThresholdsFile, error);
-    if (!thresholds) {
-        report += error + "\n";
-        return false;
-    }
     WorkDir work;
+    const auto rendered = render_for_goldens(root, fbtrace, id, work, report);
+    if (!rendered) return false;
+    const fs::path gdir = golden_dir(root, id), &out = rendered->out;
     std::error_code ec;
-    const fs::path out = work.path() / "out";
-    if (!work.ok() || !fs::create_directory(out, ec)) {
-        report += id + ": cannot make a temporary folder\n";
-        return false;
-    }
-    std::string log;
-    if (!render_scene(fbtrace, *scene, out, log)) {
-        report += id + ": render failed: " + log;
-        return false;
-    }
+    std::string error;
     fs::create_directories(gdir, ec);
     bool ok = true;
     std::size_t changed = 0;
-    for (const FileResult& r : compare_folders(out, gdir, *thresholds, {})) {
+    for (const FileResult& r : compare_folders(out, gdir, rendered->thresholds, {})) {
         const fs::path golden = gdir / r.name;
         if (r.verdict == Verdict::kSame || r.verdict == Verdict::kWithin) continue;
         ++changed;
