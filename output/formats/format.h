@@ -117,6 +117,7 @@ struct FormatDesc {
     bool takes_quality = false;                         // `quality` means something (jpg)
     ReadLayersFn read_layers = nullptr;                 // multi_type formats: every image
     LayoutFn layout = nullptr;  // formats whose files may state another layout than ours
+    bool library_bytes = false;  // OpenImageIO writes the bytes: they may change with its version
 };
 
 /// Every registered format, in the order of the seed's table.
