@@ -253,11 +253,11 @@ std::string shader_table(const std::filesystem::path* scene, const SessionOption
 
 std::vector<std::uint32_t> sample_counts_for_scene(const std::filesystem::path& scene,
                                                    const SessionOptions& options,
-                                                   Diagnostics& diags) {
+                                                   Diagnostics& diags, std::size_t frame) {
     const auto limit = thread_limit(options.threads);
     auto prepared = parse_and_prepare(scene, options, diags, nullptr);
-    if (!prepared || prepared->frames.empty()) return {};
-    PreparedFrame& f = prepared->frames.front();
+    if (!prepared || frame >= prepared->frames.size()) return {};
+    PreparedFrame& f = prepared->frames[frame];
     auto tracer = RayTracer::create(f.world, f.plan, diags);
     if (!tracer) return {};
     const CameraModel camera(f.world.camera, f.width, f.height);

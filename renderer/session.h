@@ -67,10 +67,10 @@ ExitCode run_session(const std::filesystem::path& scene, const SessionOptions& o
 std::string shader_table(const std::filesystem::path* scene, const SessionOptions& options,
                          Diagnostics& diags);
 
-/// The final sample count of every pixel of the first frame (bottom row first), sampled as a
+/// The final sample count of every pixel of frame `frame` (bottom row first), sampled as a
 /// render would but without output (tests of the sampler's levels and refinement).
 std::vector<std::uint32_t> sample_counts_for_scene(const std::filesystem::path& scene,
                                                    const SessionOptions& options,
-                                                   Diagnostics& diags);
+                                                   Diagnostics& diags, std::size_t frame = 0);
 
 }  // namespace fbtrace::render
