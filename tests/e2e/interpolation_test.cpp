@@ -1,7 +1,7 @@
 // End-to-end: scenes/interpolation.mi writes exactly the edge-pixel values that
 // docs/interpolation.md states, and each value follows its mode's rule (SPEC.md §1) given the
 // samples that fell in the pixel. FBTRACE_PRINT_SAMPLES=1 prints those samples (the doc's
-// "samples in the pixel" lines come from it).
+// "Samples:" lines come from it).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -309,20 +309,27 @@ class Interpolation : public ::testing::Test {
         options.outdir = out_->path();
         Diagnostics diags;
         code_ = render::run_session(scene_path(), options, diags);
+        // The coarse frame's sample count per pixel: which pixels were padded.
+        coarse_counts_ = render::sample_counts_for_scene(scene_path(), {}, diags, kCoarseFrame);
         log_ = diags.format();
     }
     static void TearDownTestSuite() { out_.reset(); }
+    void SetUp() override {
+        ASSERT_EQ(code_, render::ExitCode::kOk) << log_;
+        ASSERT_FALSE(coarse_counts_.empty()) << log_;
+    }
 
     static std::unique_ptr<test::TempDir> out_;
     static render::ExitCode code_;
     static std::string log_;
+    static std::vector<std::uint32_t> coarse_counts_;
 };
 std::unique_ptr<test::TempDir> Interpolation::out_;
 render::ExitCode Interpolation::code_ = render::ExitCode::kFailed;
 std::string Interpolation::log_;
+std::vector<std::uint32_t> Interpolation::coarse_counts_;
 
 TEST_F(Interpolation, TheDocStatesEveryFileTheSceneWritesAndTheRenderAgrees) {
-    ASSERT_EQ(code_, render::ExitCode::kOk) << log_;
     const auto rows = doc_values();
     ASSERT_GE(rows.size(), 40u) << "docs/interpolation.md's value tables were not found";
     Files files(out_->path());
@@ -341,7 +348,6 @@ TEST_F(Interpolation, TheDocStatesEveryFileTheSceneWritesAndTheRenderAgrees) {
 }
 
 TEST_F(Interpolation, EachFullFrameValueFollowsItsModesRule) {
-    ASSERT_EQ(code_, render::ExitCode::kOk) << log_;
     FullFrame frame;
     ASSERT_TRUE(frame.ok());
     Files files(out_->path());
@@ -383,10 +389,7 @@ TEST_F(Interpolation, EachFullFrameValueFollowsItsModesRule) {
 // (ties: lower row, then lower column); its `+` value is bridged bilinearly from the corners
 // of its lattice cell, no-hit depths and null vectors left out, labels by maximum.
 TEST_F(Interpolation, CoarseFramePadsUnsampledPixelsByEachModesRule) {
-    ASSERT_EQ(code_, render::ExitCode::kOk) << log_;
-    Diagnostics diags;
-    const auto counts = render::sample_counts_for_scene(scene_path(), {}, diags, kCoarseFrame);
-    ASSERT_FALSE(counts.empty()) << diags.format();
+    const std::vector<std::uint32_t>& counts = coarse_counts_;
     Files files(out_->path());
     const fb::TypedImage* any = files.get("coarse_z_minus.zt");
     ASSERT_NE(any, nullptr);
@@ -454,10 +457,7 @@ TEST_F(Interpolation, CoarseFramePadsUnsampledPixelsByEachModesRule) {
 // `+` bridges from lattice corners that missed it, `-` copies it at most into the unsampled
 // pixels whose nearest sampled pixel shows it.
 TEST_F(Interpolation, ThePoleSurvivesTheCoarseFrameOnlyWhereItsPixelsWereSampled) {
-    ASSERT_EQ(code_, render::ExitCode::kOk) << log_;
-    Diagnostics diags;
-    const auto counts = render::sample_counts_for_scene(scene_path(), {}, diags, kCoarseFrame);
-    ASSERT_FALSE(counts.empty()) << diags.format();
+    const std::vector<std::uint32_t>& counts = coarse_counts_;
     Files files(out_->path());
     const fb::TypedImage* full = files.get("tag_minus.tt");
     const fb::TypedImage* minus = files.get("coarse_tag_minus.tt");
