@@ -133,3 +133,10 @@ set_target_properties(fbtrace_formats_asan_tests PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES LABELS format
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests DISCOVERY_TIMEOUT 60)
+
+# docs/speed-vs-error.md's figures match a fresh run: fbspeed re-renders a few settings and
+# compares their (deterministic) error figures with the committed CSV; times are not compared.
+add_test(NAME speed_vs_error.FiguresMatchAFreshRun
+         COMMAND fbspeed --check ${PROJECT_SOURCE_DIR}/docs/speed-vs-error.csv
+                 --dir ${PROJECT_BINARY_DIR}/tests/fbspeed-check)
+set_tests_properties(speed_vs_error.FiguresMatchAFreshRun PROPERTIES LABELS e2e)

@@ -116,7 +116,7 @@ struct FormatDesc {
     FitsFn fits = nullptr;                              // nullptr: max_dimension only
     bool takes_quality = false;                         // `quality` means something (jpg)
     ReadLayersFn read_layers = nullptr;                 // multi_type formats: every image
-    LayoutFn layout = nullptr;  // formats whose files may state another layout than ours
+    LayoutFn layout = nullptr;   // formats whose files may state another layout than ours
     bool library_bytes = false;  // OpenImageIO writes the bytes: they may change with its version
 };
 
