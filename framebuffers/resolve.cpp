@@ -449,19 +449,27 @@ void Resolver::pad_pixel(const ResolveScratch& scratch, int x, int y, const Latt
     int nx = -1, ny = -1;
     long best = std::numeric_limits<long>::max();
     const int reach = std::max(zone.width(), zone.height());
-    for (int r = 0; r <= reach; ++r) {
+    auto consider = [&](int sx, int sy) {
+        if (!sampled(sx, sy)) return;
+        const long d = static_cast<long>(sx - x) * (sx - x) + static_cast<long>(sy - y) * (sy - y);
+        if (d < best || (d == best && (sy < ny || (sy == ny && sx < nx)))) {
+            best = d;
+            nx = sx;
+            ny = sy;
+        }
+    };
+    // Square rings of growing radius r, walking only each ring's border (the tie rule above
+    // does not depend on the walk's order).
+    consider(x, y);
+    for (int r = 1; r <= reach; ++r) {
         if (static_cast<long>(r) * r > best) break;  // no pixel of this ring can be closer
-        for (int sy = y - r; sy <= y + r; ++sy) {
-            for (int sx = x - r; sx <= x + r; ++sx) {
-                if (std::max(std::abs(sx - x), std::abs(sy - y)) != r || !sampled(sx, sy)) continue;
-                const long d =
-                    static_cast<long>(sx - x) * (sx - x) + static_cast<long>(sy - y) * (sy - y);
-                if (d < best || (d == best && (sy < ny || (sy == ny && sx < nx)))) {
-                    best = d;
-                    nx = sx;
-                    ny = sy;
-                }
-            }
+        for (int sx = x - r; sx <= x + r; ++sx) {
+            consider(sx, y - r);
+            consider(sx, y + r);
+        }
+        for (int sy = y - r + 1; sy <= y + r - 1; ++sy) {
+            consider(x - r, sy);
+            consider(x + r, sy);
         }
     }
     if (nx < 0) return;  // nothing sampled nearby: the pixel stays empty

@@ -162,19 +162,29 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
         auto cells_of = [&](int k, const Cell& bound, std::vector<Cell>& outv) {
             const std::vector<int>& xs = xs_[static_cast<std::size_t>(k - min)];
             const std::vector<int>& ys = ys_[static_cast<std::size_t>(k - min)];
-            auto span = [](const std::vector<int>& v, int lo, int hi,
+            // The lattice intervals [v[i], v[i+1]] inside [lo, hi] that overlap the zone's
+            // [zlo, zhi]: v is sorted, so the search starts at the first candidate and stops at
+            // the first interval past either end (a tile never walks the whole window's lattice).
+            auto span = [](const std::vector<int>& v, int lo, int hi, int zlo, int zhi,
                            std::vector<std::pair<int, int>>& s) {
                 s.clear();
                 if (v.size() == 1) {
-                    if (v[0] >= lo && v[0] <= hi) s.push_back({v[0], v[0]});
+                    if (v[0] >= lo && v[0] <= hi && v[0] >= zlo && v[0] <= zhi)
+                        s.push_back({v[0], v[0]});
                     return;
                 }
-                for (std::size_t i = 0; i + 1 < v.size(); ++i)
-                    if (v[i] >= lo && v[i + 1] <= hi) s.push_back({v[i], v[i + 1]});
+                const auto first = [&](int value) {
+                    return static_cast<std::size_t>(std::lower_bound(v.begin(), v.end(), value) -
+                                                    v.begin());
+                };
+                const std::size_t by_zone = first(zlo);
+                std::size_t i = std::max(first(lo), by_zone > 0 ? by_zone - 1 : 0);
+                for (; i + 1 < v.size() && v[i] <= zhi && v[i + 1] <= hi; ++i)
+                    s.push_back({v[i], v[i + 1]});
             };
             std::vector<std::pair<int, int>> sx, sy;
-            span(xs, bound.x0, bound.x1, sx);
-            span(ys, bound.y0, bound.y1, sy);
+            span(xs, bound.x0, bound.x1, zone.x0, zone.x1 - 1, sx);
+            span(ys, bound.y0, bound.y1, zone.y0, zone.y1 - 1, sy);
             for (auto [y0, y1] : sy)
                 for (auto [x0, x1] : sx) {
                     const Cell c{x0, y0, x1, y1};
