@@ -139,4 +139,5 @@ gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES L
 add_test(NAME speed_vs_error.FiguresMatchAFreshRun
          COMMAND fbspeed --check ${PROJECT_SOURCE_DIR}/docs/speed-vs-error.csv
                  --dir ${PROJECT_BINARY_DIR}/tests/fbspeed-check)
-set_tests_properties(speed_vs_error.FiguresMatchAFreshRun PROPERTIES LABELS e2e)
+set_tests_properties(speed_vs_error.FiguresMatchAFreshRun PROPERTIES LABELS e2e
+                     ENVIRONMENT FBTRACE_EMBREE_CONFIG=isa=avx2)
