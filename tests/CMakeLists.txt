@@ -1,6 +1,19 @@
 # Tests: one GoogleTest binary per module; ctest labels unit, format, e2e.
 include(GoogleTest)
 
+# Image files written by other software, beside the repository and never copied into it
+# (../shared/samples, or the environment's FBTRACE_SAMPLES_DIR at configure time); the tests
+# that read them skip when the folder is absent.
+set(fb_samples_default "${PROJECT_SOURCE_DIR}/../shared/samples")
+if(DEFINED ENV{FBTRACE_SAMPLES_DIR})
+    set(fb_samples_default "$ENV{FBTRACE_SAMPLES_DIR}")
+endif()
+set(FBTRACE_SAMPLES_DIR "${fb_samples_default}" CACHE PATH
+    "Image files written by other software, read by the tests (they skip without them)")
+if(NOT IS_DIRECTORY "${FBTRACE_SAMPLES_DIR}")
+    message(STATUS "fbtrace: no sample images at ${FBTRACE_SAMPLES_DIR}: their tests will skip")
+endif()
+
 # fbtrace_test(NAME LIBS LABEL SOURCES...): one test binary, its tests discovered by ctest.
 function(fbtrace_test name libs label)
     add_executable(${name} ${ARGN})
@@ -33,7 +46,7 @@ if(OUT_TESTS)
     # Real files made by other software, beside the repository and never copied into it; the
     # tests that need them skip when the folder is absent.
     target_compile_definitions(fbtrace_output_tests PRIVATE
-        FBTRACE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/../shared/samples")
+        FBTRACE_SAMPLES_DIR="${FBTRACE_SAMPLES_DIR}")
 endif()
 if(REN_TESTS)
     fbtrace_test(fbtrace_renderer_tests "fbtrace_renderer;fbtrace_test_support" unit ${REN_TESTS})
@@ -76,7 +89,7 @@ if(E2E_TESTS)
                  ${E2E_TESTS})
     add_dependencies(fbtrace_e2e_tests fbtrace fbconvert fbdiff fbinfo fbsheet)
     target_compile_definitions(fbtrace_e2e_tests PRIVATE
-        FBTRACE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/../shared/samples")
+        FBTRACE_SAMPLES_DIR="${FBTRACE_SAMPLES_DIR}")
 endif()
 if(HARD_TESTS)
     fbtrace_test(fbtrace_hard_tests "fbtrace_renderer;fbtrace_test_support" hard ${HARD_TESTS})

@@ -127,29 +127,24 @@ void convolve(std::vector<float>& data, int width, int height, int components,
               const std::vector<float>& k) {
     const int half = static_cast<int>(k.size() / 2);
     std::vector<float> tmp(data.size());
-    auto at = [&](const std::vector<float>& d, int x, int y, int c) {
-        return d[(static_cast<std::size_t>(y) * width + x) * components + c];
+    auto index = [&](int x, int y, int c) {
+        return (static_cast<std::size_t>(y) * width + x) * components + c;
     };
-    for (int y = 0; y < height; ++y)
-        for (int x = 0; x < width; ++x)
-            for (int c = 0; c < components; ++c) {
-                double s = 0;
-                for (int i = -half; i <= half; ++i)
-                    s += double(k[static_cast<std::size_t>(i + half)]) *
-                         at(data, std::clamp(x + i, 0, width - 1), y, c);
-                tmp[(static_cast<std::size_t>(y) * width + x) * components + c] =
-                    static_cast<float>(s);
-            }
-    for (int y = 0; y < height; ++y)
-        for (int x = 0; x < width; ++x)
-            for (int c = 0; c < components; ++c) {
-                double s = 0;
-                for (int i = -half; i <= half; ++i)
-                    s += double(k[static_cast<std::size_t>(i + half)]) *
-                         at(tmp, x, std::clamp(y + i, 0, height - 1), c);
-                data[(static_cast<std::size_t>(y) * width + x) * components + c] =
-                    static_cast<float>(s);
-            }
+    // One 1D pass along x (dx = 1) or y (dy = 1), clamping at the borders.
+    auto pass = [&](const std::vector<float>& src, std::vector<float>& dst, int dx, int dy) {
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x)
+                for (int c = 0; c < components; ++c) {
+                    double s = 0;
+                    for (int i = -half; i <= half; ++i)
+                        s += double(k[static_cast<std::size_t>(i + half)]) *
+                             src[index(std::clamp(x + i * dx, 0, width - 1),
+                                       std::clamp(y + i * dy, 0, height - 1), c)];
+                    dst[index(x, y, c)] = static_cast<float>(s);
+                }
+    };
+    pass(data, tmp, 1, 0);
+    pass(tmp, data, 0, 1);
 }
 
 float bilinear(const std::vector<float>& data, int width, int height, int components, int c,
