@@ -1,5 +1,5 @@
-// Wavefront RLA (`rla`, 8-bit, 16-bit and floating-point RGBA) and RLB (`rlb`, the older header,
-// 8-bit RGBA), and a reader of both.
+// Wavefront RLA (`rla`, 8-bit, 16-bit and floating-point RGBA or RGB) and RLB (`rlb`, the older
+// header, 8-bit RGBA), and a reader of both.
 //
 // Format reference: Wavefront Technologies, "RLA image file format" (the `rla_header.h` and
 // `rlb_header.h` structures of Wavefront's TAV, as reproduced in the Utah Raster Toolkit's
@@ -11,7 +11,7 @@
 //   16      2     frame                    same                   1
 //   18      2     colour channel type      storage type           0 (bytes), 4 (floats)
 //   20      2     colour channels          same                   3
-//   22      2     matte channels           same                   1
+//   22      2     matte channels           same                   1 (0 for rgb types)
 //   24      2     aux channels             same                   0
 //   26      2     revision                 aux mask               0xFFFE (RLA), 0 (RLB)
 //   28      16    gamma                    same                   zero (unknown)
@@ -27,8 +27,8 @@
 //   614     12    time                     filter type, magic ... 0
 //   626     32    filter                   ...                    zero
 //   658     2     colour bits              (spare, zero)          8, 16 or 32 (RLA)
-//   660     2     matte type               (spare)                0 or 4 (RLA)
-//   662     2     matte bits               (spare)                8, 16 or 32 (RLA)
+//   660     2     matte type               (spare)                0 or 4 (RLA; 0 for rgb)
+//   662     2     matte bits               (spare)                8, 16 or 32 (RLA; 0 for rgb)
 //   664     4     aux type, aux bits       (spare)                0
 //   668     68    aux format, reserved     (spare)                zero
 //   736     4     next image offset        (spare)                0
@@ -109,7 +109,7 @@ void encode_channel(const fb::TypedImage& image, int y, int c, std::vector<std::
     }
 }
 
-/// Writes `image` (rgba, rgba_16 or rgba_fp) with `header`'s first 740 bytes.
+/// Writes `image` (rgb or rgba, 8-bit, 16-bit or float) with `header`'s first 740 bytes.
 bool write_family(const fb::TypedImage& image, const Header& header, std::string_view keyword,
                   ByteSink& sink) {
     if (!check_write_size(image, keyword, kRlaMaxDimension, kRlaMaxDimension,
@@ -121,7 +121,7 @@ bool write_family(const fb::TypedImage& image, const Header& header, std::string
     std::vector<RlePacket> packets;
     for (int y = 0; y < image.height; ++y) {
         offsets[static_cast<std::size_t>(y)] = static_cast<std::uint32_t>(table + data.size());
-        for (int c = 0; c < 4; ++c) {
+        for (int c = 0; c < image.components(); ++c) {
             record.clear();
             encode_channel(image, y, c, plane, packets, record);
             if (record.size() > 0xffff) {
@@ -154,9 +154,9 @@ Header common_header(const fb::TypedImage& image) {
         set_i16(h, at + 2, image.width - 1);
         set_i16(h, at + 6, image.height - 1);
     }
-    set_i16(h, 16, 1);  // frame
-    set_i16(h, 20, 3);  // colour channels
-    set_i16(h, 22, 1);  // matte channels
+    set_i16(h, 16, 1);                                // frame
+    set_i16(h, 20, 3);                                // colour channels
+    set_i16(h, 22, image.components() == 4 ? 1 : 0);  // matte channels
     set_text(h, 400, "fbtrace");
     set_text(h, 580, "rgb");
     return h;
@@ -264,17 +264,19 @@ std::optional<Channels> channels(const ByteReader& in, bool rla, bool matte) {
 }  // namespace
 
 bool write_rla(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    if (image.type != DataTypeId::kRgba && image.type != DataTypeId::kRgba16 &&
-        image.type != DataTypeId::kRgbaFp)
-        return refuse_type("rla", image.type, "rgba, rgba_16, rgba_fp", sink);
+    const DataTypeId t = image.type;
+    if (t != DataTypeId::kRgba && t != DataTypeId::kRgba16 && t != DataTypeId::kRgbaFp &&
+        t != DataTypeId::kRgb && t != DataTypeId::kRgb16 && t != DataTypeId::kRgbFp)
+        return refuse_type("rla", image.type, "rgba, rgba_16, rgba_fp, rgb, rgb_16, rgb_fp", sink);
     Header h = common_header(image);
     const int bits = 8 * fb::component_bytes(image.component());
     const int storage = image.component() == fb::ComponentType::kFloat ? kFloatType : 0;
+    const bool matte = image.components() == 4;
     set_i16(h, 18, storage);
     set_i16(h, 26, kRevision);
     set_i16(h, 658, bits);
-    set_i16(h, 660, storage);
-    set_i16(h, 662, bits);
+    set_i16(h, 660, matte ? storage : 0);  // no matte channel: its type and bits are 0
+    set_i16(h, 662, matte ? bits : 0);
     return write_family(image, h, "rla", sink);
 }
 

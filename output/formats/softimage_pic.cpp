@@ -206,8 +206,10 @@ bool companion_size(const std::filesystem::path& pic, int& width, int& height, s
 }  // namespace
 
 bool write_pic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    if (image.type != DataTypeId::kRgba && image.type != DataTypeId::kRgba16)
-        return refuse_type("pic", image.type, "rgba, rgba_16", sink);
+    const bool alpha = image.type == DataTypeId::kRgba || image.type == DataTypeId::kRgba16;
+    const bool wide = image.type == DataTypeId::kRgba16 || image.type == DataTypeId::kRgb16;
+    if (!alpha && image.type != DataTypeId::kRgb && image.type != DataTypeId::kRgb16)
+        return refuse_type("pic", image.type, "rgba, rgba_16, rgb, rgb_16", sink);
     if (!check_write_size(image, "pic", kPicMaxDimension, kPicMaxDimension,
                           "Softimage pictures hold 1 to 65535 pixels in each direction", sink))
         return false;
@@ -220,14 +222,17 @@ bool write_pic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
     sink.put_f32_be(1.0f);
     sink.put_u16_be(3);
     sink.put_u16_be(0);
-    const std::uint8_t bits = image.type == DataTypeId::kRgba16 ? 16 : 8;
-    const std::uint8_t packets[8] = {1, bits, kMixedRle, 0xe0, 0, bits, kMixedRle, 0x10};
-    sink.put_bytes(packets, sizeof packets);
+    // Packets: chained flag, bits, type, channel mask (0x80 R, 0x40 G, 0x20 B, 0x10 A); an
+    // image without alpha has only the RGB packet, unchained.
+    const std::uint8_t bits = wide ? 16 : 8;
+    const std::uint8_t chained = alpha ? 1 : 0;
+    const std::uint8_t packets[8] = {chained, bits, kMixedRle, 0xe0, 0, bits, kMixedRle, 0x10};
+    sink.put_bytes(packets, alpha ? 8 : 4);
     const std::vector<int> rgb = {0, 1, 2}, a = {3};
     std::vector<RlePacket> plan;
     for (int y = image.height - 1; y >= 0 && sink.ok(); --y) {
         encode_scanline(image, y, rgb, plan, sink);
-        encode_scanline(image, y, a, plan, sink);
+        if (alpha) encode_scanline(image, y, a, plan, sink);
     }
     return sink.ok();
 }

@@ -1,5 +1,6 @@
-// The Targa writer (`tga`): type 2 (uncompressed true colour), 32 bits a pixel, with the
-// Targa 2.0 extension area and footer, whose attributes type records the alpha association.
+// The Targa writer (`tga`): type 2 (uncompressed true colour), 32 bits a pixel (24 for an
+// image without alpha), with the Targa 2.0 extension area and footer, whose attributes type
+// records the alpha association.
 //
 // Format reference: Truevision TGA File Format Specification 2.0 (1991): the header, "Image
 // Descriptor" byte (field 5.6), the extension area (attributes type, byte 494) and the footer;
@@ -13,13 +14,16 @@
 //   8       2     x origin, y origin          0, 0
 //   12      2     width                       1..65535
 //   14      2     height                      1..65535
-//   16      1     pixel depth                 32
-//   17      1     image descriptor            0x08: 8 alpha bits; origin bits 4, 5 clear =
-//                                             bottom-left, rows bottom to top (as we store them)
-//   18      w·h·4 pixels                      B, G, R, A bytes from the lower-left corner
+//   16      1     pixel depth                 32 (rgba, rgbe), 24 (rgb)
+//   17      1     image descriptor            0x08: 8 alpha bits (0 for rgb); origin bits 4, 5
+//                                             clear = bottom-left, rows bottom to top (as we
+//                                             store them)
+//   18      w·h·4 pixels                      B, G, R, A bytes (B, G, R for rgb) from the
+//                                             lower-left corner
 //   then    495   extension area              size 495 (u16) at +0, everything else 0 but the
 //                                             attributes type at +494: 3 straight alpha,
-//                                             4 premultiplied, 2 "undefined, retain" (RGBE)
+//                                             4 premultiplied, 2 "undefined, retain" (RGBE),
+//                                             0 no alpha (rgb)
 //   then    26    footer                      extension offset (u32), developer offset 0 (u32),
 //                                             "TRUEVISION-XFILE", ".", 0
 #include "output/formats/tga.h"
@@ -34,6 +38,7 @@ namespace {
 constexpr std::size_t kHeaderSize = 18;
 constexpr std::uint16_t kExtensionSize = 495;
 constexpr std::uint8_t kDescriptor = 0x08;  // 8 attribute (alpha) bits, bottom-left origin
+constexpr std::uint8_t kAttrNoAlpha = 0;
 constexpr std::uint8_t kAttrUndefinedRetain = 2;
 constexpr std::uint8_t kAttrStraight = 3;
 constexpr std::uint8_t kAttrPremultiplied = 4;
@@ -49,9 +54,11 @@ constexpr std::array<ImageType, 6> kImageTypes = {
 
 }  // namespace
 
-bool tga_fits(int width, int height, fb::DataTypeId, std::string& why) {
+bool tga_fits(int width, int height, fb::DataTypeId type, std::string& why) {
     // The footer's extension offset is 32-bit: header and pixels must end below 4 GiB.
-    const std::uint64_t end = kHeaderSize + static_cast<std::uint64_t>(width) * height * 4;
+    const std::uint64_t pixel_bytes = type == fb::DataTypeId::kRgb ? 3 : 4;
+    const std::uint64_t end =
+        kHeaderSize + static_cast<std::uint64_t>(width) * height * pixel_bytes;
     if (end <= 0xffffffffu) return true;
     why = "\"tga\" cannot hold a " + std::to_string(width);
     why += 'x';
@@ -71,8 +78,9 @@ std::optional<FileLayout> tga_layout(std::span<const std::uint8_t> bytes) {
 }
 
 bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
-    if (image.type != fb::DataTypeId::kRgba && image.type != fb::DataTypeId::kRgbe) {
-        std::string e = "Targa writes 8-bit RGBA only, not \"";
+    const bool alpha = image.type != fb::DataTypeId::kRgb;
+    if (alpha && image.type != fb::DataTypeId::kRgba && image.type != fb::DataTypeId::kRgbe) {
+        std::string e = "Targa writes 8-bit RGBA or RGB only, not \"";
         e += fb::data_type(image.type).name;
         e += '"';
         sink.fail(e);
@@ -97,19 +105,20 @@ bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     header[13] = static_cast<std::uint8_t>(image.width >> 8);
     header[14] = static_cast<std::uint8_t>(image.height);
     header[15] = static_cast<std::uint8_t>(image.height >> 8);
-    header[16] = 32;
-    header[17] = kDescriptor;
+    const std::size_t pixel_bytes = alpha ? 4 : 3;
+    header[16] = static_cast<std::uint8_t>(pixel_bytes * 8);
+    header[17] = alpha ? kDescriptor : 0;
     sink.put_bytes(header);
-    // Rows bottom to top, as TypedImage keeps them; RGBA -> BGRA.
-    const std::size_t row_bytes = static_cast<std::size_t>(image.width) * 4;
+    // Rows bottom to top, as TypedImage keeps them; RGB(A) -> BGR(A).
+    const std::size_t row_bytes = static_cast<std::size_t>(image.width) * pixel_bytes;
     std::vector<std::uint8_t> row(row_bytes);
     for (int y = 0; y < image.height && sink.ok(); ++y) {
         const std::uint8_t* in = image.bytes.data() + static_cast<std::size_t>(y) * row_bytes;
-        for (std::size_t i = 0; i < row_bytes; i += 4) {
+        for (std::size_t i = 0; i < row_bytes; i += pixel_bytes) {
             row[i] = in[i + 2];
             row[i + 1] = in[i + 1];
             row[i + 2] = in[i];
-            row[i + 3] = in[i + 3];
+            if (alpha) row[i + 3] = in[i + 3];
         }
         sink.put_bytes(row);
     }
@@ -117,9 +126,10 @@ bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     std::array<std::uint8_t, kExtensionSize> extension{};
     extension[0] = static_cast<std::uint8_t>(kExtensionSize);
     extension[1] = static_cast<std::uint8_t>(kExtensionSize >> 8);
-    extension[494] = image.type == fb::DataTypeId::kRgbe ? kAttrUndefinedRetain
-                     : options.premultiplied             ? kAttrPremultiplied
-                                                         : kAttrStraight;
+    extension[494] = !alpha                                ? kAttrNoAlpha
+                     : image.type == fb::DataTypeId::kRgbe ? kAttrUndefinedRetain
+                     : options.premultiplied               ? kAttrPremultiplied
+                                                           : kAttrStraight;
     sink.put_bytes(extension);
     sink.put_u32_le(static_cast<std::uint32_t>(extension_offset));
     sink.put_u32_le(0);

@@ -83,6 +83,22 @@ TEST_P(SampleRoundTrip, ToExrAndBackIsLossless) {
                                 << diff.out;
     }
     EXPECT_GT(channels, 0) << diff.out;
+
+    // And the copy is the same kind of file: format, size, data type and channels as fbinfo
+    // states them for the original.
+    const auto info = test::run(tool("fbinfo") + " " + test::shell_quote(original.string()) + " " +
+                                test::shell_quote(back.string()));
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    std::vector<std::string> facts[2];
+    int file = -1;
+    std::istringstream info_lines(info.out);
+    while (std::getline(info_lines, line)) {
+        if (!line.empty() && line[0] != ' ') ++file;
+        for (const char* key : {"  format ", "  resolution ", "  type ", "  components "})
+            if (file >= 0 && file < 2 && line.starts_with(key)) facts[file].push_back(line);
+    }
+    EXPECT_EQ(facts[0].size(), 4u) << info.out;
+    EXPECT_EQ(facts[0], facts[1]) << info.out;
 }
 
 /// A test name from a path: letters and digits kept, everything else an underscore.

@@ -63,14 +63,26 @@ TEST(Tga, GoldenBottomUpBgraWithAlphaBitsAndAttributes) {
     EXPECT_EQ(written(tga, rgbe), cat({header, pixels, tga_tail(2, 26)}));
 }
 
+TEST(Tga, GoldenRgbIs24BitWithoutAlphaBits) {
+    // No alpha: 24-bit B, G, R pixels, descriptor 0 (no attribute bits), attributes type 0.
+    const FormatDesc& tga = *find_format("tga");
+    const fb::TypedImage im = image_of(T::kRgb, 1, 2, {1, 2, 3, 5, 6, 7});
+    const Bytes header = {0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 2, 0, 24, 0};
+    const Bytes pixels = {3, 2, 1, 7, 6, 5};
+    EXPECT_EQ(written(tga, im), cat({header, pixels, tga_tail(0, 24)}));
+}
+
 TEST(Tga, RefusesOtherTypesAndSizes) {
     ByteSink sink;
-    EXPECT_FALSE(write_tga(test::sample_image(T::kRgb, 2, 2), {}, sink));
-    EXPECT_EQ(sink.error(), "Targa writes 8-bit RGBA only, not \"rgb\"");
+    EXPECT_FALSE(write_tga(test::sample_image(T::kRgba16, 2, 2), {}, sink));
+    EXPECT_EQ(sink.error(), "Targa writes 8-bit RGBA or RGB only, not \"rgba_16\"");
     std::string why;
     EXPECT_TRUE(tga_fits(65535, 16383, T::kRgba, why));
     EXPECT_FALSE(tga_fits(65535, 16385, T::kRgba, why));
     EXPECT_NE(why.find("4 GiB"), std::string::npos);
+    // Three bytes a pixel: the same size fits without alpha.
+    EXPECT_TRUE(tga_fits(65535, 16385, T::kRgb, why));
+    EXPECT_FALSE(tga_fits(65535, 21846, T::kRgb, why));
 }
 
 Bytes bmp_headers(std::uint32_t file_size, std::uint32_t offset, std::int32_t w, std::int32_t h,

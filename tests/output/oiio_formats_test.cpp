@@ -305,10 +305,22 @@ TEST(Independent, PpmThroughNetpbmAndPillow) {
 TEST(Independent, TgaThroughPillowAndFfmpeg) {
     // ImageMagick's TGA reader ignores the origin bit (samples/README.md): not an oracle.
     test::TempDir dir;
-    const fb::TypedImage im = pattern(T::kRgba, 7, 5);
-    const std::string p = write_file(dir, "a.tga", "tga", im);
-    test::expect_same_pixels(im, test::pillow(p), 4, 0, "Pillow");
-    test::expect_same_pixels(im, test::ffmpeg(p), 4, 0, "ffmpeg");
+    for (T t : {T::kRgba, T::kRgb}) {
+        SCOPED_TRACE(std::string(fb::data_type(t).name));
+        const fb::TypedImage im = pattern(t, 7, 5);
+        const std::string p = write_file(dir, "a.tga", "tga", im);
+        const int n = im.components();
+        const auto pil = test::pillow(p), ff = test::ffmpeg(p);
+        test::expect_same_pixels(im, pil, n, 0, "Pillow");
+        test::expect_same_pixels(im, ff, n, 0, "ffmpeg");
+        // Both see alpha in the 32-bit file and none in the 24-bit one.
+        if (pil) {
+            EXPECT_EQ(pil->depth, n);
+        }
+        if (ff) {
+            EXPECT_EQ(ff->depth, n);
+        }
+    }
 }
 
 TEST(Independent, BmpRle8And24BitThroughPillowAndImageMagick) {

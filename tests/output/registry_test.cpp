@@ -204,10 +204,10 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
             ++pairs;
         }
     }
-    // rla 3, rlb, pic 2, Zpic, alias, rgb 4, jpg, tif 5, tifu 7, iff 4, hdr, ppm, tga 2, bmp,
+    // rla 6, rlb, pic 4, Zpic, alias, rgb 4, jpg, tif 5, tifu 7, iff 4, hdr, ppm, tga 3, bmp,
     // qntpal, qntntsc, ct 4, st 4, vt, wt, zt, nt, mt, tt, bit, ht, map 23, exr 19, png 4
     // (picture has no reader).
-    EXPECT_EQ(pairs, 3 + 1 + 2 + 1 + 1 + 4 + 1 + 5 + 7 + 4 + 1 + 1 + 2 + 1 + 1 + 1 + 4 + 4 + 8 +
+    EXPECT_EQ(pairs, 6 + 1 + 4 + 1 + 1 + 4 + 1 + 5 + 7 + 4 + 1 + 1 + 3 + 1 + 1 + 1 + 4 + 4 + 8 +
                          23 + 19 + 4);
 }
 

@@ -25,22 +25,23 @@ void put16(Bytes& b, std::size_t at, int v) {
     b[at + 1] = static_cast<std::uint8_t>(v);
 }
 
-/// The 740-byte header we write, field by field (rlb: no revision and no bit counts).
-Bytes header(int w, int h, int bits, bool rlb = false) {
+/// The 740-byte header we write, field by field (rlb: no revision and no bit counts; without
+/// alpha: no matte channel, its type and bits 0).
+Bytes header(int w, int h, int bits, bool rlb = false, bool alpha = true) {
     Bytes b(740, 0);
-    put16(b, 2, w - 1);   // window right
-    put16(b, 6, h - 1);   // window top
-    put16(b, 10, w - 1);  // active right
-    put16(b, 14, h - 1);  // active top
-    put16(b, 16, 1);      // frame
-    put16(b, 20, 3);      // colour channels
-    put16(b, 22, 1);      // matte channels
+    put16(b, 2, w - 1);           // window right
+    put16(b, 6, h - 1);           // window top
+    put16(b, 10, w - 1);          // active right
+    put16(b, 14, h - 1);          // active top
+    put16(b, 16, 1);              // frame
+    put16(b, 20, 3);              // colour channels
+    put16(b, 22, alpha ? 1 : 0);  // matte channels
     std::memcpy(b.data() + 400, "fbtrace", 7);
     std::memcpy(b.data() + 580, "rgb", 3);
     if (!rlb) {
         put16(b, 26, 0xfffe);
         put16(b, 658, bits);
-        put16(b, 662, bits);
+        put16(b, 662, alpha ? bits : 0);
     }
     return b;
 }
@@ -103,6 +104,26 @@ TEST(Rla, GoldenOnePixelAndRlb) {
     EXPECT_FALSE(find_format("rlb")->sniff(test::encode("rla", im)));
 }
 
+TEST(Rla, GoldenRgbHasNoMatteChannel) {
+    // rgb: three channel records a scanline, matte count, type and bits 0; rgb_16 codes both
+    // byte planes of each of the three.
+    const fb::TypedImage im = test::image_of(T::kRgb, 1, 1, {1, 2, 3});
+    const Bytes line = {0, 2, 0xff, 1, 0, 2, 0xff, 2, 0, 2, 0xff, 3};
+    test::expect_golden("rla", im, file(header(1, 1, 8, false, false), {line}));
+    const fb::TypedImage wide = test::image_of(T::kRgb16, 1, 1, {0x0102, 0x0304, 0x0506});
+    const Bytes wide_line = {0, 4,    0xff, 1, 0xff, 2,    0, 4,    0xff,
+                             3, 0xff, 4,    0, 4,    0xff, 5, 0xff, 6};
+    test::expect_golden("rla", wide, file(header(1, 1, 16, false, false), {wide_line}));
+    for (T t : {T::kRgb, T::kRgb16, T::kRgbFp}) {
+        SCOPED_TRACE(std::string(fb::data_type(t).name));
+        const fb::TypedImage busy = test::busy_image(t, 70, 9, 5);
+        const auto back = test::decode("rla", test::encode("rla", busy), "a.rla");
+        ASSERT_TRUE(back);
+        EXPECT_EQ(back->type, t);
+        EXPECT_EQ(back->bytes, busy.bytes);
+    }
+}
+
 TEST(Rla, GoldenSixteenBitPlanesAndAlphaRamp) {
     // 2 x 2 rgba_16, bottom scanline first: each channel codes its high byte plane, then its low
     // one. Red's bottom row, 0x1234 0x1235, is a run in the high plane and a literal in the low.
@@ -153,16 +174,17 @@ TEST(Rla, GoldenAlphaRampSplitsLiteralsAt128) {
 TEST(Rla, OpenImageIoReadsWhatWeWrite) {
     FB_REQUIRE_TOOL("oiiotool");
     FB_REQUIRE_TOOL("pngtopam");
-    for (T t : {T::kRgba, T::kRgba16}) {
+    for (T t : {T::kRgba, T::kRgba16, T::kRgb, T::kRgb16}) {
         const std::string name = std::string("rla-") + std::string(fb::data_type(t).name);
         SCOPED_TRACE(name);
         test::TempDir dir;
         const fb::TypedImage im = test::busy_image(t, 300, 40, 11);
         test::write_bytes(dir / "a.rla", test::encode("rla", im));
-        const bool wide = t == T::kRgba16;
+        const bool wide = t == T::kRgba16 || t == T::kRgb16;
         const auto rgb = test::oiio_decode(dir / "a.rla", "R,G,B", wide, dir);
         ASSERT_TRUE(rgb);
         EXPECT_TRUE(test::same_pixels(im, *rgb, 0, 3, 0, name + "-oiio"));
+        if (im.components() == 3) continue;
         const auto a = test::oiio_decode(dir / "a.rla", "A", wide, dir);
         ASSERT_TRUE(a);
         EXPECT_TRUE(test::same_pixels(im, *a, 3, 1, 0, name + "-oiio-alpha"));
@@ -312,9 +334,10 @@ TEST(Rla, FieldRenderedFilesKeepAllTheirScanlines) {
 
 TEST(Rla, RefusesOtherTypesAndSizes) {
     ByteSink a, b, c;
-    EXPECT_FALSE(find_format("rla")->write(test::sample_image(T::kRgb, 1, 1), {}, a));
+    EXPECT_FALSE(find_format("rla")->write(test::sample_image(T::kZ, 1, 1), {}, a));
     EXPECT_EQ(a.error(),
-              "format \"rla\" cannot hold type \"rgb\" (accepted: rgba, rgba_16, rgba_fp)");
+              "format \"rla\" cannot hold type \"z\" (accepted: rgba, rgba_16, "
+              "rgba_fp, rgb, rgb_16, rgb_fp)");
     EXPECT_FALSE(find_format("rlb")->write(test::sample_image(T::kRgba16, 1, 1), {}, b));
     EXPECT_EQ(b.error(), "format \"rlb\" cannot hold type \"rgba_16\" (accepted: rgba)");
     fb::TypedImage tall;

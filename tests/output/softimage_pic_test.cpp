@@ -147,14 +147,19 @@ TEST(SoftimagePic, OpenImageIoReadsOurRunLengthFiles) {
     FB_REQUIRE_TOOL("oiiotool");
     FB_REQUIRE_TOOL("pngtopam");
     test::TempDir dir;
-    const fb::TypedImage im = test::busy_image(T::kRgba, 300, 40, 5);
-    test::write_bytes(dir / "a.pic", test::encode("pic", im));
-    const auto rgb = test::oiio_decode(dir / "a.pic", "R,G,B", false, dir);
-    ASSERT_TRUE(rgb);
-    EXPECT_TRUE(test::same_pixels(im, *rgb, 0, 3, 0, "pic-oiio"));
-    const auto a = test::oiio_decode(dir / "a.pic", "A", false, dir);
-    ASSERT_TRUE(a);
-    EXPECT_TRUE(test::same_pixels(im, *a, 3, 1, 0, "pic-oiio-alpha"));
+    for (T t : {T::kRgba, T::kRgb}) {
+        const std::string name = "pic-oiio-" + std::string(fb::data_type(t).name);
+        SCOPED_TRACE(name);
+        const fb::TypedImage im = test::busy_image(t, 300, 40, 5);
+        test::write_bytes(dir / "a.pic", test::encode("pic", im));
+        const auto rgb = test::oiio_decode(dir / "a.pic", "R,G,B", false, dir);
+        ASSERT_TRUE(rgb);
+        EXPECT_TRUE(test::same_pixels(im, *rgb, 0, 3, 0, name));
+        if (im.components() == 3) continue;  // (an rgb file has no A channel to ask for)
+        const auto a = test::oiio_decode(dir / "a.pic", "A", false, dir);
+        ASSERT_TRUE(a);
+        EXPECT_TRUE(test::same_pixels(im, *a, 3, 1, 0, name + "-alpha"));
+    }
 }
 
 // KDE's files: mixed run-length and uncompressed packets, long runs, comments of every length.
@@ -253,6 +258,23 @@ TEST(SoftimagePic, GoldenSixteenBitPackets) {
     EXPECT_EQ(back->bytes, busy.bytes);
 }
 
+TEST(SoftimagePic, GoldenRgbHasOneUnchainedPacket) {
+    // rgb and rgb_16 write the RGB packet alone (chained 0), as Softimage's own RGB files do.
+    const fb::TypedImage im = test::image_of(T::kRgb, 3, 1, {1, 2, 3, 1, 2, 3, 4, 5, 6});
+    Bytes expected = header(3, 1);
+    expected.resize(expected.size() - 4);
+    expected[104] = 0;
+    append(expected, {0x81, 1, 2, 3, 0x00, 4, 5, 6});  // a run of 2, a literal of 1
+    test::expect_golden("pic", im, expected);
+    for (T type : {T::kRgb, T::kRgb16}) {
+        const fb::TypedImage busy = test::sample_image(type, 37, 5, 4);
+        const auto back = test::decode("pic", test::encode("pic", busy), "busy.pic");
+        ASSERT_TRUE(back);
+        EXPECT_EQ(back->type, type);
+        EXPECT_EQ(back->bytes, busy.bytes);
+    }
+}
+
 TEST(SoftimagePic, RefusesOtherBitDepths) {
     Bytes b = header(1, 1);
     b[105] = 12;
@@ -264,8 +286,9 @@ TEST(SoftimagePic, RefusesOtherBitDepths) {
 
 TEST(SoftimagePic, RefusesOtherTypesAndSizes) {
     ByteSink a, b;
-    EXPECT_FALSE(find_format("pic")->write(test::sample_image(T::kRgb, 1, 1), {}, a));
-    EXPECT_EQ(a.error(), "format \"pic\" cannot hold type \"rgb\" (accepted: rgba, rgba_16)");
+    EXPECT_FALSE(find_format("pic")->write(test::sample_image(T::kZ, 1, 1), {}, a));
+    EXPECT_EQ(a.error(),
+              "format \"pic\" cannot hold type \"z\" (accepted: rgba, rgba_16, rgb, rgb_16)");
     EXPECT_FALSE(find_format("Zpic")->write(test::sample_image(T::kRgba, 1, 1), {}, b));
     EXPECT_EQ(b.error(), "format \"Zpic\" cannot hold type \"rgba\" (accepted: z)");
 }
