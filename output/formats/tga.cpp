@@ -52,13 +52,17 @@ struct ImageType {
 constexpr std::array<ImageType, 6> kImageTypes = {
     {{1, "--"}, {2, "--"}, {3, "--"}, {9, "RLE"}, {10, "RLE"}, {11, "RLE"}}};
 
+/// Bytes a pixel: B, G, R for rgb; B, G, R, A for rgba and rgbe.
+std::size_t pixel_bytes(fb::DataTypeId type) {
+    return type == fb::DataTypeId::kRgb ? 3 : 4;
+}
+
 }  // namespace
 
 bool tga_fits(int width, int height, fb::DataTypeId type, std::string& why) {
     // The footer's extension offset is 32-bit: header and pixels must end below 4 GiB.
-    const std::uint64_t pixel_bytes = type == fb::DataTypeId::kRgb ? 3 : 4;
     const std::uint64_t end =
-        kHeaderSize + static_cast<std::uint64_t>(width) * height * pixel_bytes;
+        kHeaderSize + static_cast<std::uint64_t>(width) * height * pixel_bytes(type);
     if (end <= 0xffffffffu) return true;
     why = "\"tga\" cannot hold a " + std::to_string(width);
     why += 'x';
@@ -78,8 +82,8 @@ std::optional<FileLayout> tga_layout(std::span<const std::uint8_t> bytes) {
 }
 
 bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
-    const bool alpha = image.type != fb::DataTypeId::kRgb;
-    if (alpha && image.type != fb::DataTypeId::kRgba && image.type != fb::DataTypeId::kRgbe) {
+    if (image.type != fb::DataTypeId::kRgba && image.type != fb::DataTypeId::kRgbe &&
+        image.type != fb::DataTypeId::kRgb) {
         std::string e = "Targa writes 8-bit RGBA or RGB only, not \"";
         e += fb::data_type(image.type).name;
         e += '"';
@@ -105,16 +109,17 @@ bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     header[13] = static_cast<std::uint8_t>(image.width >> 8);
     header[14] = static_cast<std::uint8_t>(image.height);
     header[15] = static_cast<std::uint8_t>(image.height >> 8);
-    const std::size_t pixel_bytes = alpha ? 4 : 3;
-    header[16] = static_cast<std::uint8_t>(pixel_bytes * 8);
+    const std::size_t bytes = pixel_bytes(image.type);
+    const bool alpha = bytes == 4;
+    header[16] = static_cast<std::uint8_t>(bytes * 8);
     header[17] = alpha ? kDescriptor : 0;
     sink.put_bytes(header);
     // Rows bottom to top, as TypedImage keeps them; RGB(A) -> BGR(A).
-    const std::size_t row_bytes = static_cast<std::size_t>(image.width) * pixel_bytes;
+    const std::size_t row_bytes = static_cast<std::size_t>(image.width) * bytes;
     std::vector<std::uint8_t> row(row_bytes);
     for (int y = 0; y < image.height && sink.ok(); ++y) {
         const std::uint8_t* in = image.bytes.data() + static_cast<std::size_t>(y) * row_bytes;
-        for (std::size_t i = 0; i < row_bytes; i += pixel_bytes) {
+        for (std::size_t i = 0; i < row_bytes; i += bytes) {
             row[i] = in[i + 2];
             row[i + 1] = in[i + 1];
             row[i + 2] = in[i];
