@@ -87,7 +87,7 @@ set_tests_properties(golden.inventory PROPERTIES LABELS e2e)
 if(E2E_TESTS)
     fbtrace_test(fbtrace_e2e_tests "fbtrace_renderer;fbtrace_golden;fbtrace_test_support" e2e
                  ${E2E_TESTS})
-    add_dependencies(fbtrace_e2e_tests fbtrace fbconvert fbdiff fbinfo fbsheet)
+    add_dependencies(fbtrace_e2e_tests fbtrace fbconvert fbdiff fbinfo fbsheet fbbench)
     target_compile_definitions(fbtrace_e2e_tests PRIVATE
         FBTRACE_SAMPLES_DIR="${FBTRACE_SAMPLES_DIR}")
 endif()

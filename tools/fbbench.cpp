@@ -24,6 +24,7 @@
 #include "framebuffers/convert.h"
 #include "framebuffers/resolve.h"
 #include "output/formats/format.h"
+#include "output/formats/quantel.h"
 #include "renderer/sample_pattern.h"
 #include "renderer/session.h"
 #include "tools/mesh_gen.h"
@@ -325,22 +326,34 @@ fbtrace::fb::Plane bench_plane(int components, bool integer, int w, int h) {
 int write_throughput(const fs::path& dir, int repeats) {
     using namespace fbtrace;
     constexpr int kW = 1920, kH = 1080;
-    const fb::Plane rgba = bench_plane(4, false, kW, kH), scalar = bench_plane(1, false, kW, kH),
-                    vector = bench_plane(3, false, kW, kH), labels = bench_plane(1, true, kW, kH);
-    std::printf("fbbench --write: %dx%d, default type of each format, best of %d\n", kW, kH,
-                repeats);
-    std::printf("%-6s %-8s %10s %10s %9s %10s\n", "format", "type", "pixel MB", "file MB", "ms",
+    std::printf(
+        "fbbench --write: %dx%d (Quantel: its own frame), default type of each format, "
+        "best of %d\n",
+        kW, kH, repeats);
+    std::printf("%-7s %-8s %10s %10s %9s %10s\n", "format", "type", "pixel MB", "file MB", "ms",
                 "MB/s");
     for (const output::FormatDesc& f : output::formats()) {
         if (f.keyword == "null") continue;
         const fb::DataTypeId t = output::default_type(f);
         const fb::DataTypeDesc& d = fb::data_type(t);
-        const fb::Plane& plane = d.semantic == fb::Semantic::kLabel ? labels
-                                 : d.buffer == fb::BufferId::kRgba  ? rgba
-                                 : d.components == 3                ? vector
-                                                                    : scalar;
+        // Quantel frames have one size each.
+        const int w = f.keyword.starts_with("qnt") ? output::kQuantelWidth : kW;
+        const int h = f.keyword == "qntpal"    ? output::kQuantelPalHeight
+                      : f.keyword == "qntntsc" ? output::kQuantelNtscHeight
+                                               : kH;
+        // A format that cannot hold the image (picture refuses every one) says so and is skipped.
+        if (std::string why; !output::fits_size(f, w, h, t, why)) {
+            std::printf("%-7s %-8s not written: %s\n", std::string(f.keyword).c_str(),
+                        std::string(d.name).c_str(), why.c_str());
+            continue;
+        }
+        const bool label = d.semantic == fb::Semantic::kLabel;
+        const fb::Plane plane = bench_plane(d.buffer == fb::BufferId::kRgba ? 4
+                                            : d.components == 3 && !label   ? 3
+                                                                            : 1,
+                                            label, w, h);
         std::string error;
-        const std::optional<fb::TypedImage> image = fb::convert(plane, kW, kH, t, {}, error);
+        const std::optional<fb::TypedImage> image = fb::convert(plane, w, h, t, {}, error);
         if (!image) {
             std::fprintf(stderr, "fbbench: %s: %s\n", std::string(f.keyword).c_str(),
                          error.c_str());
@@ -360,7 +373,7 @@ int write_throughput(const fs::path& dir, int repeats) {
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         }
         const double mb = static_cast<double>(image->bytes.size()) / 1e6;
-        std::printf("%-6s %-8s %10.2f %10.2f %9.2f %10.1f\n", std::string(f.keyword).c_str(),
+        std::printf("%-7s %-8s %10.2f %10.2f %9.2f %10.1f\n", std::string(f.keyword).c_str(),
                     std::string(d.name).c_str(), mb, static_cast<double>(fs::file_size(path)) / 1e6,
                     best * 1e3, mb / best);
         fs::remove(path);

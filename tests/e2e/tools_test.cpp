@@ -1,6 +1,7 @@
 // End-to-end tests of build/fbinfo and build/fbsheet: the figures fbinfo prints for files the
 // registry writes (size, type, line order, statistics of known images), its errors, and the
-// contact sheet of a rendered demo (size, determinism, no-hit and label colours).
+// contact sheet of a rendered demo (size, determinism, no-hit and label colours); and that the
+// write benchmark runs through the whole registry (its figures are not checked).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -369,6 +370,32 @@ TEST(Tools, FbsheetRefusesBadInputAndWritesNothing) {
     // The good file alone makes a sheet.
     EXPECT_EQ(test::run(tool("fbsheet", q(dir / "good.zt") + " -o " + q(sheet))).exit_code, 0);
     EXPECT_TRUE(fs::exists(sheet));
+}
+
+// build/fbbench --write has a row for every format: a figure or the reason it was not written
+// (picture refuses every image). Only completeness is checked, never a time.
+TEST(Tools, WriteBenchmarkCoversEveryFormat) {
+    test::TempDir dir;
+    const auto r = test::run(tool("fbbench", "--write --repeats 1 --dir " + q(dir.path())));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::map<std::string, std::string> row;
+    std::istringstream lines(r.out);
+    std::string line;
+    while (std::getline(lines, line)) {
+        std::istringstream fields(line);
+        std::string keyword, type, rest;
+        if (fields >> keyword >> type && std::getline(fields, rest)) row[keyword] = rest;
+    }
+    for (const output::FormatDesc& f : output::formats()) {
+        if (f.keyword == "null") continue;
+        const std::string k(f.keyword);
+        ASSERT_TRUE(row.count(k)) << k << " missing from:\n" << r.out;
+        if (k == "picture")
+            EXPECT_NE(row[k].find("not written"), std::string::npos) << row[k];
+        else
+            EXPECT_EQ(row[k].find("not written"), std::string::npos) << k << ": " << row[k];
+    }
+    EXPECT_TRUE(fs::is_empty(dir.path()));  // every benchmark file is removed
 }
 
 }  // namespace
