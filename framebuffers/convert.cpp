@@ -442,7 +442,7 @@ std::optional<Plane> to_plane(const TypedImage& image, std::string& error) {
         std::memcpy(p.u.data(), image.bytes.data(), pixels * sizeof(std::uint32_t));
         return p;
     }
-    p.f.assign(pixels * static_cast<std::size_t>(p.components), 0.0f);
+    p.f.resize(pixels * static_cast<std::size_t>(p.components));
     for (int y = 0; y < image.height; ++y)
         for (int x = 0; x < image.width; ++x) {
             float* out = p.f.data() + p.index(image.width, x, y);

@@ -18,10 +18,11 @@ FrameBufferSet::FrameBufferSet(const Plan& plan, int width, int height)
             p.components = bp.components;
             p.integer = bp.integer;
             p.precision = bp.precision;
+            // Zero pages, first touched by the tiles that write them (zeroed_storage.h).
             if (p.integer)
-                p.u.assign(pixels * static_cast<std::size_t>(p.components), 0u);
+                p.u.resize(pixels * static_cast<std::size_t>(p.components));
             else
-                p.f.assign(pixels * static_cast<std::size_t>(p.components), 0.0f);
+                p.f.resize(pixels * static_cast<std::size_t>(p.components));
             planes_.push_back(std::move(p));
         }
     }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "framebuffers/plan.h"
+#include "framebuffers/zeroed_storage.h"
 
 namespace fbtrace::fb {
 
@@ -17,8 +18,8 @@ struct Plane {
     int components = 0;
     bool integer = false;
     Precision precision = Precision::k8;
-    std::vector<float> f;          // !integer
-    std::vector<std::uint32_t> u;  // integer
+    ZeroedStorage<float> f;          // !integer (sized once: see zeroed_storage.h)
+    ZeroedStorage<std::uint32_t> u;  // integer
 
     std::size_t index(int width, int x, int y) const {
         return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +

@@ -18,16 +18,16 @@ constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 using T = DataTypeId;
 
-Plane float_plane(BufferId b, int components, std::vector<float> values) {
+Plane float_plane(BufferId b, int components, const std::vector<float>& values) {
     Plane p;
     p.buffer = b;
     p.components = components;
-    p.f = std::move(values);
+    p.f.assign(values.begin(), values.end());
     return p;
 }
 
 Plane rgba_plane(std::vector<float> values) {
-    return float_plane(BufferId::kRgba, 4, std::move(values));
+    return float_plane(BufferId::kRgba, 4, values);
 }
 
 /// Converts a width × height plane, failing the test on an error.
@@ -516,7 +516,8 @@ TEST(ToPlane, ValuesAndShapes) {
     std::optional<Plane> p = to_plane(rgb, error);
     ASSERT_TRUE(p);
     EXPECT_EQ(p->components, 4);
-    EXPECT_EQ(p->f, (std::vector<float>{1.0f, 32768.0f / 65535.0f, 0.0f, 1.0f}));
+    EXPECT_EQ(std::vector<float>(p->f.begin(), p->f.end()),
+              (std::vector<float>{1.0f, 32768.0f / 65535.0f, 0.0f, 1.0f}));
     EXPECT_EQ(p->mode, Interp::kInterpolate);
     TypedImage e;
     e.allocate(T::kRgbe, 1, 1);

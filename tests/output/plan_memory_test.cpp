@@ -1,5 +1,10 @@
-// A plan allocates storage only for the buffers its output statements name.
+// A plan allocates storage only for the buffers its output statements name, and that storage
+// starts at zero without a zero-fill pass (framebuffers/zeroed_storage.h).
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
 
 #include "framebuffers/frame_buffer_set.h"
 #include "framebuffers/sample_block.h"
@@ -34,6 +39,35 @@ TEST(PlanMemory, RgbaOnlyAllocatesNothingElse) {
     block.append(5000);
     // Columns: x, y and rgba only — no z, n, m, tag or user storage.
     EXPECT_EQ(block.capacity_bytes(), block.capacity() * 6 * sizeof(float));
+}
+
+TEST(PlanMemory, PlanesStartAtZeroAndCopyTheirValues) {
+    // Large enough for calloc to take fresh pages, and small ones from the heap, twice each so
+    // the second allocation reuses memory the first one freed after writing it.
+    for (int round = 0; round < 2; ++round)
+        for (int side : {3, 1500}) {
+            fb::FrameBufferSet set(plan_for({{"z", "zt"}, {"tag", "tt"}}), side, side);
+            for (fb::Plane& p : set.planes()) {
+                if (p.integer) {
+                    EXPECT_TRUE(std::all_of(p.u.begin(), p.u.end(), [](auto v) { return v == 0; }));
+                    std::fill(p.u.begin(), p.u.end(), 0xdeadbeefu);
+                } else {
+                    EXPECT_TRUE(std::all_of(p.f.begin(), p.f.end(), [](float v) {
+                        return std::bit_cast<std::uint32_t>(v) == 0;
+                    }));
+                    std::fill(p.f.begin(), p.f.end(), -1.5f);
+                }
+            }
+            const fb::FrameBufferSet copy = set;
+            for (const fb::Plane& p : copy.planes())
+                EXPECT_TRUE(p.integer ? std::all_of(p.u.begin(), p.u.end(),
+                                                    [](auto v) { return v == 0xdeadbeefu; })
+                                      : std::all_of(p.f.begin(), p.f.end(),
+                                                    [](float v) { return v == -1.5f; }));
+        }
+    // A value-constructed plane stores its value.
+    fb::ZeroedStorage<float> filled(5, 2.0f);
+    EXPECT_TRUE(std::all_of(filled.begin(), filled.end(), [](float v) { return v == 2.0f; }));
 }
 
 TEST(PlanMemory, EachBufferAddsOnlyItsOwnStorage) {
