@@ -18,13 +18,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "framebuffers/convert.h"
 #include "framebuffers/resolve.h"
 #include "output/formats/format.h"
-#include "output/formats/quantel.h"
 #include "renderer/sample_pattern.h"
 #include "renderer/session.h"
 #include "tools/mesh_gen.h"
@@ -326,6 +326,9 @@ fbtrace::fb::Plane bench_plane(int components, bool integer, int w, int h) {
 int write_throughput(const fs::path& dir, int repeats) {
     using namespace fbtrace;
     constexpr int kW = 1920, kH = 1080;
+    std::map<std::pair<int, bool>, fb::Plane> planes;  // (components, labels) -> plane
+    for (auto [components, label] : {std::pair{4, false}, {3, false}, {1, false}, {1, true}})
+        planes[{components, label}] = bench_plane(components, label, kW, kH);
     std::printf(
         "fbbench --write: %dx%d (Quantel: its own frame), default type of each format, "
         "best of %d\n",
@@ -336,11 +339,8 @@ int write_throughput(const fs::path& dir, int repeats) {
         if (f.keyword == "null") continue;
         const fb::DataTypeId t = output::default_type(f);
         const fb::DataTypeDesc& d = fb::data_type(t);
-        // Quantel frames have one size each.
-        const int w = f.keyword.starts_with("qnt") ? output::kQuantelWidth : kW;
-        const int h = f.keyword == "qntpal"    ? output::kQuantelPalHeight
-                      : f.keyword == "qntntsc" ? output::kQuantelNtscHeight
-                                               : kH;
+        // A format of one frame size (Quantel) is written at that size.
+        const auto [w, h] = f.frame_size.first ? f.frame_size : std::pair{kW, kH};
         // A format that cannot hold the image (picture refuses every one) says so and is skipped.
         if (std::string why; !output::fits_size(f, w, h, t, why)) {
             std::printf("%-7s %-8s not written: %s\n", std::string(f.keyword).c_str(),
@@ -348,12 +348,15 @@ int write_throughput(const fs::path& dir, int repeats) {
             continue;
         }
         const bool label = d.semantic == fb::Semantic::kLabel;
-        const fb::Plane plane = bench_plane(d.buffer == fb::BufferId::kRgba ? 4
-                                            : d.components == 3 && !label   ? 3
-                                                                            : 1,
-                                            label, w, h);
+        const int components = d.buffer == fb::BufferId::kRgba ? 4
+                               : d.components == 3 && !label   ? 3
+                                                               : 1;
+        // The planes of the default size are made once; another size gets its own.
+        fb::Plane own;
+        const fb::Plane* plane = &planes.at({components, label});
+        if (w != kW || h != kH) plane = &(own = bench_plane(components, label, w, h));
         std::string error;
-        const std::optional<fb::TypedImage> image = fb::convert(plane, w, h, t, {}, error);
+        const std::optional<fb::TypedImage> image = fb::convert(*plane, w, h, t, {}, error);
         if (!image) {
             std::fprintf(stderr, "fbbench: %s: %s\n", std::string(f.keyword).c_str(),
                          error.c_str());

@@ -6,6 +6,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "framebuffers/plan.h"
@@ -118,6 +119,7 @@ struct FormatDesc {
     ReadLayersFn read_layers = nullptr;                 // multi_type formats: every image
     LayoutFn layout = nullptr;   // formats whose files may state another layout than ours
     bool library_bytes = false;  // OpenImageIO writes the bytes: they may change with its version
+    std::pair<int, int> frame_size = {0, 0};  // the only size a format holds (Quantel), or 0 x 0
 };
 
 /// Every registered format, in the order of the seed's table.

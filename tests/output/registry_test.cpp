@@ -35,13 +35,6 @@ double mean_tolerance(const FormatDesc& f) {
     return f.keyword == "qntpal" || f.keyword == "qntntsc" ? 2.0 : 0.0;
 }
 
-/// The one frame size of a format that holds only one (Quantel), or {0, 0}.
-std::pair<int, int> fixed_size(std::string_view keyword) {
-    if (keyword == "qntpal") return {720, 576};
-    if (keyword == "qntntsc") return {720, 486};
-    return {0, 0};
-}
-
 /// A smooth image for 4:2:2 chroma: gradients it keeps to within a level.
 fb::TypedImage gradient(fb::DataTypeId type, int w, int h) {
     fb::TypedImage im;
@@ -158,7 +151,7 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
     int pairs = 0;
     for (const FormatDesc& f : formats()) {
         if (!f.read) continue;
-        const std::pair<int, int> fixed = fixed_size(f.keyword);
+        const std::pair<int, int> fixed = f.frame_size;
         for (T t : f.types) {
             for (auto [w, h] : fixed.first ? std::vector<std::pair<int, int>>{fixed} : sizes) {
                 std::string trace(f.keyword);
