@@ -17,16 +17,25 @@ option(FBTRACE_TESTS "Build the test suite" ON)
 
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
-find_package(OpenImageIO REQUIRED)
-# Debian's OpenImageIO 2.4 target names /usr/include/opencv4, which only libopencv-dev
-# provides and which no OpenImageIO header we use needs: drop it instead of installing OpenCV.
-foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-    get_target_property(_dirs OpenImageIO::OpenImageIO ${_prop})
-    if(_dirs)
-        list(FILTER _dirs EXCLUDE REGEX "opencv")
-        set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${_prop} "${_dirs}")
-    endif()
-endforeach()
+# OpenImageIO 2.4: the library and its headers, found directly. Debian's CMake package for it
+# also imports OpenImageIO's command-line tools (iconvert, iv, oiiotool...) and stops the
+# configure when they are absent: they come with openimageio-tools (and Qt), which
+# libopenimageio-dev does not pull in and fbtrace does not need to build.
+find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
+find_library(OIIO_LIBRARY OpenImageIO REQUIRED)
+find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
+file(STRINGS "${OIIO_INCLUDE_DIR}/OpenImageIO/oiioversion.h" _oiio_version
+     REGEX "^#define OIIO_VERSION_(MAJOR|MINOR) ")
+string(REGEX REPLACE ".*MAJOR ([0-9]+).*MINOR ([0-9]+).*" "\\1.\\2" _oiio_version "${_oiio_version}")
+if(_oiio_version VERSION_LESS 2.4)
+    message(FATAL_ERROR "OpenImageIO ${_oiio_version} in ${OIIO_INCLUDE_DIR}: fbtrace needs 2.4")
+endif()
+message(STATUS "OpenImageIO ${_oiio_version}: ${OIIO_LIBRARY}")
+add_library(OpenImageIO::OpenImageIO UNKNOWN IMPORTED)
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES
+    IMPORTED_LOCATION "${OIIO_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${OIIO_INCLUDE_DIR}"
+    INTERFACE_LINK_LIBRARIES "${OIIO_UTIL_LIBRARY}")
 find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(Threads REQUIRED)
