@@ -1,8 +1,13 @@
 // Executor: runs validated output statements in order on the resolved frame buffers.
 #include "output/executor.h"
 
-#include <exception>
+#include <unistd.h>
 
+#include <cstdlib>
+#include <exception>
+#include <system_error>
+
+#include "framebuffers/buffer_precision.h"
 #include "framebuffers/data_type.h"
 #include "output/byte_sink.h"
 #include "output/message.h"
@@ -24,6 +29,23 @@ fb::ConvertOptions conversion_for(const FormatDesc& f, fb::ConvertOptions o) {
     if (f.alpha == AlphaStore::kAssociated) o.premultiply = true;
     if (f.alpha == AlphaStore::kUnassociated) o.premultiply = false;
     return o;
+}
+
+/// The scan lines of one field (`even`: 0, 2, 4 … counted from the top; `odd`: 1, 3, 5 …), in
+/// the image's own bottom-to-top order.
+fb::TypedImage field_of(const fb::TypedImage& image, Field field) {
+    const int first = field == Field::kEven ? 0 : 1;  // lines counted from the top
+    const int rows = (image.height - first + 1) / 2;
+    fb::TypedImage out;
+    out.allocate(image.type, image.width, rows);
+    const std::size_t row_bytes = image.bytes.size() / static_cast<std::size_t>(image.height);
+    for (int k = 0; k < rows; ++k) {
+        const int from = image.height - 1 - (first + 2 * k);  // bottom-up row of field line k
+        const int to = rows - 1 - k;
+        std::memcpy(out.bytes.data() + static_cast<std::size_t>(to) * row_bytes,
+                    image.bytes.data() + static_cast<std::size_t>(from) * row_bytes, row_bytes);
+    }
+    return out;
 }
 
 /// One item's plane converted to its type; nullopt after reporting.
@@ -55,22 +77,27 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
                 const ExecuteSettings& settings, Diagnostics& diags, ExecuteResult& result) {
     const OutputStatement& st = rs.statement;
     const FormatDesc& format = *rs.format;
-    const fb::ConvertOptions conv = conversion_for(format, settings.convert);
+    // A framebuffer block's `premultiplied` overrides the options' `premultiply`.
+    fb::ConvertOptions wanted = settings.convert;
+    if (st.premultiplied) wanted.premultiply = *st.premultiplied;
+    const fb::ConvertOptions conv = conversion_for(format, wanted);
     // A multi-type statement converts every item and hands them to the format together.
     std::vector<fb::TypedImage> images;
     images.reserve(rs.items.size());
     for (const TypeItem& item : rs.items) {
         std::optional<fb::TypedImage> image = convert_item(rs, item, buffers, conv, diags);
         if (!image) return false;
-        images.push_back(std::move(*image));
+        images.push_back(st.field == Field::kFrame ? std::move(*image)
+                                                   : field_of(*image, st.field));
     }
     WriteOptions options;
     options.quality = st.quality;
     options.compress = st.compress;
     options.premultiplied = conv.premultiply;
+    options.dpi = st.dpi;
     ByteSink sink;
     // `null` keeps nothing: its writer runs on a memory sink and no file is created.
-    const bool lasting = format.keyword != "null";
+    const bool lasting = format.lasting;
     const std::filesystem::path path = output_path(settings.outdir, st.file);
     if (lasting && !sink.open_file(path)) {
         diags.error(st.loc, sink.error());
@@ -182,16 +209,76 @@ bool run_shader(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
 ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::FrameBufferSet& buffers,
                       const ExecuteSettings& settings, Diagnostics& diags) {
     ExecuteResult result;
+    // 8- and 16-bit buffers hold clamped, quantized values (SPEC.md §1); that is what shaders
+    // see and what they leave. Files before the first shader convert from the resolved floats,
+    // which gives the same bytes (buffer_precision.h), so the rounding waits for a shader.
+    const auto hold = [&] {
+        for (fb::Plane& p : buffers.planes())
+            fb::hold_precision(p, buffers.width(), buffers.height(), settings.user,
+                               settings.convert);
+    };
+    bool held = false;
     for (const ResolvedStatement& rs : statements) {
         if (rs.statement.kind == StatementKind::kShader) {
             if (!settings.output_shaders || !rs.call) continue;  // `output off`
+            if (!held) hold();
+            held = true;
             if (!run_shader(rs, buffers, settings, diags)) result.ok = false;
+            hold();
             continue;
         }
         if (rs.statement.kind != StatementKind::kFile) continue;
         if (!write_file(rs, buffers, settings, diags, result)) result.ok = false;
     }
     return result;
+}
+
+bool prepare_folders(const std::vector<ResolvedStatement>& statements,
+                     const std::filesystem::path& outdir, Diagnostics& diags) {
+    bool ok = true;
+    std::vector<std::filesystem::path> checked;
+    auto usable = [&](const std::filesystem::path& dir, const SourceLoc* loc,
+                      const std::string& what) {
+        const std::filesystem::path folder = dir.empty() ? std::filesystem::path(".") : dir;
+        for (const auto& c : checked)
+            if (c == folder) return true;
+        std::error_code ec;
+        std::filesystem::create_directories(folder, ec);
+        std::string problem;
+        if (ec) {
+            problem = "cannot create folder " + in_quotes(folder.string()) + ": " + ec.message();
+        } else {
+            // Creating a file is the only test that holds for root and read-only mounts alike.
+            std::string probe = (folder / ".fbtrace-probe-XXXXXX").string();
+            const int fd = mkstemp(probe.data());
+            if (fd < 0) {
+                problem = "cannot write in folder " + in_quotes(folder.string()) + ": " +
+                          std::generic_category().message(errno);
+            } else {
+                close(fd);
+                unlink(probe.c_str());
+            }
+        }
+        if (!problem.empty()) {
+            if (loc)
+                diags.error(*loc, what + ": " + problem);
+            else
+                diags.error({}, what + ": " + problem);
+            return false;
+        }
+        checked.push_back(folder);
+        return true;
+    };
+    if (!outdir.empty() && !usable(outdir, nullptr, "--outdir")) return false;
+    for (const ResolvedStatement& rs : statements) {
+        const OutputStatement& st = rs.statement;
+        if (st.kind != StatementKind::kFile || !rs.format || !rs.format->lasting) continue;
+        const std::filesystem::path path = output_path(outdir, st.file);
+        if (!usable(path.parent_path(), &st.loc,
+                    "output " + in_quotes(st.format) + " " + in_quotes(st.file)))
+            ok = false;
+    }
+    return ok;
 }
 
 }  // namespace fbtrace::output

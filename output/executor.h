@@ -30,11 +30,18 @@ struct ExecuteResult {
 
 /// Runs `statements` in order on `buffers`. Shader statements (resolved by
 /// resolve_shader_calls) run their shader on every buffer, in place; with `output off` they are
-/// skipped. Each file is written to a temporary name in its folder and renamed, so a failure
+/// skipped. From the first shader on, 8- and 16-bit buffers hold clamped, quantized values
+/// (fb::hold_precision), before and after each shader. Each file is written to a temporary name in its folder and renamed, so a failure
 /// leaves no partial file and earlier files intact; a failure is reported with the statement's
 /// location and the next statement still runs.
 ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::FrameBufferSet& buffers,
                       const ExecuteSettings& settings, Diagnostics& diags);
+
+/// Before rendering: creates `outdir` and the folders the file statements write into (like
+/// mkdir -p) and checks that each can be written. Every statement whose folder cannot be made
+/// or written is reported; returns true if there was none.
+bool prepare_folders(const std::vector<ResolvedStatement>& statements,
+                     const std::filesystem::path& outdir, Diagnostics& diags);
 
 /// Where a statement's file goes: `file` if absolute, else under `outdir`.
 std::filesystem::path output_path(const std::filesystem::path& outdir, const std::string& file);

@@ -141,14 +141,17 @@ bool ShaderRegistry::link(const std::string& path, const std::filesystem::path& 
     std::error_code ec;
     for (const auto& c : candidates)
         if (std::filesystem::is_regular_file(c, ec)) {
-            found = c;
+            // dlopen searches the system's folders for a name without a slash ("lib.so" beside
+            // a scene given as "scene.mi"): the path it gets always names the folder.
+            found = std::filesystem::absolute(c, ec);
+            if (ec) found = c;
             break;
         }
     if (found.empty()) {
         std::string where;
         for (const auto& c : candidates) {
             if (!where.empty()) where += ", ";
-            where += c.parent_path().string();
+            where += c.parent_path().empty() ? std::string(".") : c.parent_path().string();
         }
         return problem("cannot find shader library " + in_quotes(path) + " (searched: " + where +
                        "); its shaders are not available");

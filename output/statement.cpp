@@ -90,6 +90,7 @@ std::optional<std::vector<TypeItem>> parse_type_list(const std::string& text,
             diags.error(loc, "type list " + in_quotes(text) + " has an item without a type");
             ok = false;
         } else if (resolve_item(name, text, user, loc, diags, item)) {
+            item.requested = item.type;
             items.push_back(std::move(item));
         } else {
             ok = false;

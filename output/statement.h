@@ -1,6 +1,7 @@
 // Output statements of the camera block (SPEC.md §3): as parsed, and their type lists.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +12,13 @@
 #include "output/param.h"
 
 namespace fbtrace::output {
+
+/// Field rendering of a file statement (`even` / `odd`, a framebuffer block's `field`).
+enum class Field : std::uint8_t {
+    kFrame,  // the whole frame
+    kEven,   // scan lines 0, 2, 4 ... counted from the top: a file of ceil(height / 2) rows
+    kOdd,    // scan lines 1, 3, 5 ... counted from the top: floor(height / 2) rows
+};
 
 enum class StatementKind {
     kFile,    // output "type" "fmt" "file"
@@ -28,18 +36,26 @@ struct OutputStatement {
     std::string file;    // file statements: the file name, relative to --outdir
     std::optional<int> quality;
     std::string compress;
-    std::string shader;                   // shader statements: declaration or named-shader name
-    bool named_shader = false;            // `= "name"` form
-    std::vector<Param> params;            // shader statements: the parameter list
-    bool from_framebuffer_block = false;  // a 3.6+ `framebuffer` block with a filename
-    SourceLoc loc;                        // the `output` keyword
+    std::string colorprofile;           // named, not applied (a warning says so)
+    Field field = Field::kFrame;        // `even` / `odd`
+    bool dod = false;                   // `dod`: the data window (formats that store one)
+    std::optional<double> dpi;          // `dpi F`: resolution tag (formats that store one)
+    std::optional<bool> premultiplied;  // a framebuffer block's own `premultiplied`
+    std::string shader;                 // shader statements: declaration or named-shader name
+    bool named_shader = false;          // `= "name"` form
+    std::vector<Param> params;          // shader statements: the parameter list
+    std::string framebuffer;            // file statements of framebuffer blocks: their names
+    bool nearest_type = false;          // a type the format cannot hold becomes the nearest one
+    SourceLoc loc;                      // the `output` keyword (or the framebuffer block)
 };
 
 /// One item of a type list such as "+rgba,-z,fb2".
 struct TypeItem {
     fb::BufferId buffer = fb::BufferId::kRgba;    // the frame buffer it reads
     fb::DataTypeId type = fb::DataTypeId::kRgba;  // the data type written (fbN: its declared type)
-    fb::Interp mode = fb::Interp::kInterpolate;   // explicit sign, else the buffer's default
+    fb::DataTypeId requested = fb::DataTypeId::kRgba;  // as asked (before nearest_type): sets
+                                                       // the buffer's precision
+    fb::Interp mode = fb::Interp::kInterpolate;        // explicit sign, else the buffer's default
     bool explicit_mode = false;
     std::string text;
 };

@@ -3,6 +3,8 @@
 #include "output/validate.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <tuple>
 
 #include "output/message.h"
 
@@ -23,6 +25,29 @@ std::string known_formats() {
     return s;
 }
 
+/// Bits a precision stands for, for the distance between types.
+int precision_bits(const fb::DataTypeDesc& d) {
+    return d.component == fb::ComponentType::kHalf ? 16 : d.bits;
+}
+
+/// The type of `f` nearest to `t` among those of the same frame buffer: same component
+/// count first, then the nearest precision, a higher one on a tie (SPEC.md §3); nullopt if
+/// the format holds no type of that buffer.
+std::optional<fb::DataTypeId> nearest_type(const FormatDesc& f, fb::DataTypeId t) {
+    const fb::DataTypeDesc& want = fb::data_type(t);
+    std::optional<fb::DataTypeId> best;
+    auto cost = [&](const fb::DataTypeDesc& d) {
+        const int bits = precision_bits(d) - precision_bits(want);
+        return std::tuple(d.components != want.components, std::abs(bits), bits < 0);
+    };
+    for (fb::DataTypeId c : f.types) {
+        const fb::DataTypeDesc& d = fb::data_type(c);
+        if (d.buffer != want.buffer) continue;
+        if (!best || cost(d) < cost(fb::data_type(*best))) best = c;
+    }
+    return best;
+}
+
 /// The items of a file statement, checked against its format; false after reporting.
 bool check_file_types(const OutputStatement& s, const FormatDesc& f, std::vector<TypeItem>& items,
                       Diagnostics& diags) {
@@ -31,6 +56,7 @@ bool check_file_types(const OutputStatement& s, const FormatDesc& f, std::vector
         item.type = default_type(f);
         item.buffer = fb::data_type(item.type).buffer;
         item.mode = default_mode(item.type);
+        item.requested = item.type;
         item.text = fb::data_type(item.type).name;
         items.push_back(item);
         return true;
@@ -43,8 +69,19 @@ bool check_file_types(const OutputStatement& s, const FormatDesc& f, std::vector
         diags.error(type_loc(s), e);
         ok = false;
     }
-    for (const TypeItem& item : items) {
+    for (TypeItem& item : items) {
         if (accepts(f, item.type)) continue;
+        // A framebuffer block asks for a buffer's type; mental ray writes the nearest one the
+        // format holds.
+        if (const auto near = s.nearest_type ? nearest_type(f, item.type) : std::nullopt) {
+            std::string w = "framebuffer " + in_quotes(s.framebuffer) + ": " +
+                            in_quotes(f.keyword) + " cannot hold " +
+                            in_quotes(fb::data_type(item.type).name) + "; writing " +
+                            in_quotes(fb::data_type(*near).name) + " instead";
+            diags.warning(s.loc, std::move(w));
+            item.type = *near;
+            continue;
+        }
         std::string e = in_quotes(f.keyword);
         e += " does not accept type ";
         e += in_quotes(fb::data_type(item.type).name);
@@ -104,6 +141,16 @@ bool check_settings(const OutputStatement& s, const ResolvedStatement& r, int wi
             break;
         }
     }
+    if (s.field != Field::kFrame && (height < 2 || f.frame_size.first != 0)) {
+        diags.error(s.loc, std::string(s.field == Field::kEven ? "even" : "odd") + " field: " +
+                               (height < 2 ? "an image of one row has no second field"
+                                           : "format " + in_quotes(f.keyword) +
+                                                 " holds only its whole frame"));
+        ok = false;
+    }
+    if (s.dod)
+        diags.warn_once("output:dod", s.loc,
+                        "dod ignored: fbtrace writes the whole image, not a data window");
     if (s.quality) {
         if (!f.takes_quality) {
             diags.warning(s.loc, "quality ignored: format " + in_quotes(f.keyword) +

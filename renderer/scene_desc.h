@@ -44,17 +44,24 @@ struct Options {
     Face face = Face::kBoth;
 };
 
-/// A 3.6+ `framebuffer` block of the camera.
+/// A 3.6+ `framebuffer` block of the camera (a later block of the same name edits it).
 struct FramebufferDecl {
     std::string name;
-    std::string datatype;
-    bool filtering = true;
-    std::string filename;
-    std::string filetype;
+    std::string datatype = "rgba";  // may carry a +/- sign; `filtering` overrides it
+    std::optional<bool> filtering;  // on = `+`, off = `-`; unset: the type's sign or default
+    std::string filename;           // empty: a buffer only shaders use
+    std::string filetype;           // empty: rla (mental ray's default)
     std::optional<int> quality;
     std::string compression;
+    std::string colorprofile;  // named, not applied
+    bool dod = false;
+    std::optional<double> dpi;
+    output::Field field = output::Field::kFrame;
+    std::optional<bool> premultiplied;  // unset: the options' `premultiply`
     bool primary = false;
-    bool user = false;
+    bool tiled = false;       // a storage hint for mental ray's memory: no effect on the file
+    bool user = false;        // a user frame buffer (one of fb0..fb7), not a main buffer
+    bool useopacity = false;  // mental ray 3.10 transparency handling: not modelled
     SourceLoc loc;
 };
 
@@ -62,8 +69,8 @@ struct FramebufferDecl {
 struct Camera {
     std::string name;
     SourceLoc loc;
-    /// Output statements in order; framebuffer blocks with a filename are appended after
-    /// them as file statements (from_framebuffer_block = true).
+    /// Output statements in order (the framebuffer blocks' files are written after them:
+    /// renderer/camera_outputs.h).
     std::vector<output::OutputStatement> outputs;
     std::vector<FramebufferDecl> framebuffers;
     float focal = 1.0f;

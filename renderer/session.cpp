@@ -14,6 +14,7 @@
 #include "output/shader_registry.h"
 #include "output/validate.h"
 #include "renderer/camera_model.h"
+#include "renderer/camera_outputs.h"
 #include "renderer/mi/parser.h"
 #include "renderer/ray_tracer.h"
 #include "renderer/world.h"
@@ -36,6 +37,8 @@ struct PreparedFrame {
     int width = 0;
     int height = 0;
     SamplerSettings sampler;
+    fb::UserBufferDecls user;  // the options' user buffers and those framebuffer blocks take
+    std::size_t skipped = 0;   // shader statements skipped (unknown or unloadable shaders)
 };
 
 fb::PixelRect scaled_window(const Camera& c, int w, int h) {
@@ -46,22 +49,6 @@ fb::PixelRect scaled_window(const Camera& c, int w, int h) {
                     std::clamp(sx(c.window[2]), 0, w), std::clamp(sy(c.window[3]), 0, h)};
     if (r.empty()) r = {0, 0, 0, 0};
     return r;
-}
-
-// Builds the world, validates the outputs and makes the plan of one render statement.
-// The camera's statements with `= "named"` shader statements replaced by what the scene's
-// `shader "named" "declaration" ( … )` statement says.
-std::vector<output::OutputStatement> with_named_shaders(const SceneDesc& scene, const Camera& cam) {
-    std::vector<output::OutputStatement> out = cam.outputs;
-    for (output::OutputStatement& st : out) {
-        if (st.kind != output::StatementKind::kShader || !st.named_shader) continue;
-        if (const auto* ref = scene.find(st.shader, SceneDesc::Kind::kShader)) {
-            const NamedShader& named = scene.shaders[ref->index];
-            st.shader = named.declaration;
-            st.params = named.params;
-        }
-    }
-    return out;
 }
 
 std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
@@ -79,14 +66,17 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
     const bool size_ok = f.width > 0 && f.height > 0;
     if (!size_ok) diags.error(cam.resolution_loc, "resolution must be positive");
     // The size is known here, so statements whose format cannot hold it fail before rendering.
-    const bool valid = output::validate_statements(with_named_shaders(scene, cam), opt.user_buffers,
-                                                   f.width, f.height, diags, f.statements);
-    if (!output::resolve_shader_calls(f.statements, shaders, opt.user_buffers, options.strict,
-                                      diags) ||
+    f.user = opt.user_buffers;
+    const std::vector<output::OutputStatement> statements =
+        camera_statements(scene, cam, f.user, diags);
+    const bool valid =
+        output::validate_statements(statements, f.user, f.width, f.height, diags, f.statements);
+    const std::size_t before = f.statements.size();
+    if (!output::resolve_shader_calls(f.statements, shaders, f.user, options.strict, diags) ||
         !valid || !size_ok)
         return std::nullopt;
-    f.plan =
-        output::build_plan(f.statements, opt.user_buffers, options.filter.value_or(opt.filter));
+    f.skipped = before - f.statements.size();
+    f.plan = output::build_plan(f.statements, f.user, options.filter.value_or(opt.filter));
 
     SamplerSettings& s = f.sampler;
     s.min_level = options.samples ? options.samples->first : opt.samples_min;
@@ -107,6 +97,11 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
     world->camera.height = f.height;
     f.world = std::move(*world);
     return f;
+}
+
+// The folder a `link` statement's relative path starts from: that of the file holding it.
+std::filesystem::path link_folder(const Link& link, const std::filesystem::path& scene) {
+    return (link.loc.file.empty() ? scene : std::filesystem::path(link.loc.file)).parent_path();
 }
 
 // Parses and prepares every frame; nullopt after reporting if anything is wrong.
@@ -134,10 +129,7 @@ std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
     p.shaders = std::make_unique<output::ShaderRegistry>();
     const output::LinkPolicy policy{options.safe, options.strict};
     for (const Link& link : p.scene->links)
-        p.shaders->link(link.path,
-                        link.loc.file.empty() ? path.parent_path()
-                                              : std::filesystem::path(link.loc.file).parent_path(),
-                        link.loc, policy, diags);
+        p.shaders->link(link.path, link_folder(link, path), link.loc, policy, diags);
     // Validate every frame before rendering any, so all errors come together.
     bool ok = true;
     for (std::size_t i = 0; i < p.scene->renders.size(); ++i) {
@@ -149,6 +141,10 @@ std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
         p.frames.push_back(std::move(*f));
     }
     if (!ok || diags.has_errors()) return std::nullopt;
+    // Every folder a file goes to exists and takes files before anything renders.
+    for (const PreparedFrame& f : p.frames)
+        ok = output::prepare_folders(f.statements, options.outdir, diags) && ok;
+    if (!ok) return std::nullopt;
     return p;
 }
 
@@ -209,7 +205,7 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
         exec.outdir = options.outdir;
         exec.convert = f.world.options->convert;
         exec.output_shaders = f.world.options->output_shaders;
-        exec.user = f.world.options->user_buffers;
+        exec.user = f.user;
         exec.camera = shader_camera(f.world.camera, f.width, f.height);
         exec.frame = f.world.camera.desc->frame;
         const output::ExecuteResult result = output::execute(f.statements, buffers, exec, diags);
@@ -223,6 +219,7 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
             fr.stats = stats;
             fr.build_seconds = build_seconds;
             fr.written = result.written;
+            fr.skipped_statements = f.skipped;
             fr.plan = f.plan;
             if (options.measure_raw_embree)
                 fr.raw_primary_rays_per_second = tracer->raw_primary_rays_per_second(
@@ -244,8 +241,7 @@ std::string shader_table(const std::filesystem::path* scene, const SessionOption
         if (desc) {
             const output::LinkPolicy policy{options.safe, options.strict};
             for (const Link& link : desc->links)
-                registry.link(link.path, std::filesystem::path(link.loc.file).parent_path(),
-                              link.loc, policy, diags);
+                registry.link(link.path, link_folder(link, *scene), link.loc, policy, diags);
         }
     }
     return registry.table();

@@ -45,7 +45,8 @@ struct FrameReport {
     double build_seconds = 0;                // World + Embree scene
     double raw_primary_rays_per_second = 0;  // with measure_raw_embree
     std::vector<std::filesystem::path> written;
-    fb::FrameBufferSet buffers;  // only with keep_buffers
+    std::size_t skipped_statements = 0;  // shader statements skipped (unknown shaders)
+    fb::FrameBufferSet buffers;          // only with keep_buffers
     fb::Plan plan;
 };
 

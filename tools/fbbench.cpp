@@ -336,7 +336,7 @@ int write_throughput(const fs::path& dir, int repeats) {
     std::printf("%-7s %-8s %10s %10s %9s %10s\n", "format", "type", "pixel MB", "file MB", "ms",
                 "MB/s");
     for (const output::FormatDesc& f : output::formats()) {
-        if (f.keyword == "null") continue;
+        if (!f.lasting) continue;
         const fb::DataTypeId t = output::default_type(f);
         const fb::DataTypeDesc& d = fb::data_type(t);
         // A format of one frame size (Quantel) is written at that size.

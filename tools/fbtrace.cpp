@@ -43,7 +43,8 @@ constexpr const char* kHelp =
     "  --resolution W H     override the camera's resolution\n"
     "  --include DIR        add DIR to the $include search path (repeatable)\n"
     "  --safe               refuse every native shader library (`link`)\n"
-    "  --strict             missing libraries and unknown shaders are errors, not warnings\n"
+    "  --strict             missing libraries and unknown shaders are errors (exit 2), not\n"
+    "                       warnings that skip the statement\n"
     "  --quiet              print nothing but errors and warnings\n"
     "  --progress           show a progress bar on stderr even when it is not a terminal\n"
     "  --list-formats       print the file formats and the data types each accepts\n"
@@ -52,7 +53,10 @@ constexpr const char* kHelp =
     "                       libraries it links), their buffers and parameters\n"
     "  --version            print the version\n"
     "\n"
-    "Exit codes: 0 success, 1 a render or output failed, 2 bad usage or bad input.\n"
+    "Exit codes: 0 success (output statements naming unknown or unloadable shaders are skipped\n"
+    "with a warning, and the last line counts them), 1 a render or output failed, 2 bad usage\n"
+    "or bad input (--strict: also a skipped statement). Nothing is rendered when any error is\n"
+    "found; every output folder is created before rendering.\n"
     "\n"
     "Companion tools (each with --help): fbinfo [-p] FILE... (what a file holds, statistics),\n"
     "fbsheet FILE|DIR... -o SHEET.png (a contact sheet of the buffers), fbconvert IN OUT\n"
@@ -117,6 +121,27 @@ class Progress {
     int frame_ = -1;
     std::chrono::steady_clock::time_point start_;
 };
+
+// The last line of a run: files written, statements skipped, and the exit code.
+std::string summary_line(const fbtrace::render::SessionReport& report, ExitCode code,
+                         const Diagnostics& diags) {
+    if (code == ExitCode::kBadInput) {
+        const int n = diags.error_count();
+        return "fbtrace: " + std::to_string(n) + (n == 1 ? " error" : " errors") +
+               ", nothing rendered (exit 2)";
+    }
+    std::size_t written = 0, skipped = 0;
+    for (const auto& f : report.frames) {
+        written += f.written.size();
+        skipped += f.skipped_statements;
+    }
+    std::string line = "fbtrace: " + std::to_string(written) + (written == 1 ? " file" : " files") +
+                       " written, " + std::to_string(skipped) +
+                       (skipped == 1 ? " output statement" : " output statements") + " skipped";
+    if (skipped > 0) line += " (unknown or unloadable shaders; --strict makes this exit 2)";
+    if (code == ExitCode::kFailed) line += ", some output failed";
+    return line + " (exit " + std::to_string(static_cast<int>(code)) + ")";
+}
 
 }  // namespace
 
@@ -240,5 +265,8 @@ int main(int argc, char** argv) {
                 std::fprintf(stderr, "  wrote %s\n", p.c_str());
         }
     }
+    const std::string summary = summary_line(report, code, diags);
+    if (!quiet || code != ExitCode::kOk || summary.find("skipped") != std::string::npos)
+        std::fprintf(stderr, "%s\n", summary.c_str());
     return static_cast<int>(code);
 }

@@ -21,6 +21,7 @@ struct WriteOptions {
     std::string compress;        // exr: one of the format's compress_modes ("" = its default)
     bool premultiplied = true;   // colour in the image is premultiplied by alpha (tif, tga say so)
     bool pyramid = false;        // map: also store the pyramid levels
+    std::optional<double> dpi;   // `dpi`: pixels per inch, for formats that store it
 };
 
 /// How a format stores colour against alpha; the executor converts accordingly.
@@ -120,6 +121,7 @@ struct FormatDesc {
     LayoutFn layout = nullptr;   // formats whose files may state another layout than ours
     bool library_bytes = false;  // OpenImageIO writes the bytes: they may change with its version
     std::pair<int, int> frame_size = {0, 0};  // the only size a format holds (Quantel), or 0 x 0
+    bool lasting = true;  // false: the writer runs on a memory sink and no file is kept (null)
 };
 
 /// Every registered format, in the order of the seed's table.

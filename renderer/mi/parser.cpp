@@ -561,23 +561,34 @@ void Parser::parse_link() {
 }
 
 void Parser::parse_shader(bool incremental) {
-    const Token kw = take();
+    named_shader(take(), incremental);
+}
+
+std::optional<std::string> Parser::named_shader(const Token& kw, bool incremental) {
     std::optional<std::string> shader_name = name("shader");
-    if (!shader_name) return skip_statement("");
+    if (!shader_name) {
+        skip_statement("");
+        return std::nullopt;
+    }
     const SourceLoc where = loc(kw);
     std::optional<std::string> declaration = string(*shader_name);
-    if (!declaration) return skip_statement("");
+    if (!declaration) {
+        skip_statement("");
+        return std::nullopt;
+    }
     if (!at(TokenKind::kLParen)) {
         expected("\"(\"", *declaration);
-        return skip_statement("");
+        skip_statement("");
+        return std::nullopt;
     }
     std::optional<std::vector<output::Param>> params = param_list();
-    if (!params) return;
+    if (!params) return std::nullopt;
     const std::size_t i =
         define(scene_.shaders, SceneDesc::Kind::kShader, *shader_name, where, incremental);
     render::NamedShader& s = scene_.shaders[i];
     s.declaration = std::move(*declaration);
     s.params = std::move(*params);
+    return shader_name;
 }
 
 void Parser::parse_render() {

@@ -91,6 +91,9 @@ class Parser {
                                      bool incremental);
     void parse_link();
     void parse_shader(bool incremental);
+    /// `shader "name" "declaration" ( params )` after its keyword `kw`: defines the named
+    /// shader and returns its name (nullopt after reporting).
+    std::optional<std::string> named_shader(const Token& kw, bool incremental);
     void parse_render();
     void parse_instgroup(bool incremental);
 
@@ -102,9 +105,10 @@ class Parser {
 
     // Camera (parse_camera.cpp).
     void parse_camera(bool incremental);
-    bool camera_keyword(render::Camera& c, std::vector<output::OutputStatement>& outputs,
-                        const Token& kw);
+    bool camera_keyword(render::Camera& c, const Token& kw);
     bool output_statement(std::vector<output::OutputStatement>& outputs, const Token& kw);
+    bool output_option(output::OutputStatement& st);
+    void colorprofile_ignored(const SourceLoc& at, const std::string& profile);
     void framebuffer_block(render::Camera& c, const Token& kw);
 
     // Lights, materials, instances (parse_elements.cpp).

@@ -243,14 +243,26 @@ TEST(Cli, LabelsSurviveIntoTheTagFileExactly) {
     }
 }
 
-TEST(Cli, UnwritableOutputFolderExitsOneNamingTheStatement) {
+TEST(Cli, AMissingOutputFolderIsCreatedBeforeRendering) {
     test::TempDir dir;
+    const fs::path out = dir / "missing" / "deeper";
     const auto r = test::run(fbtrace_cmd(test::shell_quote(demo().string()) +
                                          " --quiet --resolution 16 16 --outdir " +
-                                         test::shell_quote((dir / "missing").string())));
-    EXPECT_EQ(r.exit_code, 1) << r.err;
-    EXPECT_NE(r.err.find("demo.mi:"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("beauty.ct"), std::string::npos) << r.err;
+                                         test::shell_quote(out.string())));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(out / "beauty.ct")) << r.err;
+}
+
+TEST(Cli, AnOutputFolderThatCannotBeMadeIsAnErrorBeforeRendering) {
+    test::TempDir dir;
+    test::write_text(dir / "file", "a file, not a folder");
+    const auto r = test::run(fbtrace_cmd(test::shell_quote(demo().string()) +
+                                         " --resolution 16 16 --outdir " +
+                                         test::shell_quote((dir / "file" / "sub").string())));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("error: --outdir: cannot create folder"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("samples/pixel"), std::string::npos) << r.err;  // nothing rendered
+    EXPECT_NE(r.err.find("nothing rendered (exit 2)"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -255,9 +255,32 @@ TEST(OutputShaders, AShaderErrorFailsOnlyItsStatement) {
     expect_no_temporaries(dir.path());
 }
 
-TEST(OutputShaders, AnUnwritableTargetFailsOnlyItsStatement) {
+TEST(OutputShaders, AFileThatCannotBeReplacedFailsOnlyItsStatement) {
     test::TempDir dir;
-    // A folder that does not exist, and one nobody may write to (for root, /proc refuses).
+    // A missing folder is created before rendering; a target that is a folder fails when the
+    // file is renamed into place, and only that statement fails.
+    fs::create_directory(dir / "taken.ct");
+    test::write_text(dir / "s.mi", plane_scene("  output \"+rgba\" \"ct\" \"before.ct\"\n"
+                                               "  output \"+rgba\" \"ct\" \"missing/folder/x.ct\"\n"
+                                               "  output \"+rgba\" \"ct\" \"taken.ct\"\n"
+                                               "  output \"+rgba\" \"ct\" \"after.ct\"\n"));
+    test::write_text(dir / "before.ct", "an earlier render");
+    const auto r = render(dir / "s.mi", dir.path());
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_TRUE(fs::exists(dir / "missing/folder/x.ct")) << r.err;
+    EXPECT_NE(r.err.find("s.mi:11:3: error:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("taken.ct"), std::string::npos) << r.err;
+    EXPECT_NE(test::read_text(dir / "before.ct"), "an earlier render");  // rewritten, whole
+    EXPECT_TRUE(fs::is_directory(dir / "taken.ct"));
+    EXPECT_TRUE(fs::exists(dir / "after.ct"));
+    expect_no_temporaries(dir.path());
+    expect_no_temporaries(dir / "missing/folder");
+}
+
+TEST(OutputShaders, AnUnwritableFolderIsAnErrorBeforeRendering) {
+    test::TempDir dir;
+    // A folder nobody may write to (for root, /proc refuses): reported with the statement
+    // before anything renders, so no other file is touched.
     const std::string blocked =
         geteuid() == 0 ? "/proc/self/blocked.ct" : (dir / "ro/blocked.ct").string();
     if (geteuid() != 0) {
@@ -265,19 +288,15 @@ TEST(OutputShaders, AnUnwritableTargetFailsOnlyItsStatement) {
         fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
     }
     test::write_text(dir / "s.mi", plane_scene("  output \"+rgba\" \"ct\" \"before.ct\"\n"
-                                               "  output \"+rgba\" \"ct\" \"missing/folder/x.ct\"\n"
                                                "  output \"+rgba\" \"ct\" \"" +
-                                               blocked +
-                                               "\"\n"
-                                               "  output \"+rgba\" \"ct\" \"after.ct\"\n"));
+                                               blocked + "\"\n"));
     test::write_text(dir / "before.ct", "an earlier render");
     const auto r = render(dir / "s.mi", dir.path());
-    EXPECT_EQ(r.exit_code, 1) << r.err;
-    EXPECT_NE(r.err.find("s.mi:10:3: error:"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("missing/folder/x.ct"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("s.mi:11:3: error:"), std::string::npos) << r.err;
-    EXPECT_NE(test::read_text(dir / "before.ct"), "an earlier render");  // rewritten, whole
-    EXPECT_TRUE(fs::exists(dir / "after.ct"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("s.mi:10:3: error: output \"ct\" \"" + blocked + "\": cannot "),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(test::read_text(dir / "before.ct"), "an earlier render");
     expect_no_temporaries(dir.path());
 }
 

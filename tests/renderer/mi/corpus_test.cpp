@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "renderer/camera_outputs.h"
 #include "renderer/mi/parser.h"
 #include "tests/renderer/mi/mi_test_util.h"
 #include "tests/support/test_support.h"
@@ -130,7 +131,7 @@ TEST_F(MayaCube, CameraOutputsThenFramebufferFile) {
     EXPECT_TRUE(c.framebuffers[1].primary);
     EXPECT_EQ(c.framebuffers[1].filetype, "png");
 
-    ASSERT_EQ(c.outputs.size(), 3u);
+    ASSERT_EQ(c.outputs.size(), 2u);
     const output::OutputStatement& glow = c.outputs[0];
     EXPECT_EQ(glow.kind, output::StatementKind::kShader);
     EXPECT_TRUE(glow.named_shader);
@@ -147,13 +148,24 @@ TEST_F(MayaCube, CameraOutputsThenFramebufferFile) {
     ASSERT_EQ(mgt.params[0].values.size(), 1u);
     EXPECT_EQ(mgt.params[0].values[0].text, "mayaColor");
 
-    const output::OutputStatement& file = c.outputs[2];
+    // The frame: the glow shader (named), the colour management shader with the block it names
+    // as its target, then the block's file. "mayaGlow" is used by nothing: no user buffer.
+    fb::UserBufferDecls user{};
+    Diagnostics diags;
+    const std::vector<output::OutputStatement> frame =
+        render::camera_statements(*scene_, c, user, diags);
+    EXPECT_EQ(diags.error_count(), 0) << diags.format();
+    ASSERT_EQ(frame.size(), 3u);
+    EXPECT_EQ(frame[0].shader, "maya_shaderglow");
+    EXPECT_EQ(frame[1].type_text, "+rgba_h");
+    const output::OutputStatement& file = frame[2];
     EXPECT_EQ(file.kind, output::StatementKind::kFile);
-    EXPECT_TRUE(file.from_framebuffer_block);
-    EXPECT_EQ(file.type_text, "rgba_h");
+    EXPECT_EQ(file.framebuffer, "mayaColor");
+    EXPECT_EQ(file.type_text, "+rgba_h");
     EXPECT_EQ(file.format, "png");
     EXPECT_EQ(file.file, "images/cube.0001.png");
     EXPECT_EQ(file.compress, "zips");
+    EXPECT_FALSE(user[0].declared);
 }
 
 TEST_F(MayaCube, CameraSitsWhereTheInverseTransformPutsIt) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "renderer/camera_outputs.h"
 #include "tests/renderer/mi/mi_test_util.h"
 #include "tests/support/test_support.h"
 
@@ -309,7 +310,7 @@ TEST(ParseCamera, EveryOutputStatementForm) {
     EXPECT_EQ(o[7].type_text, "");
     EXPECT_EQ(o[8].kind, K::kClear);
     EXPECT_EQ(o[8].loc.line, 10);
-    EXPECT_FALSE(o[0].from_framebuffer_block);
+    EXPECT_TRUE(o[0].framebuffer.empty());
 }
 
 TEST(ParseCamera, NamedOutputShaderMustExist) {
@@ -320,7 +321,7 @@ TEST(ParseCamera, NamedOutputShaderMustExist) {
 }
 
 TEST(ParseCamera, FramebufferFilesComeAfterTheOutputStatements) {
-    const render::Camera c = only(ok(R"(camera "c"
+    const SceneDesc scene = ok(R"(camera "c"
         framebuffer "beauty"
             datatype "rgba_16"
             filtering off
@@ -331,24 +332,33 @@ TEST(ParseCamera, FramebufferFilesComeAfterTheOutputStatements) {
             useopacity on
         framebuffer "scratch" datatype "z" user on
         output "z" "zt" "depth.zt"
-    end camera)")
-                                      .cameras);
+    end camera)");
+    const render::Camera& c = only(scene.cameras);
     ASSERT_EQ(c.framebuffers.size(), 2u);
-    EXPECT_FALSE(c.framebuffers[0].filtering);
+    EXPECT_EQ(c.framebuffers[0].filtering, false);
     EXPECT_EQ(c.framebuffers[0].quality, 75);
+    EXPECT_TRUE(c.framebuffers[0].useopacity);
     EXPECT_TRUE(c.framebuffers[1].user);
-    ASSERT_EQ(c.outputs.size(), 2u);
-    EXPECT_EQ(c.outputs[0].file, "depth.zt");
-    EXPECT_FALSE(c.outputs[0].from_framebuffer_block);
-    const output::OutputStatement& f = c.outputs[1];
-    EXPECT_TRUE(f.from_framebuffer_block);
+    ASSERT_EQ(c.outputs.size(), 1u);
+    // The frame runs the output statements, then one file per named file; "scratch" is used
+    // by nothing, so it takes no user buffer.
+    fb::UserBufferDecls user{};
+    Diagnostics diags;
+    const std::vector<output::OutputStatement> o = render::camera_statements(scene, c, user, diags);
+    EXPECT_EQ(diags.error_count(), 0) << diags.format();
+    ASSERT_EQ(o.size(), 2u);
+    EXPECT_EQ(o[0].file, "depth.zt");
+    EXPECT_TRUE(o[0].framebuffer.empty());
+    const output::OutputStatement& f = o[1];
+    EXPECT_EQ(f.framebuffer, "beauty");
+    EXPECT_TRUE(f.nearest_type);
     EXPECT_EQ(f.kind, output::StatementKind::kFile);
-    EXPECT_EQ(f.type_text, "rgba_16");
+    EXPECT_EQ(f.type_text, "-rgba_16");
     EXPECT_EQ(f.format, "tif");
     EXPECT_EQ(f.file, "beauty.tif");
     EXPECT_EQ(f.quality, 75);
     EXPECT_EQ(f.compress, "lzw");
-    EXPECT_EQ(f.loc.line, 2);
+    EXPECT_FALSE(user[0].declared);
 }
 
 // ---- lights and materials
