@@ -29,7 +29,7 @@ constexpr FbParamDecl kDof[] = {
 };
 constexpr FbParamDecl kMotionBlur[] = {
     {"shutter", FB_PARAM_SCALAR, {0.5}, 1, nullptr, "fraction of the motion interval blurred over"},
-    {"steps", FB_PARAM_INTEGER, {16}, 1, nullptr, "samples along each pixel's motion"},
+    {"steps", FB_PARAM_INTEGER, {16}, 1, nullptr, "splats along each moving pixel's motion"},
 };
 constexpr FbParamDecl kMotionVectors[] = {
     {"scale", FB_PARAM_SCALAR, {1}, 1, nullptr, "multiplies the pixel offsets"},
@@ -63,7 +63,8 @@ const FbShaderDesc kShaders[] = {
      count(kDepthFade), kDepthFade, run_depth_fade},
     {"glow", "+rgba", "bright pass, blurred and added back", count(kGlow), kGlow, run_glow},
     {"dof", "+rgba,-z", "2D depth of field from z (thin lens)", count(kDof), kDof, run_dof},
-    {"motion_blur", "+rgba,-z,-m", "2D blur along the motion vectors", count(kMotionBlur),
+    {"motion_blur", "+rgba,-z,-m",
+     "2D motion blur: moving surfaces smear over what lies behind them", count(kMotionBlur),
      kMotionBlur, run_motion_blur},
     {"motion_vectors", "-z,-m", "raster-space pixel offsets into the named user buffer",
      count(kMotionVectors), kMotionVectors, run_motion_vectors},

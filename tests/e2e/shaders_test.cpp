@@ -343,6 +343,51 @@ TEST(OutputStatements, NamedShadersBareOutputAndFramebufferBlocks) {
     EXPECT_EQ(block.float_at(3, 3, 3), faded.float_at(3, 3, 3));
 }
 
+TEST(OutputShaders, MotionBlurSmearsTheMovingBoxOverTheFloorBesideIt) {
+    // scenes/shaders/motion_blur.mi: the green box moves 0.8 along x in front of the floor, about
+    // 10 pixels at this size, so its smear reaches some 6 pixels beside it (half the motion and
+    // the bilinear splat). Static pixels (m = 0) beside the box change; those 10 or more pixels
+    // from every moving pixel keep their bytes.
+    test::TempDir out;
+    const auto r = render(test::source_dir() / "scenes/shaders/motion_blur.mi", out.path(),
+                          "--resolution 96 64");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const fb::TypedImage before = read_image(out / "before.ct");
+    const fb::TypedImage after = read_image(out / "after.ct");
+    const fb::TypedImage motion = read_image(out / "motion.mt");
+    ASSERT_EQ(before.width, 96);
+    ASSERT_EQ(after.width, 96);
+    ASSERT_EQ(motion.width, 96);
+    auto moving = [&](int x, int y) {
+        for (int c = 0; c < 3; ++c)
+            if (motion.float_at(x, y, c) != 0) return true;
+        return false;
+    };
+    std::vector<std::pair<int, int>> movers;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 96; ++x)
+            if (moving(x, y)) movers.emplace_back(x, y);
+    ASSERT_GT(movers.size(), 20u);
+    int smeared = 0, far = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 96; ++x) {
+            if (moving(x, y)) continue;
+            int distance = 1 << 20;
+            for (const auto& [mx, my] : movers)
+                distance = std::min(distance, std::max(std::abs(mx - x), std::abs(my - y)));
+            bool changed = false;
+            for (int c = 0; c < 4; ++c)
+                changed = changed || before.float_at(x, y, c) != after.float_at(x, y, c);
+            if (distance <= 2 && changed) ++smeared;
+            if (distance >= 10) {
+                ++far;
+                EXPECT_FALSE(changed) << x << "," << y;
+            }
+        }
+    EXPECT_GT(smeared, 10);
+    EXPECT_GT(far, 96 * 64 / 2);
+}
+
 TEST(OutputShaders, EveryBuiltinHasAScene) {
     for (const char* name : {"depth_fade", "glow", "dof", "motion_blur", "motion_vectors",
                              "label_matte", "contour", "filter", "exposure_gamma"}) {

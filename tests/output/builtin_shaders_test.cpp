@@ -194,18 +194,137 @@ TEST(BuiltinShaders, MotionVectorsAreRasterOffsets) {
     EXPECT_FALSE(msgs.errors.empty());
 }
 
-TEST(BuiltinShaders, MotionBlurSpreadsAlongTheMotionOnly) {
+// A grey background (depth `background_z`, 0 = no hit) and a 4×4 square of colour `rgba` at
+// depth 2 over x 6..9, y 6..9, moving `shift` pixels along x over the whole interval (the test
+// camera: a world motion of 0.125 at depth 2 is one pixel).
+Frame moving_square(float background_z, const float rgba[4], double shift) {
     Frame f;
-    fill(f, 0, 2);
-    for (int y = 0; y < kH; ++y)
-        f.px(8, y)[0] = 1;  // a vertical line ...
-    for (int i = 0; i < kW * kH; ++i)
-        f.m[i * 3] = 0.5f;  // ... moving 4 pixels right
+    fill(f, 0.25f, background_z);
+    if (background_z == 0)
+        for (int i = 0; i < kW * kH; ++i)
+            f.rgba[i * 4 + 0] = f.rgba[i * 4 + 1] = f.rgba[i * 4 + 2] = f.rgba[i * 4 + 3] = 0;
+    for (int y = 6; y < 10; ++y)
+        for (int x = 6; x < 10; ++x) {
+            std::copy(rgba, rgba + 4, f.px(x, y));
+            f.z[y * kW + x] = 2;
+            f.m[(y * kW + x) * 3] = static_cast<float>(0.125 * shift);
+        }
+    return f;
+}
+
+TEST(BuiltinShaders, MotionBlurSmearsAMovingSquareOverTheBackgroundBesideIt) {
+    const float red[4] = {1, 0, 0, 1};
+    Frame f = moving_square(10, red, 4);
+    const std::vector<float> before = f.rgba;
     ASSERT_EQ(run("motion_blur", f, {}, {{"shutter", {1}}, {"steps", {9}}}), FB_STATUS_OK);
-    EXPECT_LT(f.px(8, 5)[0], 1.0f);
-    EXPECT_GT(f.px(7, 5)[0], 0.0f);
-    EXPECT_GT(f.px(9, 5)[0], 0.0f);
-    EXPECT_FLOAT_EQ(f.px(8, 5)[0], f.px(8, 6)[0]);  // nothing moves vertically
+    auto same = [&](int x, int y) {
+        for (int c = 0; c < 4; ++c)
+            if (f.px(x, y)[c] != before[static_cast<std::size_t>((y * kW + x) * 4 + c)])
+                return false;
+        return true;
+    };
+    // Half the motion (2 pixels) each way: the background beside the silhouette along x turns
+    // red, more so nearer the square ...
+    for (int y = 6; y < 10; ++y)
+        for (int x : {4, 5, 10, 11}) {
+            EXPECT_GT(f.px(x, y)[0], 0.25f) << x << "," << y;
+            EXPECT_LT(f.px(x, y)[1], 0.25f) << x << "," << y;
+        }
+    EXPECT_GT(f.px(5, 7)[0], f.px(4, 7)[0]);
+    EXPECT_GT(f.px(10, 7)[0], f.px(11, 7)[0]);
+    EXPECT_FLOAT_EQ(f.px(5, 7)[0], f.px(10, 7)[0]);  // symmetric: centred on the pixel's time
+    // ... while pixels beyond the splat's reach (half the motion plus a pixel: x < 3, x > 12)
+    // and those above and below the square keep their bytes.
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            if (x < 3 || x > 12 || y < 6 || y > 9) {
+                EXPECT_TRUE(same(x, y)) << x << "," << y;
+            }
+    EXPECT_FLOAT_EQ(f.px(7, 7)[0], 1.0f);  // the square keeps its colour
+}
+
+TEST(BuiltinShaders, MotionBlurDoesNotSmearOverStaticThingsInFront) {
+    const float red[4] = {1, 0, 0, 1};
+    Frame f = moving_square(10, red, 6);
+    for (int y = 0; y < kH; ++y)  // a static wall at depth 1 right of the square
+        for (int x = 10; x < kW; ++x) {
+            f.px(x, y)[1] = 0.75f;
+            f.z[y * kW + x] = 1;
+        }
+    const std::vector<float> before = f.rgba;
+    ASSERT_EQ(run("motion_blur", f, {}, {{"shutter", {1}}, {"steps", {13}}}), FB_STATUS_OK);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 10; x < kW; ++x)
+            for (int c = 0; c < 4; ++c)
+                EXPECT_EQ(f.px(x, y)[c], before[static_cast<std::size_t>((y * kW + x) * 4 + c)])
+                    << x << "," << y;
+    EXPECT_GT(f.px(4, 7)[0], 0.25f);  // the background on the other side is smeared over
+}
+
+TEST(BuiltinShaders, MotionBlurLeavesAStillFrameUnchanged) {
+    Frame f;
+    for (int i = 0; i < kW * kH; ++i) {
+        for (int c = 0; c < 4; ++c)
+            f.rgba[static_cast<std::size_t>(i * 4 + c)] = static_cast<float>((i * 7 + c) % 13) / 3;
+        f.z[static_cast<std::size_t>(i)] = static_cast<float>(i % 5);  // hits and no hits
+    }
+    const std::vector<float> before = f.rgba;
+    ASSERT_EQ(run("motion_blur", f, {}, {{"shutter", {1}}}), FB_STATUS_OK);
+    EXPECT_EQ(f.rgba, before);
+    // Motion on pixels without a hit is no motion either.
+    for (int i = 0; i < kW * kH; ++i)
+        if (f.z[static_cast<std::size_t>(i)] == 0) f.m[static_cast<std::size_t>(i) * 3] = 1;
+    ASSERT_EQ(run("motion_blur", f, {}, {{"shutter", {1}}}), FB_STATUS_OK);
+    EXPECT_EQ(f.rgba, before);
+}
+
+TEST(BuiltinShaders, MotionBlurSendsTheSplatLeavingTheSquareOntoTheBackground) {
+    // Over black without hits, a uniform square keeps its colour (it covers itself or shows
+    // itself through the remainder) and the background receives exactly the weight the
+    // splats carry out of the silhouette. A 4-pixel motion in 5 steps lands on pixel centres:
+    // offsets −2…2, a fifth each, so per row 2/5 and 1/5 on either side, 6/5 in all.
+    const float colour[4] = {0.5f, 0.25f, 0.125f, 1};
+    Frame f = moving_square(0, colour, 4);
+    double total_before[4] = {0, 0, 0, 0};
+    for (int i = 0; i < kW * kH; ++i)
+        for (int c = 0; c < 4; ++c)
+            total_before[c] += f.rgba[static_cast<std::size_t>(i * 4 + c)];
+    ASSERT_EQ(run("motion_blur", f, {}, {{"shutter", {1}}, {"steps", {5}}}), FB_STATUS_OK);
+    double total_after[4] = {0, 0, 0, 0};
+    for (int i = 0; i < kW * kH; ++i)
+        for (int c = 0; c < 4; ++c)
+            total_after[c] += f.rgba[static_cast<std::size_t>(i * 4 + c)];
+    for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(total_after[c] - total_before[c], 4 * 1.2 * colour[c], 1e-5) << c;
+    for (int y = 6; y < 10; ++y) {
+        for (int x = 6; x < 10; ++x)
+            EXPECT_NEAR(f.px(x, y)[0], colour[0], 1e-6) << x << "," << y;
+        EXPECT_NEAR(f.px(5, y)[3], 0.4f, 1e-6);
+        EXPECT_NEAR(f.px(4, y)[3], 0.2f, 1e-6);
+        EXPECT_NEAR(f.px(10, y)[3], 0.4f, 1e-6);
+        EXPECT_NEAR(f.px(11, y)[2], 0.2f * colour[2], 1e-6);
+        EXPECT_EQ(f.px(3, y)[3], 0.0f);
+    }
+}
+
+TEST(BuiltinShaders, MotionBlurGivesEveryTargetTheSameBlurAndChecksItsParameters) {
+    // The shader sums in one fixed order: a user buffer the statement names gets the same
+    // bytes as rgba, whichever target comes first.
+    const float red[4] = {1, 0.5f, 0, 1};
+    Frame a = moving_square(10, red, 5.3);
+    for (int i = 0; i < kW * kH; ++i)
+        a.m[static_cast<std::size_t>(i) * 3 + 1] += 0.05f * static_cast<float>(i % 3);
+    Frame b = a;
+    a.user = a.rgba;
+    ASSERT_EQ(run("motion_blur", a, {FB_BUFFER_USER0 + 2, FB_BUFFER_RGBA}), FB_STATUS_OK);
+    ASSERT_EQ(run("motion_blur", b, {}), FB_STATUS_OK);
+    EXPECT_EQ(a.rgba, b.rgba);
+    EXPECT_EQ(a.user, b.rgba);
+    EXPECT_NE(b.rgba, moving_square(10, red, 5.3).rgba);
+    Messages msgs;
+    EXPECT_EQ(run("motion_blur", b, {}, {{"steps", {1}}}, {}, &msgs), FB_STATUS_ERROR);
+    EXPECT_EQ(run("motion_blur", b, {}, {{"shutter", {1.5}}}, {}, &msgs), FB_STATUS_ERROR);
+    EXPECT_EQ(msgs.errors.size(), 2u);
 }
 
 TEST(BuiltinShaders, LabelMatteTakesCoverageOfChosenLabels) {
