@@ -407,6 +407,74 @@ TEST(OutputShaders, MotionBlurSmearsTheMovingBoxOverTheFloorBesideIt) {
     EXPECT_GT(far, 96 * 64 / 2);
 }
 
+// SPEC.md §1: a buffer is 8-bit unless a statement asks for more, and shaders see what it
+// holds. Colour 2.0 (light 4 on diffuse 0.5) reads 1.0 from an 8-bit buffer, so an exposure of
+// -1 gives 0.5; an rgba_fp statement keeps 2.0, which gives 1.0. User buffers follow their own
+// declared types the same way.
+std::string bright_scene(const std::string& outputs) {
+    return "options \"opt\"\n  samples 0 0\n"
+           "  frame buffer 2 \"+rgba\"\n  frame buffer 3 \"+rgba_fp\"\nend options\n"
+           "light \"l\" \"mib_light_infinite\" ( \"color\" 4 4 4 ) direction 0 0 -1 end light\n"
+           "instance \"l_i\" \"l\" end instance\n"
+           "material \"m\" \"mib_illum_lambert\" ( \"diffuse\" 0.5 0.5 0.5, \"fb2\" 2 2 2 1, "
+           "\"fb3\" 2 2 2 1 ) end material\n"
+           "camera \"cam\"\n" +
+           outputs +
+           "  focal 1 aperture 1 aspect 1 resolution 8 8\nend camera\n"
+           "instance \"cam_i\" \"cam\" end instance\n"
+           "object \"plane\" group -20 -20 -5  20 -20 -5  20 20 -5  -20 20 -5 "
+           "v 0 v 1 v 2 v 3 c 0 1 2 3 end group end object\n"
+           "instance \"plane_i\" \"plane\" material \"m\" end instance\n"
+           "instgroup \"root\" \"cam_i\" \"l_i\" \"plane_i\" end instgroup\n"
+           "render \"root\" \"cam_i\" \"opt\"\n";
+}
+
+TEST(OutputShaders, ShadersSeeTheBufferAtItsPrecision) {
+    const std::string expose =
+        "  output \"+rgba,fb2,fb3\" \"exposure_gamma\" ( \"exposure\" -1 )\n"
+        "  output \"rgba\" \"ct\" \"rgba.ct\"\n"
+        "  output \"fb2\" \"ct\" \"fb2.ct\"\n"
+        "  output \"fb3\" \"ct\" \"fb3.ct\"\n";
+    for (const bool fp : {false, true}) {
+        test::TempDir dir;
+        // An rgba_fp statement anywhere (here a null file) makes the RGBA buffer float.
+        const std::string wants_fp = fp ? "  output \"rgba_fp\" \"null\" \"none\"\n" : "";
+        test::write_text(dir / "s.mi", bright_scene(wants_fp + expose));
+        const auto r = render(dir / "s.mi", dir.path());
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const fb::TypedImage rgba = read_image(dir / "rgba.ct");
+        ASSERT_EQ(rgba.type, fb::DataTypeId::kRgba);
+        // 8-bit: 2.0 is held as 1.0, halved to 0.5, stored as 128; float: 2.0 halved to 1.0.
+        EXPECT_EQ(rgba.uint_at(4, 4, 0), fp ? 255u : 128u) << "fp " << fp;
+        EXPECT_EQ(rgba.uint_at(4, 4, 3), 255u);
+        const fb::TypedImage fb2 = read_image(dir / "fb2.ct");
+        ASSERT_EQ(fb2.type, fb::DataTypeId::kRgba);
+        EXPECT_EQ(fb2.uint_at(4, 4, 0), 128u);  // declared rgba: 8-bit whatever rgba is
+        const fb::TypedImage fb3 = read_image(dir / "fb3.ct");
+        ASSERT_EQ(fb3.type, fb::DataTypeId::kRgbaFp);
+        EXPECT_FLOAT_EQ(fb3.float_at(4, 4, 0), 1.0f);  // declared rgba_fp: 2.0 halved
+    }
+}
+
+TEST(OutputShaders, WhatAShaderWritesIsHeldAtTheBuffersPrecision) {
+    // An 8-bit buffer clamps what a shader leaves: exposure +1 then -1 gives back at most 1.0,
+    // halved to 0.5; in a float buffer the first doubling is kept, so colour 1 comes back.
+    for (const bool fp : {false, true}) {
+        test::TempDir dir;
+        const std::string wants_fp = fp ? "  output \"rgba_fp\" \"null\" \"none\"\n" : "";
+        test::write_text(dir / "s.mi",
+                         bright_scene(wants_fp +
+                                      "  output \"exposure_gamma\" ( \"exposure\" -1 )\n"
+                                      "  output \"exposure_gamma\" ( \"exposure\" -1 )\n"
+                                      "  output \"exposure_gamma\" ( \"exposure\" 1 )\n"
+                                      "  output \"rgba\" \"ct\" \"rgba.ct\"\n"));
+        const auto r = render(dir / "s.mi", dir.path());
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        // 8-bit: 2 -> 1 (held) -> 0.5 -> 0.25 (64/255 held) -> 128/255; float: 2 -> 1 -> 0.5 -> 1.
+        EXPECT_EQ(read_image(dir / "rgba.ct").uint_at(4, 4, 0), fp ? 255u : 128u) << "fp " << fp;
+    }
+}
+
 TEST(OutputShaders, EveryBuiltinHasAScene) {
     for (const char* name : {"depth_fade", "glow", "dof", "motion_blur", "motion_vectors",
                              "label_matte", "contour", "filter", "exposure_gamma"}) {
