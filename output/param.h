@@ -27,6 +27,9 @@ struct Param {
     std::string name;
     std::vector<ParamValue> values;
     SourceLoc loc;
+    /// Its one string names a framebuffer block of the camera, which the statement then
+    /// targets; a shader that declares no such parameter does not get it.
+    bool names_framebuffer = false;
 };
 
 /// The first parameter called `name`, or nullptr.

@@ -157,6 +157,7 @@ bool resolve_shader_calls(std::vector<ResolvedStatement>& statements,
             int32_t found = -1;
             for (int32_t i = 0; i < d.param_count; ++i)
                 if (given.name == d.params[i].name) found = i;
+            if (found < 0 && given.names_framebuffer) continue;  // a target, see Param
             if (found < 0) {
                 diags.error(given.loc.line ? given.loc : st.loc,
                             "output shader " + in_quotes(d.name) + " has no parameter " +

@@ -27,23 +27,18 @@ std::pair<std::string_view, std::optional<fb::Interp>> split_sign(std::string_vi
     return {type, std::nullopt};
 }
 
-/// True if any string value of `params` (arrays and structs included) equals `name`.
-bool names_buffer(const std::vector<output::Param>& params, std::string_view name);
-
-bool value_names(const output::ParamValue& v, std::string_view name) {
-    using Kind = output::ParamValue::Kind;
-    if (v.kind == Kind::kString) return v.text == name;
-    if (v.kind == Kind::kArray)
-        return std::any_of(v.elements.begin(), v.elements.end(),
-                           [&](const output::ParamValue& e) { return value_names(e, name); });
-    if (v.kind == Kind::kStruct) return names_buffer(v.fields, name);
-    return false;
+/// The parameter's value if it is one string.
+const std::string* one_string(const output::Param& p) {
+    if (p.values.size() != 1 || p.values[0].kind != output::ParamValue::Kind::kString)
+        return nullptr;
+    return &p.values[0].text;
 }
 
+/// True if a parameter of `params` is the one string `name` ("frameBuffer" "mayaColor").
 bool names_buffer(const std::vector<output::Param>& params, std::string_view name) {
     return std::any_of(params.begin(), params.end(), [&](const output::Param& p) {
-        return std::any_of(p.values.begin(), p.values.end(),
-                           [&](const output::ParamValue& v) { return value_names(v, name); });
+        const std::string* s = one_string(p);
+        return s && *s == name;
     });
 }
 
@@ -148,10 +143,14 @@ std::vector<output::OutputStatement> camera_statements(const SceneDesc& scene, c
     }
     for (output::OutputStatement& st : out) {
         if (st.kind != output::StatementKind::kShader) continue;
-        for (const BlockItem& b : items) {
-            if (!names_buffer(st.params, b.block->name)) continue;
-            if (!st.type_text.empty()) st.type_text += ',';
-            st.type_text += b.item;
+        for (output::Param& p : st.params) {
+            const std::string* s = one_string(p);
+            for (const BlockItem& b : items) {
+                if (!s || *s != b.block->name) continue;
+                p.names_framebuffer = true;
+                if (!st.type_text.empty()) st.type_text += ',';
+                st.type_text += b.item;
+            }
         }
     }
     std::vector<bool> done(items.size(), false);

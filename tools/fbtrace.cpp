@@ -45,7 +45,7 @@ constexpr const char* kHelp =
     "  --safe               refuse every native shader library (`link`)\n"
     "  --strict             missing libraries and unknown shaders are errors (exit 2), not\n"
     "                       warnings that skip the statement\n"
-    "  --quiet              print nothing but errors and warnings\n"
+    "  --quiet              print nothing but errors, warnings and the last line\n"
     "  --progress           show a progress bar on stderr even when it is not a terminal\n"
     "  --list-formats       print the file formats and the data types each accepts\n"
     "  --list-types         print the data types\n"
@@ -265,8 +265,6 @@ int main(int argc, char** argv) {
                 std::fprintf(stderr, "  wrote %s\n", p.c_str());
         }
     }
-    const std::string summary = summary_line(report, code, diags);
-    if (!quiet || code != ExitCode::kOk || summary.find("skipped") != std::string::npos)
-        std::fprintf(stderr, "%s\n", summary.c_str());
+    std::fprintf(stderr, "%s\n", summary_line(report, code, diags).c_str());
     return static_cast<int>(code);
 }

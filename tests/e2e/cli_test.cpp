@@ -256,9 +256,9 @@ TEST(Cli, AMissingOutputFolderIsCreatedBeforeRendering) {
 TEST(Cli, AnOutputFolderThatCannotBeMadeIsAnErrorBeforeRendering) {
     test::TempDir dir;
     test::write_text(dir / "file", "a file, not a folder");
-    const auto r = test::run(fbtrace_cmd(test::shell_quote(demo().string()) +
-                                         " --resolution 16 16 --outdir " +
-                                         test::shell_quote((dir / "file" / "sub").string())));
+    const auto r =
+        test::run(fbtrace_cmd(test::shell_quote(demo().string()) + " --resolution 16 16 --outdir " +
+                              test::shell_quote((dir / "file" / "sub").string())));
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("error: --outdir: cannot create folder"), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("samples/pixel"), std::string::npos) << r.err;  // nothing rendered

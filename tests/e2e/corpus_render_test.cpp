@@ -13,7 +13,7 @@
 
 #include "output/formats/format.h"
 #include "renderer/mi/parser.h"
-#include "tests/support/test_support.h"
+#include "tests/e2e/e2e_support.h"
 
 namespace fbtrace {
 namespace {
@@ -22,22 +22,6 @@ namespace fs = std::filesystem;
 
 fs::path corpus_file() {
     return test::source_dir() / "tests/mi-corpus/01_maya2017_cube_trilist_framebuffers.mi";
-}
-
-test::RunResult render(const fs::path& scene, const fs::path& out, const std::string& extra) {
-    return test::run(test::shell_quote((test::binary_dir() / "fbtrace").string()) + " " +
-                     test::shell_quote(scene.string()) + " --quiet --outdir " +
-                     test::shell_quote(out.string()) + " " + extra);
-}
-
-fb::TypedImage read_image(const fs::path& p) {
-    const auto bytes = test::read_bytes(p);
-    const output::FormatDesc* f = output::detect_format(bytes, p.string());
-    EXPECT_NE(f, nullptr) << p;
-    std::string error;
-    auto im = f && f->read ? f->read(bytes, p.string(), error) : std::nullopt;
-    EXPECT_TRUE(im) << p << ": " << error;
-    return im ? *im : fb::TypedImage{};
 }
 
 // The cube's eight corners in raster space (y = 0 the bottom row), projected with the camera
@@ -106,7 +90,7 @@ double inside_by(const std::vector<glm::dvec2>& h, glm::dvec2 q) {
 TEST(MayaCorpus, RendersAtItsOwnSizeAndWritesItsFramebufferFile) {
     for (const char* resolution : {"", "--resolution 160 67"}) {
         test::TempDir out;
-        const auto r = render(corpus_file(), out.path(), resolution);
+        const auto r = test::render(corpus_file(), out.path(), resolution);
         ASSERT_EQ(r.exit_code, 0) << resolution << "\n" << r.err;
         // The framebuffer block's rgba_h cannot go into png: the nearest type, with a warning.
         EXPECT_NE(r.err.find("framebuffer \"mayaColor\": \"png\" cannot hold \"rgba_h\"; writing "
@@ -116,7 +100,7 @@ TEST(MayaCorpus, RendersAtItsOwnSizeAndWritesItsFramebufferFile) {
         // Its folder did not exist: it is created under --outdir.
         const fs::path png = out / "images/cube.0001.png";
         ASSERT_TRUE(fs::exists(png)) << r.err;
-        const fb::TypedImage im = read_image(png);
+        const fb::TypedImage im = test::read_image(png);
         EXPECT_EQ(im.type, fb::DataTypeId::kRgba16);
         EXPECT_EQ(im.width, *resolution ? 160 : 800);
         EXPECT_EQ(im.height, *resolution ? 67 : 333);
@@ -148,9 +132,9 @@ TEST(MayaCorpus, TheCubeLiesWhereTheCameraProjectsIt) {
                 "incremental camera \"perspShape\" output \"-tag\" \"tt\" \"label.tt\" "
                 "end camera\n");
     test::write_text(dir / "cube.mi", text);
-    const auto r = render(dir / "cube.mi", dir.path(), "--resolution 200 83 --samples 0 0");
+    const auto r = test::render(dir / "cube.mi", dir.path(), "--resolution 200 83 --samples 0 0");
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const fb::TypedImage labels = read_image(dir / "label.tt");
+    const fb::TypedImage labels = test::read_image(dir / "label.tt");
     ASSERT_EQ(labels.width, 200);
     ASSERT_EQ(labels.height, 83);
     const std::vector<glm::dvec2> h = hull(projected_corners(200, 83));

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "output/formats/format.h"
-#include "tests/support/test_support.h"
+#include "tests/e2e/e2e_support.h"
 
 namespace fbtrace {
 namespace {
@@ -31,23 +31,8 @@ std::string fbtrace_cmd(const std::string& args, const std::string& env = "") {
     return cmd;
 }
 
-test::RunResult render(const fs::path& scene, const fs::path& out, const std::string& extra = "",
-                       const std::string& env = "") {
-    return test::run(fbtrace_cmd(test::shell_quote(scene.string()) + " --quiet --outdir " +
-                                     test::shell_quote(out.string()) + " " + extra,
-                                 env));
-}
-
-// Reads a file with fbtrace's own reader for its format.
-fb::TypedImage read_image(const fs::path& p) {
-    const auto bytes = test::read_bytes(p);
-    const output::FormatDesc* f = output::detect_format(bytes, p.string());
-    EXPECT_NE(f, nullptr) << p;
-    std::string error;
-    auto im = f && f->read ? f->read(bytes, p.string(), error) : std::nullopt;
-    EXPECT_TRUE(im) << p << ": " << error;
-    return im ? *im : fb::TypedImage{};
-}
+using test::read_image;
+using test::render;
 
 // No temporary file may be left in `dir`.
 void expect_no_temporaries(const fs::path& dir) {
@@ -55,25 +40,7 @@ void expect_no_temporaries(const fs::path& dir) {
         EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 }
 
-// A plane at depth 5 covering the view (label 7) with a 16×12 camera; `outputs` and `extra`
-// (links, options lines) make the test.
-std::string plane_scene(const std::string& outputs, const std::string& links = "",
-                        const std::string& options = "") {
-    return links + "options \"opt\"\n  samples 0 0\n  frame buffer 1 \"-rgba_fp\"\n" + options +
-           "end options\n"
-           "light \"l\" \"mib_light_infinite\" ( \"color\" 1 1 1 ) direction 0 0 -1 end light\n"
-           "instance \"l_i\" \"l\" end instance\n"
-           "material \"m\" \"mib_illum_lambert\" ( \"diffuse\" 0.5 0.6 0.7 ) end material\n"
-           "camera \"cam\"\n" +
-           outputs +
-           "  focal 1 aperture 1 aspect 1.3333333 resolution 16 12\nend camera\n"
-           "instance \"cam_i\" \"cam\" end instance\n"
-           "object \"plane\" tag 7 group -20 -20 -5  20 -20 -5  20 20 -5  -20 20 -5 "
-           "v 0 v 1 v 2 v 3 c 0 1 2 3 end group end object\n"
-           "instance \"plane_i\" \"plane\" material \"m\" end instance\n"
-           "instgroup \"root\" \"cam_i\" \"l_i\" \"plane_i\" end instgroup\n"
-           "render \"root\" \"cam_i\" \"opt\"\n";
-}
+using test::plane_scene;
 
 const char* kTint =
     "  output \"rgba_fp\" \"ct\" \"plain.ct\"\n"
@@ -463,11 +430,10 @@ TEST(OutputShaders, WhatAShaderWritesIsHeldAtTheBuffersPrecision) {
         test::TempDir dir;
         const std::string wants_fp = fp ? "  output \"rgba_fp\" \"null\" \"none\"\n" : "";
         test::write_text(dir / "s.mi",
-                         bright_scene(wants_fp +
-                                      "  output \"exposure_gamma\" ( \"exposure\" -1 )\n"
-                                      "  output \"exposure_gamma\" ( \"exposure\" -1 )\n"
-                                      "  output \"exposure_gamma\" ( \"exposure\" 1 )\n"
-                                      "  output \"rgba\" \"ct\" \"rgba.ct\"\n"));
+                         bright_scene(wants_fp + "  output \"exposure_gamma\" ( \"exposure\" -1 )\n"
+                                                 "  output \"exposure_gamma\" ( \"exposure\" -1 )\n"
+                                                 "  output \"exposure_gamma\" ( \"exposure\" 1 )\n"
+                                                 "  output \"rgba\" \"ct\" \"rgba.ct\"\n"));
         const auto r = render(dir / "s.mi", dir.path());
         ASSERT_EQ(r.exit_code, 0) << r.err;
         // 8-bit: 2 -> 1 (held) -> 0.5 -> 0.25 (64/255 held) -> 128/255; float: 2 -> 1 -> 0.5 -> 1.

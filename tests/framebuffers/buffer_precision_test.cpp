@@ -40,10 +40,10 @@ TEST(BufferPrecision, TheHeldTypeFollowsThePlanAndTheDeclaration) {
 TEST(BufferPrecision, EightBitsClampAndQuantizeOnce) {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     Plane p = plane(BufferId::kRgba, 4, Precision::k8,
-                    {2.0f, 0.5f, -1.0f, 1.0f,  0.3f, 0.2f, 0.1f, 0.25f,  nan, 0.0f, 0.0f, 0.0f});
+                    {2.0f, 0.5f, -1.0f, 1.0f, 0.3f, 0.2f, 0.1f, 0.25f, nan, 0.0f, 0.0f, 0.0f});
     const UserBufferDecls user{};
     hold_precision(p, 3, 1, user, ConvertOptions{});
-    EXPECT_EQ(p.f[0], 1.0f);            // clamped
+    EXPECT_EQ(p.f[0], 1.0f);             // clamped
     EXPECT_EQ(p.f[1], 128.0f / 255.0f);  // 127.5 rounds up
     EXPECT_EQ(p.f[2], 0.0f);
     // colorclip rgb: alpha is raised to max(R, G, B) = 0.3
