@@ -313,6 +313,157 @@ TEST(ParseCamera, EveryOutputStatementForm) {
     EXPECT_TRUE(o[0].framebuffer.empty());
 }
 
+TEST(ParseCamera, OutputOptionsInAnyOrderBeforeTheFileName) {
+    Diagnostics diags;
+    const SceneDesc scene = ok(R"(camera "c"
+        output colorprofile "lin" "+rgba" "ct" "a.ct"
+        output "rgba" dpi 300 "tif" even quality 80 "b.tif"
+        output "z" odd dod "zt" "c.zt"
+        output "rgba" "exr" compress "piz" colorprofile "srgb" "d.exr"
+        output "+rgba" "ct" sharpness 3 "e.ct"
+        output colorprofile "lin" "+rgba" = "named"
+        resolution 10 10
+    end camera
+    shader "named" "depth_fade" ( )
+    )",
+                               diags);
+    const render::Camera& c = only(scene.cameras);
+    using K = output::StatementKind;
+    ASSERT_EQ(c.outputs.size(), 6u);
+    const auto& o = c.outputs;
+    for (const auto& st : o)
+        EXPECT_NE(st.kind, K::kClear);  // colorprofile after `output` clears nothing
+    EXPECT_EQ(o[0].colorprofile, "lin");
+    EXPECT_EQ(o[0].type_text, "+rgba");
+    EXPECT_EQ(o[0].format, "ct");
+    EXPECT_EQ(o[0].file, "a.ct");
+    EXPECT_EQ(o[1].dpi, 300.0);
+    EXPECT_EQ(o[1].field, output::Field::kEven);
+    EXPECT_EQ(o[1].quality, 80);
+    EXPECT_EQ(o[1].format, "tif");
+    EXPECT_EQ(o[1].file, "b.tif");
+    EXPECT_EQ(o[2].field, output::Field::kOdd);
+    EXPECT_TRUE(o[2].dod);
+    EXPECT_EQ(o[2].file, "c.zt");
+    EXPECT_EQ(o[3].compress, "piz");
+    EXPECT_EQ(o[3].colorprofile, "srgb");
+    EXPECT_EQ(o[4].file, "e.ct");
+    EXPECT_EQ(o[5].kind, K::kShader);
+    EXPECT_TRUE(o[5].named_shader);
+    EXPECT_EQ(o[5].type_text, "+rgba");
+    const std::string all = diags.format();
+    EXPECT_NE(all.find("t.mi:2:16: warning: colorprofile \"lin\" is not applied"),
+              std::string::npos)
+        << all;
+    EXPECT_NE(all.find("t.mi:6:29: warning: \"sharpness\" in output statements is not supported"),
+              std::string::npos)
+        << all;
+}
+
+TEST(ParseCamera, UnknownCameraKeywordsKeepEveryStatement) {
+    const render::Camera c = only(ok(R"(camera "c"
+        output "+rgba" "ct" "a.ct"
+        colorprofile "lin"
+        stereo 0.1 offaxis
+        output "z" "zt" "z.zt"
+    end camera)")
+                                      .cameras);
+    ASSERT_EQ(c.outputs.size(), 2u);
+    EXPECT_EQ(c.outputs[0].file, "a.ct");
+    EXPECT_EQ(c.outputs[1].file, "z.zt");
+}
+
+TEST(ParseCamera, DefineAndUseShaderDefinesTheNamedShader) {
+    const SceneDesc scene = ok(R"(camera "c"
+        output "+rgba" = shader "fade" "depth_fade" ( "tnear" 4, "tfar" 6 )
+        output = incremental shader "fade" "depth_fade" ( "tnear" 5 )
+    end camera)");
+    const render::Camera& c = only(scene.cameras);
+    ASSERT_EQ(c.outputs.size(), 2u);
+    EXPECT_TRUE(c.outputs[0].named_shader);
+    EXPECT_EQ(c.outputs[0].shader, "fade");
+    EXPECT_EQ(c.outputs[0].type_text, "+rgba");
+    EXPECT_EQ(c.outputs[1].shader, "fade");
+    const render::NamedShader& fade = only(scene.shaders);
+    EXPECT_EQ(fade.declaration, "depth_fade");
+    ASSERT_EQ(fade.params.size(), 1u);  // the incremental definition's
+    EXPECT_EQ(fade.params[0].values[0].number, 5.0);
+}
+
+TEST(ParseCamera, MalformedOutputOptionsAreLocatedErrors) {
+    Diagnostics diags;
+    EXPECT_FALSE(
+        test_util::parse("camera \"c\"\n  output \"rgba\" dpi -2 \"tif\" \"x.tif\"\n"
+                         "  output colorprofile \"lin\"\nend camera",
+                         diags));
+    EXPECT_EQ(errors(diags),
+              (std::vector<std::string>{
+                  "t.mi:2:17: error: dpi must be positive, found -2",
+                  "t.mi:4:1: error: expected a format and a file name, or a shader after "
+                  "\"output\", found \"end\""}));
+}
+
+TEST(ParseCamera, FramebufferBlocksReadEveryAttributeAndEditByName) {
+    const render::Camera c = only(ok(R"(camera "c"
+        framebuffer "main"
+            datatype "-rgba_16" filename "main.exr" filetype "exr" compression "zip"
+            quality 90 colorprofile "lin" dod on dpi 72 field "odd" premultiplied off
+            primary on tiled on useopacity on
+        framebuffer "aux" datatype "z"
+        framebuffer "main" filename "renamed.exr" filtering on
+    end camera)")
+                                      .cameras);
+    ASSERT_EQ(c.framebuffers.size(), 2u);
+    const render::FramebufferDecl& m = c.framebuffers[0];
+    EXPECT_EQ(m.name, "main");
+    EXPECT_EQ(m.datatype, "-rgba_16");
+    EXPECT_EQ(m.filename, "renamed.exr");  // the later block edits it
+    EXPECT_EQ(m.filtering, true);
+    EXPECT_EQ(m.filetype, "exr");
+    EXPECT_EQ(m.compression, "zip");
+    EXPECT_EQ(m.quality, 90);
+    EXPECT_EQ(m.colorprofile, "lin");
+    EXPECT_TRUE(m.dod);
+    EXPECT_EQ(m.dpi, 72.0);
+    EXPECT_EQ(m.field, output::Field::kOdd);
+    EXPECT_EQ(m.premultiplied, false);
+    EXPECT_TRUE(m.primary);
+    EXPECT_TRUE(m.tiled);
+    EXPECT_TRUE(m.useopacity);
+    EXPECT_FALSE(m.user);
+    EXPECT_EQ(c.framebuffers[1].datatype, "z");
+    EXPECT_FALSE(c.framebuffers[1].filtering.has_value());
+}
+
+TEST(ParseCamera, FramebufferBlocksBecomeFileStatementsAndUserBuffers) {
+    const SceneDesc scene = ok(R"(camera "c"
+        framebuffer "glow" datatype "rgba_h" user on
+        framebuffer "beauty" datatype "rgba" filename "all.exr" filetype "exr"
+        framebuffer "depth" datatype "z" filtering on filename "all.exr" filetype "exr"
+        framebuffer "plain" filename "plain.rla"
+        framebuffer "unused" datatype "n" user on
+        output "exposure_gamma" ( "exposure" 1, "frameBuffer" "glow" )
+    end camera)");
+    const render::Camera& c = only(scene.cameras);
+    fb::UserBufferDecls user{};
+    user[0].declared = true;  // the options' own fb0: the block takes fb1
+    Diagnostics diags;
+    const auto o = render::camera_statements(scene, c, user, diags);
+    EXPECT_EQ(diags.error_count(), 0) << diags.format();
+    ASSERT_EQ(o.size(), 3u);
+    EXPECT_EQ(o[0].type_text, "fb1");
+    EXPECT_TRUE(o[0].params[1].names_framebuffer);
+    EXPECT_FALSE(o[0].params[0].names_framebuffer);
+    EXPECT_TRUE(user[1].declared);
+    EXPECT_EQ(user[1].type, fb::DataTypeId::kRgbaH);
+    EXPECT_FALSE(user[2].declared);  // "unused": nothing writes or reads it
+    EXPECT_EQ(o[1].file, "all.exr");
+    EXPECT_EQ(o[1].type_text, "rgba,+z");
+    EXPECT_EQ(o[1].framebuffer, "beauty, depth");
+    EXPECT_EQ(o[2].format, "rla");  // mental ray's default filetype
+    EXPECT_EQ(o[2].type_text, "rgba");
+}
+
 TEST(ParseCamera, NamedOutputShaderMustExist) {
     Diagnostics diags;
     EXPECT_FALSE(test_util::parse("camera \"c\"\n  output = \"nothing\"\nend camera", diags));
