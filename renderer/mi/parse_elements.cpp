@@ -138,7 +138,8 @@ void Parser::parse_light(bool incremental) {
 // False (reported) if `= "name"` names no shader statement.
 bool Parser::shader_defined(const ShaderCall& call, const std::string& owner) {
     if (call.reference.empty() || !call.declaration.empty()) return true;
-    diags_.error(call.loc, owner + ": shader \"" + call.reference + "\" is not defined");
+    diags_.error(call.loc, owner + ": shader \"" + call.reference + "\" is not defined" +
+                               looked_up(call.reference, scope()));
     return false;
 }
 

@@ -514,9 +514,10 @@ void Parser::append_mesh(render::Object& o, render::Mesh piece, const SourceLoc&
 
 std::int32_t Parser::material_ref(const std::string& material, const SourceLoc& at, bool required) {
     for (std::size_t k = 0; k < material_refs_.size(); ++k)
-        if (material_refs_[k].name == material && material_refs_[k].required == required)
+        if (material_refs_[k].name == material && material_refs_[k].required == required &&
+            material_refs_[k].scope == scope())
             return render::Mesh::kNamedMaterialBase - static_cast<std::int32_t>(k);
-    material_refs_.push_back({material, at, required});
+    material_refs_.push_back({material, at, required, scope()});
     return render::Mesh::kNamedMaterialBase - static_cast<std::int32_t>(material_refs_.size() - 1);
 }
 

@@ -29,14 +29,14 @@ bool contains(const std::array<std::string_view, N>& list, std::string_view word
 }
 
 // Keywords that only start top-level statements: a block that meets one lost its `end`.
-constexpr std::array<std::string_view, 12> kStatementStarts = {
-    "options",   "camera", "light",  "material", "object",  "instance",
-    "instgroup", "shader", "render", "link",     "declare", "incremental"};
+constexpr std::array<std::string_view, 13> kStatementStarts = {
+    "options", "camera", "light", "material", "object",      "instance", "instgroup",
+    "shader",  "render", "link",  "declare",  "incremental", "namespace"};
 
 // Top-level statements that are read past: they carry nothing fbtrace models.
-constexpr std::array<std::string_view, 15> kSkippedStatements = {
-    "data",   "lightprofile", "gui",   "delete", "registry",  "userdata", "echo",      "system",
-    "memory", "set",          "touch", "debug",  "namespace", "assembly", "phenomenon"};
+constexpr std::array<std::string_view, 14> kSkippedStatements = {
+    "data",   "lightprofile", "gui", "delete", "registry", "userdata", "echo",
+    "system", "memory",       "set", "touch",  "debug",    "assembly", "phenomenon"};
 
 // The words that may begin a texture statement: [local] [filter [s]] [writable] color texture.
 constexpr std::array<std::string_view, 7> kTextureWords = {"local",  "filter", "writable", "color",
@@ -92,6 +92,8 @@ std::optional<render::SceneDesc> Parser::parse(std::string text, std::string nam
     lexer_.start(std::move(text), std::move(name), std::move(dir), std::move(canonical));
     while (!at(TokenKind::kEnd))
         statement();
+    report_open_namespaces();
+    resolve_names();
     resolve_material_refs();
     validate();
     if (diags_.error_count() > errors_before) return std::nullopt;
@@ -292,6 +294,8 @@ void Parser::skip_statement(std::string_view keyword) {
                 take();
                 return;
             }
+            // A skipped statement never swallows the end of the namespace around it.
+            if (t.text == "end" && at_ident("namespace", 1)) return;
             if (is_statement_keyword(t.text)) return;
         }
         take();
@@ -317,6 +321,10 @@ bool Parser::block_done(std::string_view kind, const std::string& name, const So
         return true;
     }
     if (t.kind != TokenKind::kIdent) return false;
+    if (t.text == "end" && at_ident("namespace", 1)) {  // left for the namespace to close
+        diags_.error(loc(t), missing());
+        return true;
+    }
     if (t.text == "end") {
         const Token end = take();
         if (at_ident(kind)) {
@@ -471,7 +479,9 @@ std::optional<ShaderCall> Parser::shader_call(std::string_view after) {
     std::optional<std::string> ref = string(after);
     if (!ref) return std::nullopt;
     call.reference = *ref;
-    if (const SceneDesc::Ref* r = scene_.find(*ref, SceneDesc::Kind::kShader)) {
+    // Shaders are defined before use, so the name resolves here, in the current namespace.
+    if (const SceneDesc::Ref* r = scene_.find(resolve(*ref, scope(), {SceneDesc::Kind::kShader}),
+                                              SceneDesc::Kind::kShader)) {
         call.declaration = scene_.shaders[r->index].declaration;
         call.params = scene_.shaders[r->index].params;
     }
@@ -516,6 +526,8 @@ void Parser::statement() {
     if (kw == "shader") return parse_shader(incremental);
     if (kw == "link" && !incremental) return parse_link();
     if (kw == "render" && !incremental) return parse_render();
+    if (kw == "namespace" && !incremental) return parse_namespace();
+    if (kw == "end" && at_ident("namespace", 1)) return end_namespace(take());
 
     const Token first = take();
     if (kw == "declare") {
@@ -592,6 +604,7 @@ void Parser::parse_render() {
         *args[i] = std::move(*n);
     }
     scene_.renders.push_back(std::move(r));
+    render_scopes_.push_back(scope());
 }
 
 void Parser::parse_instgroup(bool incremental) {

@@ -1,6 +1,7 @@
 // The .mi parser's state and helpers, shared by the files that parse each kind of statement.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <initializer_list>
@@ -15,6 +16,10 @@
 #include "renderer/scene_desc.h"
 
 namespace fbtrace::mi::detail {
+
+/// How many element kinds SceneDesc::Kind has.
+inline constexpr std::size_t kKindCount =
+    static_cast<std::size_t>(render::SceneDesc::Kind::kShader) + 1;
 
 /// A shader as a light or material gives it: `"decl" ( params )` or `= "named_shader"`.
 struct ShaderCall {
@@ -79,8 +84,8 @@ class Parser {
     // Top level (parser.cpp).
     void statement();
     template <class T>
-    std::size_t define(std::vector<T>& list, render::SceneDesc::Kind kind, const std::string& name,
-                       const SourceLoc& at, bool incremental);
+    std::size_t define(std::vector<T>& list, render::SceneDesc::Kind kind,
+                       const std::string& written, const SourceLoc& at, bool incremental);
     struct Opened {
         std::size_t index;
         std::string name;
@@ -90,6 +95,9 @@ class Parser {
     std::optional<Opened> open_block(std::vector<T>& list, render::SceneDesc::Kind kind,
                                      bool incremental);
     void parse_link();
+    void parse_namespace();
+    void end_namespace(const Token& end);
+    void report_open_namespaces();
     void parse_shader(bool incremental);
     void parse_render();
     void parse_instgroup(bool incremental);
@@ -125,11 +133,23 @@ class Parser {
     void append_mesh(render::Object& o, render::Mesh piece, const SourceLoc& at);
     std::int32_t material_ref(const std::string& name, const SourceLoc& at, bool required);
 
+    // Namespaces (namespaces.cpp). A scope is a namespace prefix such as "a::b::" ("" is the
+    // global scope).
+    const std::string& scope() const;
+    std::string qualified(const std::string& written) const;
+    std::vector<std::string> lookup_names(const std::string& written,
+                                          const std::string& scope) const;
+    std::string resolve(const std::string& written, const std::string& scope,
+                        std::initializer_list<render::SceneDesc::Kind> kinds) const;
+    std::string looked_up(const std::string& written, const std::string& scope) const;
+    const std::string& scope_of(render::SceneDesc::Kind kind, std::size_t index) const;
+    void resolve_names();
+
     // After parsing (validate.cpp).
     void resolve_material_refs();
     void validate();
-    void check_instance(const render::Instance& inst);
-    void check_render(const render::RenderStatement& r);
+    void check_instance(const render::Instance& inst, const std::string& scope);
+    void check_render(const render::RenderStatement& r, const std::string& scope);
     void check_cycles();
 
     Diagnostics& diags_;
@@ -140,12 +160,24 @@ class Parser {
     int depth_ = 0;  // bracket nesting of the tokens taken so far
     render::SceneDesc scene_;
 
+    // The open namespaces, outermost first: each one's prefix ("a::b::") and where it opened.
+    struct OpenNamespace {
+        std::string prefix;
+        SourceLoc loc;
+    };
+    std::vector<OpenNamespace> namespaces_;
+    // Per element kind and index, the scope its last definition was read in: the references
+    // it holds resolve from there.
+    std::array<std::vector<std::string>, kKindCount> element_scopes_;
+    std::vector<std::string> render_scopes_;  // per render statement
+
     // Material names used by polygons and OBJ faces, by provisional number (validate.cpp maps
     // them to the scene's materials).
     struct MaterialRef {
         std::string name;
         SourceLoc loc;
         bool required;  // polygons: an error if undefined; OBJ groups: the instance's material
+        std::string scope;
     };
     std::vector<MaterialRef> material_refs_;
 };
@@ -159,13 +191,15 @@ bool starts_statement(std::string_view word);
 /// A number as messages print it: the shortest text that reads back the same.
 std::string format_number(double v);
 
-/// Finds or creates the element `name` of `kind` in `list` and returns its index. A plain
-/// redefinition replaces the old element (with a warning, as mental ray does); an incremental
-/// one keeps it for the statement to modify.
+/// Finds or creates the element `written` (qualified with the open namespaces) of `kind` in
+/// `list` and returns its index. A plain redefinition replaces the old element (with a
+/// warning, as mental ray does); an incremental one keeps it for the statement to modify.
 template <class T>
 std::size_t Parser::define(std::vector<T>& list, render::SceneDesc::Kind kind,
-                           const std::string& name, const SourceLoc& at, bool incremental) {
+                           const std::string& written, const SourceLoc& at, bool incremental) {
+    const std::string name = qualified(written);
     const std::string what = std::string(kind_name(kind)) + " \"" + name + "\"";
+    std::vector<std::string>& scopes = element_scopes_[static_cast<std::size_t>(kind)];
     if (const render::SceneDesc::Ref* r = scene_.find(name, kind)) {
         T& old = list[r->index];
         if (!incremental) {
@@ -175,6 +209,7 @@ std::size_t Parser::define(std::vector<T>& list, render::SceneDesc::Kind kind,
         }
         old.name = name;
         old.loc = at;
+        scopes[r->index] = scope();
         return r->index;
     }
     if (incremental)
@@ -183,6 +218,8 @@ std::size_t Parser::define(std::vector<T>& list, render::SceneDesc::Kind kind,
     list.back().name = name;
     list.back().loc = at;
     scene_.names.emplace(name, render::SceneDesc::Ref{kind, list.size() - 1});
+    scopes.resize(list.size());
+    scopes.back() = scope();
     return list.size() - 1;
 }
 
@@ -199,7 +236,7 @@ std::optional<Parser::Opened> Parser::open_block(std::vector<T>& list, render::S
         return std::nullopt;
     }
     const std::size_t i = define(list, kind, *block_name, loc(kw), incremental);
-    return Opened{i, std::move(*block_name), loc(kw)};
+    return Opened{i, list[i].name, loc(kw)};
 }
 
 }  // namespace fbtrace::mi::detail
