@@ -186,6 +186,44 @@ TEST(Render, NestedInstgroupsPlaceObjectsByComposedTransforms) {
     EXPECT_EQ(label_at(set, BufferId::kTag, Interp::kLast, cx, cy - 4), 0u);
 }
 
+TEST(Render, NamespacedSceneRendersWhatItsNamesResolveTo) {
+    // A global "sq" (tag 1, red) and "n::sq" (tag 2, green). Inside "n", "left" instances
+    // "sq" (the inner one) with "m" (inner, green) and "right" the global "::sq" with "::m";
+    // the camera, the instances and the instgroup are in "n", and the render statement
+    // outside names them in full. A global "root" holds nothing, so rendering it would fail.
+    const std::string red = "( \"ambient\" 1 0 0, \"ambience\" 1 1 1, \"diffuse\" 0 0 0 )";
+    const std::string green = "( \"ambient\" 0 1 0, \"ambience\" 1 1 1, \"diffuse\" 0 0 0 )";
+    const std::string scene =
+        std::string(kOptions) + square("sq", -2, 0.3, "tag 1") +
+        "material \"m\" \"mib_illum_lambert\" " + red +
+        " end material\n"
+        "instgroup \"root\" end instgroup\n"
+        "namespace \"n\"\n" +
+        camera("  output \"+rgba_fp\" \"null\" \"c\"\n  output \"tag\" \"null\" \"t\"\n") +
+        square("sq", -2, 0.3, "tag 2") + "material \"m\" \"mib_illum_lambert\" " + green +
+        " end material\n"
+        "instance \"left\" \"sq\" material \"m\"\n"
+        "  transform 1 0 0 0  0 1 0 0  0 0 1 0  0.5 0 0 1\nend instance\n"
+        "instance \"right\" \"::sq\" material \"::m\"\n"
+        "  transform 1 0 0 0  0 1 0 0  0 0 1 0  -0.5 0 0 1\nend instance\n"
+        "instgroup \"root\" \"cam_i\" \"left\" \"right\" end instgroup\n"
+        "end namespace\n"
+        "render \"n::root\" \"n::cam_i\" \"opt\"\n";
+    Rendered r = render_text(scene);
+    ASSERT_EQ(r.code, ExitCode::kOk) << r.diags.format();
+    EXPECT_EQ(r.report.frames.at(0).camera_instance, "n::cam_i");
+    const auto& set = r.buffers();
+    // x = ∓0.5 at depth 2 is film ∓0.25, raster 8 and 24; half-size 0.3 is 4.8 pixels.
+    EXPECT_EQ(label_at(set, BufferId::kTag, Interp::kLast, 8, 16), 2u);
+    EXPECT_EQ(at(set, BufferId::kRgba, Interp::kInterpolate, 8, 16, 0), 0.0f);
+    EXPECT_EQ(at(set, BufferId::kRgba, Interp::kInterpolate, 8, 16, 1), 1.0f);
+    EXPECT_EQ(label_at(set, BufferId::kTag, Interp::kLast, 24, 16), 1u);
+    EXPECT_EQ(at(set, BufferId::kRgba, Interp::kInterpolate, 24, 16, 0), 1.0f);
+    EXPECT_EQ(at(set, BufferId::kRgba, Interp::kInterpolate, 24, 16, 1), 0.0f);
+    for (int x : {2, 14, 16, 18, 30})
+        EXPECT_EQ(label_at(set, BufferId::kTag, Interp::kLast, x, 16), 0u) << x;
+}
+
 // A half-plane edge (left half covered) for sampling tests.
 std::string edge_scene(const std::string& samples, int w, int h) {
     return "options \"opt\"\n  samples " + samples + "\n  contrast 0.1 0.1 0.1 0.1\nend options\n" +
