@@ -26,6 +26,30 @@ CameraModel::CameraModel(const WorldCamera& camera, int width, int height)
     axis_x_ = glm::vec3(m[0]);
     axis_y_ = glm::vec3(m[1]);
     axis_z_ = glm::vec3(m[2]);
+    moving_ = camera.moving;
+    const glm::dmat4& e = camera.world_from_camera_at_end;
+    end_eye_ = glm::vec3(e[3]);
+    end_axis_x_ = glm::vec3(e[0]);
+    end_axis_y_ = glm::vec3(e[1]);
+    end_axis_z_ = glm::vec3(e[2]);
+    start_from_end_ = glm::mat4(m * glm::inverse(e));
+}
+
+void CameraModel::moving_ray(float fx, float fy, float time, glm::vec3& origin,
+                             glm::vec3& direction) const {
+    // The columns of world_from_camera(t) = (1 − t)·M0 + t·M1.
+    const float s = 1.0f - time;
+    const glm::vec3 eye = s * eye_ + time * end_eye_;
+    const glm::vec3 ax = s * axis_x_ + time * end_axis_x_;
+    const glm::vec3 ay = s * axis_y_ + time * end_axis_y_;
+    const glm::vec3 az = s * axis_z_ + time * end_axis_z_;
+    if (orthographic_) {
+        origin = eye + fx * ax + fy * ay;
+        direction = -az;
+    } else {
+        origin = eye;
+        direction = fx * ax + fy * ay - az;
+    }
 }
 
 }  // namespace fbtrace::render

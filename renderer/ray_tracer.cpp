@@ -231,7 +231,7 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
         const SampleRequest& r = req[i < n ? i : n - 1];
         valid[i] = i < n ? -1 : 0;
         glm::vec3 o, d;
-        camera.ray(r.x, r.y, o, d);
+        camera.ray(r.x, r.y, r.time, o, d);
         rh.ray.org_x[i] = o.x;
         rh.ray.org_y[i] = o.y;
         rh.ray.org_z[i] = o.z;
@@ -320,14 +320,17 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
         if (ch.m) {
             glm::vec3 mv(0.0f);
             const InstanceData* inst = inst_of[i];
-            if (inst && (inst->moving || inst->vertex_motion)) {
+            if (inst && (inst->moving || inst->vertex_motion || camera.moving())) {
                 const Mesh& mesh = *inst->mesh;
                 const glm::uvec3 tri = mesh.triangles[rh.hit.primID[i]];
                 const float u = rh.hit.u[i], v = rh.hit.v[i];
                 const glm::vec3 p0 = bary(mesh.positions, tri, u, v);
                 const glm::vec3 p1 = inst->vertex_motion ? p0 + bary(mesh.motion, tri, u, v) : p0;
-                mv = glm::vec3(inst->world_from_object[1] * glm::vec4(p1, 1.0f)) -
-                     glm::vec3(inst->world_from_object[0] * glm::vec4(p0, 1.0f));
+                // With a moving camera, m is the motion relative to the camera, in the world
+                // space of the camera at time 0 (docs/semantics.md).
+                glm::vec3 end = glm::vec3(inst->world_from_object[1] * glm::vec4(p1, 1.0f));
+                if (camera.moving()) end = camera.relative_to_start(end);
+                mv = end - glm::vec3(inst->world_from_object[0] * glm::vec4(p0, 1.0f));
             }
             float* out = block.m(slot);
             out[0] = mv.x, out[1] = mv.y, out[2] = mv.z;
@@ -595,8 +598,8 @@ double RayTracer::raw_primary_rays_per_second(const CameraModel& camera, int spp
                             const int x = bx * 4 + i % 4, y = by * 4 + i / 4;
                             valid[i] = x < w && y < h ? -1 : 0;
                             glm::vec3 o, d;
-                            camera.ray(static_cast<float>(x) + ox, static_cast<float>(y) + oy, o,
-                                       d);
+                            camera.ray(static_cast<float>(x) + ox, static_cast<float>(y) + oy, 0.0f,
+                                       o, d);
                             rh.ray.org_x[i] = o.x, rh.ray.org_y[i] = o.y, rh.ray.org_z[i] = o.z;
                             rh.ray.dir_x[i] = d.x, rh.ray.dir_y[i] = d.y, rh.ray.dir_z[i] = d.z;
                             rh.ray.tnear[i] = camera.clip_near();

@@ -66,7 +66,8 @@ class Flattener {
         } else if (const auto* l = scene_.find(inst.element, Kind::kLight)) {
             add_light(inst, scene_.lights[l->index], in);
         } else if (const auto* c = scene_.find(inst.element, Kind::kCamera)) {
-            cameras_.push_back({&inst, &scene_.cameras[c->index], in.element_from_world[0]});
+            cameras_.push_back({&inst, &scene_.cameras[c->index], in.element_from_world[0],
+                                in.element_from_world[1]});
         } else if (const auto* g = scene_.find(inst.element, Kind::kInstGroup)) {
             visit_group(scene_.instgroups[g->index], in, depth + 1);
         } else {
@@ -80,6 +81,7 @@ class Flattener {
         const Instance* instance;
         const Camera* camera;
         glm::dmat4 camera_from_world;
+        glm::dmat4 camera_from_world_at_end;
     };
     const std::vector<PlacedCamera>& cameras() const { return cameras_; }
     const std::map<std::string, std::vector<int>, std::less<>>& light_instances() const {
@@ -192,8 +194,16 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
                                                 render.root + "\"");
         return std::nullopt;
     }
+    world.motion = world.options->motion;
     world.camera.desc = placed->camera;
     world.camera.world_from_camera = glm::inverse(placed->camera_from_world);
+    // A camera moves as objects do: only with motion on, between the composed matrices at the
+    // two ends of the interval.
+    world.camera.moving =
+        world.motion && placed->camera_from_world != placed->camera_from_world_at_end;
+    world.camera.world_from_camera_at_end = world.camera.moving
+                                                ? glm::inverse(placed->camera_from_world_at_end)
+                                                : world.camera.world_from_camera;
     world.camera.width = placed->camera->width;
     world.camera.height = placed->camera->height;
 
@@ -221,7 +231,6 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
                 w.fb[b][c] = m.fb[b][c];
     }
 
-    world.motion = world.options->motion;
     if (diags.error_count() > errors_before) return std::nullopt;
     return world;
 }

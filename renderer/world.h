@@ -54,7 +54,10 @@ struct WorldInstance {
 
 /// The camera placed in the world.
 struct WorldCamera {
-    glm::dmat4 world_from_camera{1.0};
+    glm::dmat4 world_from_camera{1.0};  // at time 0: what output shaders see
+    /// At the end of the motion interval; equal to world_from_camera unless `moving`.
+    glm::dmat4 world_from_camera_at_end{1.0};
+    bool moving = false;  // motion on and the camera instance's motion transform moves it
     const Camera* desc = nullptr;
     int width = 0;
     int height = 0;
