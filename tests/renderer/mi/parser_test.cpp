@@ -390,6 +390,22 @@ TEST(ParseCamera, DefineAndUseShaderDefinesTheNamedShader) {
     EXPECT_EQ(fade.params[0].values[0].number, 5.0);
 }
 
+TEST(ParseCamera, DefineAndUseShaderInsideANamespaceIsQualified) {
+    const SceneDesc scene = ok(R"(shader "fade" "glow" ( )
+    namespace "shot"
+        camera "c"
+            output "+rgba" = shader "fade" "depth_fade" ( "tnear" 4 )
+            output = "fade"
+        end camera
+    end namespace)");
+    const render::Camera& c = only(scene.cameras);
+    ASSERT_EQ(c.outputs.size(), 2u);
+    // Both statements name the shader the namespace defines, not the global one.
+    EXPECT_EQ(c.outputs[0].shader, "shot::fade");
+    EXPECT_EQ(c.outputs[1].shader, "shot::fade");
+    ASSERT_EQ(scene.shaders.size(), 2u);
+}
+
 TEST(ParseCamera, MalformedOutputOptionsAreLocatedErrors) {
     Diagnostics diags;
     EXPECT_FALSE(
