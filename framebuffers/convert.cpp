@@ -1,11 +1,12 @@
 // Conversions from resolved frame buffers to file data types and back (SPEC.md §2).
 //
-// Integer colour types (rgba, rgb, s and their 16-bit variants) go through, in this order:
+// Integer colour types (rgba, rgb and their 16-bit variants) go through, in this order:
 // sanitize (NaN, Inf) -> colorclip/desaturate on the premultiplied colour -> premultiply off:
-// divide by alpha where alpha > 0, then clip again -> gamma v^(1/g) on colour (s: on its luma)
-// -> dither -> round to nearest. `_fp` and `_h` types only honour `premultiply off`: no clip,
-// no gamma, no dither, NaN and Inf kept. rgbe is an HDR type: premultiply honoured, no clip,
-// gamma or dither. Alpha is never gamma-corrected.
+// divide by alpha where alpha > 0, then clip again -> gamma v^(1/g) on colour -> dither ->
+// round to nearest. s, s_16, s_fp are a, a_16, a_fp (the seed's synonyms) and convert to them.
+// `_fp` and `_h` types only honour `premultiply off`: no clip, no gamma, no dither, NaN and Inf
+// kept. rgbe is an HDR type: premultiply honoured, no clip, gamma or dither. Alpha is never
+// gamma-corrected.
 #include "framebuffers/convert.h"
 
 #include <algorithm>
@@ -198,25 +199,6 @@ void convert_alpha(const Source& src, const ConvertOptions& o, TypedImage& out) 
         }
 }
 
-void convert_intensity(const Source& src, const ConvertOptions& o, TypedImage& out) {
-    const bool integer = is_integer(out.component());
-    const bool scalar = src.components() == 1;
-    const IntegerWriter w{out, o};
-    for (int y = 0; y < src.height; ++y)
-        for (int x = 0; x < src.width; ++x) {
-            Rgba c = src.rgba(x, y);
-            if (integer)
-                c = clipped(c, o);
-            else if (!o.premultiply)
-                c = unpremultiplied(c);
-            const float v = scalar ? c.r : luma(c.r, c.g, c.b);
-            if (integer)
-                w.put(x, y, 0, gamma_encoded(std::clamp(v, 0.0f, 1.0f), o.gamma));
-            else
-                out.set_float(x, y, 0, v);
-        }
-}
-
 // z, n, m, coverage: the plane's floats as they are (same layout as the typed image).
 void convert_copy(const Source& src, const ConvertOptions&, TypedImage& out) {
     std::memcpy(out.bytes.data(), src.plane.f.data(), src.plane.f.size() * sizeof(float));
@@ -272,15 +254,13 @@ constexpr std::array<bool, 5> kAny = {false, true, true, true, true};
 constexpr std::array<bool, 5> kOne = {false, true, false, false, false};
 constexpr std::array<bool, 5> kThree = {false, false, false, true, false};
 constexpr std::array<bool, 5> kOneOrFour = {false, true, false, false, true};
-constexpr std::array<bool, 5> kNotTwo = {false, true, false, true, true};
 constexpr std::array<bool, 5> kUv = {false, true, true, false, true};
 
-constexpr std::array<Rule, 13> kRules = {{
+constexpr std::array<Rule, 12> kRules = {{
     {Semantic::kColorAlpha, kAny, false, convert_color},
     {Semantic::kColor, kAny, false, convert_color},
     {Semantic::kRgbe, kAny, false, convert_rgbe},
     {Semantic::kAlpha, kOneOrFour, false, convert_alpha},
-    {Semantic::kIntensity, kNotTwo, false, convert_intensity},
     {Semantic::kDepth, kOne, false, convert_copy},
     {Semantic::kNormal, kThree, false, convert_copy},
     {Semantic::kMotion, kThree, false, convert_copy},
@@ -378,7 +358,7 @@ void rgbe_decode(const std::uint8_t in[4], float rgb[3]) {
 
 std::optional<TypedImage> convert(const Plane& source, int width, int height, DataTypeId type,
                                   const ConvertOptions& options, std::string& error) {
-    const DataTypeDesc& d = data_type(type);
+    const DataTypeDesc& d = data_type(canonical_type(type));
     const Rule& rule = kRules[static_cast<std::size_t>(d.semantic)];
     std::string type_text = "type \"";
     type_text += d.name;
@@ -408,7 +388,7 @@ std::optional<TypedImage> convert(const Plane& source, int width, int height, Da
         return std::nullopt;
     }
     TypedImage out;
-    out.allocate(type, width, height);
+    out.allocate(d.id, width, height);
     rule.convert(Source{source, width, height}, options, out);
     return out;
 }

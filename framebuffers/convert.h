@@ -23,16 +23,17 @@ struct ConvertOptions {
 /// Converts plane `source` (width × height pixels) to `type`. The plane is read by its
 /// component count, whatever buffer it came from: 4 = premultiplied RGBA, 3 = RGB or XYZ,
 /// 2 = UV, 1 = a scalar. Colour types read RGB(A) (3: alpha 1; 1: grey, alpha 1); `a` and
-/// `bit` read alpha (4) or the scalar (1); `s` reads Rec.709 luma (3, 4) or the scalar (1);
-/// `vta`/`vts` differentiate alpha/intensity, or take a 2-component plane as the vectors
-/// themselves; z, coverage (1), n, m (3) copy floats; tag needs an integer plane and copies
-/// its labels. Returns nullopt with `error` set if the plane cannot supply the type.
+/// `bit` read alpha (4) or the scalar (1); `s` is `a` (the image is of type `a`: the seed's
+/// synonyms give the same files); `vta`/`vts` differentiate alpha/intensity (Rec.709 luma),
+/// or take a 2-component plane as the vectors themselves; z, coverage (1), n, m (3) copy
+/// floats; tag needs an integer plane and copies its labels. Returns nullopt with `error` set
+/// if the plane cannot supply the type.
 std::optional<TypedImage> convert(const Plane& source, int width, int height, DataTypeId type,
                                   const ConvertOptions& options, std::string& error);
 
 /// The inverse for readers and converters: a typed image as a canonical plane. Colour types
 /// give 4 components (alpha 1 for rgb* and rgbe; rgbe decoded); 8/16-bit values become v/max,
-/// half becomes float; `a`, `s`, `bit` (0/1), z, coverage give 1 component; n, m 3; vta/vts
+/// half becomes float; `a`, `bit` (0/1), z, coverage give 1 component; n, m 3; vta/vts
 /// give 2 components holding the vectors d = 2·v/65535 − 1; tag gives an integer plane. The
 /// plane's buffer is the type's buffer, its mode `+` for the rgba buffer and `-` otherwise.
 std::optional<Plane> to_plane(const TypedImage& image, std::string& error);
@@ -59,7 +60,7 @@ void rgbe_encode(const float rgb[3], std::uint8_t out[4]);
 /// Radiance decoding: (m + 0.5)·2^(E−136); E = 0 is black.
 void rgbe_decode(const std::uint8_t in[4], float rgb[3]);
 
-/// Rec.709 luma (the intensity of `s` types).
+/// Rec.709 luma (the intensity that `vts` differentiates).
 inline float luma(float r, float g, float b) {
     return 0.2126f * r + 0.7152f * g + 0.0722f * b;
 }

@@ -25,9 +25,9 @@ constexpr std::array<DataTypeDesc, kDataTypeCount> kTable = {{
     {DataTypeId::kA, "a", 1, 8, C::kU8, S::kAlpha, B::kRgba, P::k8},
     {DataTypeId::kA16, "a_16", 1, 16, C::kU16, S::kAlpha, B::kRgba, P::k16},
     {DataTypeId::kAFp, "a_fp", 1, 32, C::kFloat, S::kAlpha, B::kRgba, P::kFloat},
-    {DataTypeId::kS, "s", 1, 8, C::kU8, S::kIntensity, B::kRgba, P::k8},
-    {DataTypeId::kS16, "s_16", 1, 16, C::kU16, S::kIntensity, B::kRgba, P::k16},
-    {DataTypeId::kSFp, "s_fp", 1, 32, C::kFloat, S::kIntensity, B::kRgba, P::kFloat},
+    {DataTypeId::kS, "s", 1, 8, C::kU8, S::kAlpha, B::kRgba, P::k8},
+    {DataTypeId::kS16, "s_16", 1, 16, C::kU16, S::kAlpha, B::kRgba, P::k16},
+    {DataTypeId::kSFp, "s_fp", 1, 32, C::kFloat, S::kAlpha, B::kRgba, P::kFloat},
     {DataTypeId::kZ, "z", 1, 32, C::kFloat, S::kDepth, B::kZ, P::kFloat},
     {DataTypeId::kN, "n", 3, 32, C::kFloat, S::kNormal, B::kN, P::kFloat},
     {DataTypeId::kM, "m", 3, 32, C::kFloat, S::kMotion, B::kM, P::kFloat},
@@ -44,6 +44,30 @@ constexpr bool table_in_order() {
     return true;
 }
 static_assert(table_in_order(), "kTable must be in DataTypeId order");
+
+// The seed's table: s, s_16 and s_fp are "synonymous with" a, a_16 and a_fp. A synonym keeps
+// its keyword (statements, --list-types) and writes the files of the type it stands for.
+struct Synonym {
+    DataTypeId name;
+    DataTypeId same_as;
+};
+constexpr std::array<Synonym, 3> kSynonyms = {{
+    {DataTypeId::kS, DataTypeId::kA},
+    {DataTypeId::kS16, DataTypeId::kA16},
+    {DataTypeId::kSFp, DataTypeId::kAFp},
+}};
+
+constexpr bool synonyms_match() {
+    for (const Synonym& s : kSynonyms) {
+        const DataTypeDesc& d = kTable[static_cast<int>(s.name)];
+        const DataTypeDesc& t = kTable[static_cast<int>(s.same_as)];
+        if (t.components != d.components || t.bits != d.bits || t.component != d.component ||
+            t.semantic != d.semantic || t.buffer != d.buffer || t.precision != d.precision)
+            return false;
+    }
+    return true;
+}
+static_assert(synonyms_match(), "a synonym must be a row like the type it stands for");
 
 }  // namespace
 
@@ -68,6 +92,12 @@ std::span<const DataTypeDesc> data_types() {
 
 const DataTypeDesc& data_type(DataTypeId id) {
     return kTable[static_cast<int>(id)];
+}
+
+DataTypeId canonical_type(DataTypeId id) {
+    for (const Synonym& s : kSynonyms)
+        if (s.name == id) return s.same_as;
+    return id;
 }
 
 std::optional<DataTypeId> find_data_type(std::string_view name) {

@@ -81,7 +81,6 @@ enum class Semantic : std::uint8_t {
     kColor,        // R G B
     kRgbe,         // shared-exponent R G B E
     kAlpha,        // A
-    kIntensity,    // luma of R G B
     kDepth,        // positive camera depth, 0 = no hit
     kNormal,       // X Y Z
     kMotion,       // X Y Z
@@ -111,6 +110,9 @@ struct DataTypeDesc {
 std::span<const DataTypeDesc> data_types();
 /// One row.
 const DataTypeDesc& data_type(DataTypeId id);
+/// The type whose values and files `id` gives: a, a_16, a_fp for their synonyms s, s_16, s_fp
+/// (the seed's table), `id` itself for every other type.
+DataTypeId canonical_type(DataTypeId id);
 /// Looks a keyword up ("rgba_16", "z", ...); nullopt if unknown.
 std::optional<DataTypeId> find_data_type(std::string_view name);
 

@@ -19,8 +19,10 @@ std::filesystem::path output_path(const std::filesystem::path& outdir, const std
 namespace {
 
 /// The conversion a format's files need: a format with a fixed alpha rule overrides
-/// `premultiply` (OpenEXR is always associated, PNG always straight).
-fb::ConvertOptions conversion_for(const FormatDesc& f, fb::ConvertOptions o) {
+/// `premultiply` (OpenEXR is always associated, PNG always straight). RGBE has no alpha: its
+/// bytes are the same in every format, as `premultiply` says.
+fb::ConvertOptions conversion_for(const FormatDesc& f, fb::DataTypeId type, fb::ConvertOptions o) {
+    if (type == fb::DataTypeId::kRgbe) return o;
     if (f.alpha == AlphaStore::kAssociated) o.premultiply = true;
     if (f.alpha == AlphaStore::kUnassociated) o.premultiply = false;
     return o;
@@ -55,11 +57,11 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
                 const ExecuteSettings& settings, Diagnostics& diags, ExecuteResult& result) {
     const OutputStatement& st = rs.statement;
     const FormatDesc& format = *rs.format;
-    const fb::ConvertOptions conv = conversion_for(format, settings.convert);
     // A multi-type statement converts every item and hands them to the format together.
     std::vector<fb::TypedImage> images;
     images.reserve(rs.items.size());
     for (const TypeItem& item : rs.items) {
+        const fb::ConvertOptions conv = conversion_for(format, item.type, settings.convert);
         std::optional<fb::TypedImage> image = convert_item(rs, item, buffers, conv, diags);
         if (!image) return false;
         images.push_back(std::move(*image));
@@ -67,7 +69,8 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
     WriteOptions options;
     options.quality = st.quality;
     options.compress = st.compress;
-    options.premultiplied = conv.premultiply;
+    options.premultiplied =
+        conversion_for(format, fb::DataTypeId::kRgba, settings.convert).premultiply;
     ByteSink sink;
     // `null` keeps nothing: its writer runs on a memory sink and no file is created.
     const bool lasting = format.keyword != "null";

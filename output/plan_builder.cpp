@@ -10,9 +10,10 @@ namespace fbtrace::output {
 namespace {
 
 // What needs the renderer to light: the types that read lit colour of the rgba buffer ...
-constexpr std::array<fb::Semantic, 5> kLitSemantics = {
-    fb::Semantic::kColorAlpha, fb::Semantic::kColor, fb::Semantic::kRgbe, fb::Semantic::kIntensity,
-    fb::Semantic::kUvIntensity};
+// (alpha, and s, its synonym, come from coverage alone).
+constexpr std::array<fb::Semantic, 4> kLitSemantics = {fb::Semantic::kColorAlpha,
+                                                       fb::Semantic::kColor, fb::Semantic::kRgbe,
+                                                       fb::Semantic::kUvIntensity};
 // ... and the user-buffer contents that are lighting terms (SCENE.md "fbN content").
 constexpr std::array<fb::UserContent, 3> kLitContents = {
     fb::UserContent::kDiffuse, fb::UserContent::kSpecular, fb::UserContent::kShadow};

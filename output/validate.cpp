@@ -40,11 +40,22 @@ bool check_file_types(const OutputStatement& s, const FormatDesc& f, std::vector
         std::string e = "format " + in_quotes(f.keyword);
         e += " writes one type per file, but " + in_quotes(s.type_text);
         e += " names " + std::to_string(items.size());
+        e += " (formats that hold several: " + multi_type_formats() + ")";
         diags.error(type_loc(s), e);
         ok = false;
     }
+    // Items of `types`, and of each beside type, as a format with beside types counts them.
+    std::size_t main_items = 0;
+    std::vector<fb::DataTypeId> beside;
     for (const TypeItem& item : items) {
-        if (accepts(f, item.type)) continue;
+        if (accepts(f, item.type)) {
+            ++main_items;
+            continue;
+        }
+        if (items.size() > 1 && f.multi_type && holds_beside(f, item.type)) {
+            beside.push_back(fb::canonical_type(item.type));
+            continue;
+        }
         std::string e = in_quotes(f.keyword);
         e += " does not accept type ";
         e += in_quotes(fb::data_type(item.type).name);
@@ -56,7 +67,25 @@ bool check_file_types(const OutputStatement& s, const FormatDesc& f, std::vector
         diags.error(s.loc, e);
         ok = false;
     }
-    return ok;
+    if (!ok || f.beside_types.empty()) return ok;
+    std::sort(beside.begin(), beside.end());
+    if (main_items != 1 || std::adjacent_find(beside.begin(), beside.end()) != beside.end()) {
+        const auto names = [](const std::vector<fb::DataTypeId>& types, const char* last) {
+            std::string n;
+            for (std::size_t i = 0; i < types.size(); ++i) {
+                if (i > 0) n += i + 1 == types.size() ? last : ", ";
+                n += fb::data_type(types[i]).name;
+            }
+            return n;
+        };
+        std::string e = "format " + in_quotes(f.keyword) + " holds exactly one of ";
+        e += names(f.types, " or ") + " and at most one " + names(f.beside_types, " and one ");
+        e += " in a file, but " + in_quotes(s.type_text) + " names " + std::to_string(main_items);
+        e += " of the former and " + std::to_string(beside.size()) + " of the latter";
+        diags.error(type_loc(s), e);
+        return false;
+    }
+    return true;
 }
 
 /// What each item holds: a user buffer's declared content, else the default.

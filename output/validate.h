@@ -26,8 +26,10 @@ struct ResolvedStatement {
 
 /// Checks every statement in order and reports every error, not just the first. File
 /// statements: the format exists; the file name is not empty; the type list parses and has
-/// one item (unless the format is multi_type, whose items must not share a channel name);
-/// each type is accepted by the format; the format can hold a `width` × `height` image;
+/// one item (unless the format is multi_type, whose items must not share a channel name; the
+/// error names the formats that are); each type is accepted by the format (a format with
+/// beside types: exactly one accepted item and at most one of each beside type, as iff's
+/// "rgba,z"); the format can hold a `width` × `height` image;
 /// `quality` (1..100) and `compress` are ones the format knows (warnings where it has no such
 /// setting). Shader statements are kept with their parameters (only their type list is checked
 /// here). A bare `output` drops the statements before it. Returns true if there was no error;

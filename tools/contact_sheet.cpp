@@ -106,10 +106,6 @@ Rgb8 paint_colour(const Pixel& p) {
     return {out[0], out[1], out[2]};
 }
 
-Rgb8 paint_luma(const Pixel& p) {
-    return grey(srgb(fb::sanitize(float(p.value(0)))));
-}
-
 Rgb8 paint_grey(const Pixel& p) {
     return grey(fb::sanitize(float(p.value(0))));
 }
@@ -170,9 +166,8 @@ struct VisualDesc {
     Rgb8 (*paint)(const Pixel&);
     std::string_view legend;
 };
-constexpr std::array<VisualDesc, 10> kVisuals = {{
+constexpr std::array<VisualDesc, 9> kVisuals = {{
     {Visual::kColour, paint_colour, "clamped, sRGB"},
-    {Visual::kLuma, paint_luma, "clamped, sRGB"},
     {Visual::kGrey, paint_grey, "0..1 grey"},
     {Visual::kDepth, paint_depth, "near light, blue no hit"},
     {Visual::kNormal, paint_normal, "xyz*0.5+0.5"},

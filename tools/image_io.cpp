@@ -23,7 +23,6 @@ int kind(Semantic s) {
         case Semantic::kRgbe:
             return 0;
         case Semantic::kAlpha:
-        case Semantic::kIntensity:
             return 1;
         default:
             return 2 + static_cast<int>(s);

@@ -11,12 +11,11 @@ using V = Visual;
 
 // In Semantic order. The value plane is fb::to_plane's: colour always has four channels
 // there (alpha 1 for rgb and rgbe, rgbe decoded), of which `values` names the meaningful ones.
-constexpr std::array<KindDesc, 13> kKinds = {{
+constexpr std::array<KindDesc, 12> kKinds = {{
     {Semantic::kColorAlpha, "colour", "R G B A", "R G B A", V::kColour},
     {Semantic::kColor, "colour", "R G B", "R G B", V::kColour},
     {Semantic::kRgbe, "shared-exponent colour", "R G B E", "R G B", V::kColour},
     {Semantic::kAlpha, "alpha", "A", "A", V::kGrey},
-    {Semantic::kIntensity, "intensity", "Y", "Y", V::kLuma},
     {Semantic::kDepth, "depth", "Z", "Z", V::kDepth},
     {Semantic::kNormal, "normal", "X Y Z", "X Y Z", V::kNormal},
     {Semantic::kMotion, "motion", "X Y Z", "X Y Z", V::kMotion},

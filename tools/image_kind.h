@@ -13,7 +13,6 @@ namespace fbtrace::tools {
 /// How fbsheet draws an image.
 enum class Visual : unsigned char {
     kColour,  // clamped to 0..1, sRGB-encoded, over a checkerboard where alpha < 1
-    kLuma,    // one value of colour (intensity): clamped, sRGB-encoded grey
     kGrey,    // a fraction (alpha, coverage): the value as grey, no curve
     kDepth,   // grey ramp between the nearest and farthest hit, near bright; no hit marked
     kNormal,  // X Y Z * 0.5 + 0.5 as R G B; null vector (no hit) black

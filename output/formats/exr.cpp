@@ -8,7 +8,8 @@
 //
 //   item type        channels                       pixel type   metadata key
 //   rgba*, rgb*      R G B [A]                      see below    fbtrace/RGBA, fbtrace/RGB
-//   a*, s*           A, Y                           see below    fbtrace/A, fbtrace/Y
+//   a* (s*: a*)      A                              see below    fbtrace/A
+//   rgbe             R G B A: the four RGBE bytes   HALF v/255   fbtrace/RGBA
 //   z                Z                              FLOAT        fbtrace/Z
 //   n                N.X N.Y N.Z                    FLOAT        fbtrace/N
 //   m                motion.X motion.Y motion.Z     FLOAT        fbtrace/motion
@@ -19,6 +20,8 @@
 // Pixel types: `_h` and 8-bit types HALF (8-bit values v/255 round-trip exactly), `_fp` and
 // 16-bit types FLOAT (v/65535), labels UINT (exact to 2^32 − 1). Each metadata string reads
 // "type=<type>; buffer=<+|-><buffer>; <convention>" and lets our reader restore the type.
+// Read back, R G B A quantise to the RGBE bytes written (v/255 is exact in HALF); a bare Y
+// (luminance, from other writers) reads as grey colour.
 #include "output/formats/exr.h"
 
 #include <algorithm>
@@ -89,8 +92,8 @@ std::string prefix_of(BufferId buffer, fb::UserContent content) {
     return std::string(fb::buffer_name(buffer));
 }
 
-/// Channel suffixes of a type: colour R G B (A), vectors X Y Z, main alpha A, main intensity
-/// Y; scalars otherwise take the prefix alone ("").
+/// Channel suffixes of a type: colour R G B (A) (rgbe's bytes too), vectors X Y Z, main alpha
+/// A; scalars otherwise take the prefix alone ("").
 std::vector<std::string> suffixes(DataTypeId type, bool main_colour_buffer) {
     const fb::DataTypeDesc& d = fb::data_type(type);
     switch (d.components) {
@@ -100,7 +103,7 @@ std::vector<std::string> suffixes(DataTypeId type, bool main_colour_buffer) {
             if (d.semantic == Semantic::kColor) return {"R", "G", "B"};
             return {"X", "Y", "Z"};
         default:
-            if (main_colour_buffer) return {d.semantic == Semantic::kIntensity ? "Y" : "A"};
+            if (main_colour_buffer) return {"A"};
             return {""};
     }
 }
@@ -164,8 +167,8 @@ std::string_view convention(const Layer& l) {
     if (fb::is_user_buffer(l.buffer)) return kContents[static_cast<std::size_t>(l.content)];
     const Semantic sem = fb::data_type(l.image->type).semantic;
     if (l.buffer == BufferId::kRgba && sem == Semantic::kAlpha) return "alpha 0..1; no hit: 0";
-    if (l.buffer == BufferId::kRgba && sem == Semantic::kIntensity)
-        return "Rec.709 luma of the associated colour; no hit: 0";
+    if (l.buffer == BufferId::kRgba && sem == Semantic::kRgbe)
+        return "Radiance RGBE bytes as R G B A (v/255): mantissas R G B, exponent A; no alpha";
     for (const BufferNaming& b : kBuffers)
         if (b.buffer == l.buffer) return b.convention;
     return {};
@@ -208,7 +211,8 @@ std::optional<DataTypeId> group_type(const std::string& prefix, const std::vecto
     if (at != std::string::npos) {
         const std::string name = meta.substr(at + 5, meta.find(';', at) - at - 5);
         const std::optional<DataTypeId> t = fb::find_data_type(name);
-        if (t && static_cast<std::size_t>(fb::data_type(*t).components) == ch.size()) return t;
+        if (t && static_cast<std::size_t>(fb::data_type(*t).components) == ch.size())
+            return fb::canonical_type(*t);
     }
     const bool half = ch.front().type == OIIO::TypeDesc::HALF;
     std::string s;
@@ -218,7 +222,7 @@ std::optional<DataTypeId> group_type(const std::string& prefix, const std::vecto
     if (s == "RGB") return half ? DataTypeId::kRgbH : DataTypeId::kRgbFp;
     if (s == "XYZ") return prefix == "motion" ? DataTypeId::kM : DataTypeId::kN;
     if (s == "A") return DataTypeId::kAFp;
-    if (s == "Y") return DataTypeId::kSFp;
+    if (s == "Y") return half ? DataTypeId::kRgbH : DataTypeId::kRgbFp;  // grey: Y read thrice
     if (s.empty() && ch.size() == 1) {
         if (ch.front().type == OIIO::TypeDesc::UINT32 || ch.front().type == OIIO::TypeDesc::UINT)
             return DataTypeId::kTag;
@@ -405,7 +409,10 @@ std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_
         layer.convention = spec.get_string_attribute(meta_key);
         const std::optional<DataTypeId> type = group_type(ch.front().prefix, ch, layer.convention);
         if (!type) continue;  // a channel set we have no type for
-        if (!read_layer(*in, ch, *type, layer.image)) {
+        // A lone Y is grey: its one channel feeds R, G and B.
+        std::vector<Channel> from = ch;
+        from.resize(static_cast<std::size_t>(fb::data_type(*type).components), ch.front());
+        if (!read_layer(*in, from, *type, layer.image)) {
             error = oiio::read_error(path, in->geterror());
             return std::nullopt;
         }

@@ -120,6 +120,9 @@ struct FormatDesc {
     LayoutFn layout = nullptr;   // formats whose files may state another layout than ours
     bool library_bytes = false;  // OpenImageIO writes the bytes: they may change with its version
     std::pair<int, int> frame_size = {0, 0};  // the only size a format holds (Quantel), or 0 x 0
+    // multi_type formats whose file holds one item of `types` and, beside it, at most one item
+    // of each of these (iff: the colour and a ZBUF depth); empty: any items (exr).
+    std::vector<fb::DataTypeId> beside_types = {};
 };
 
 /// Every registered format, in the order of the seed's table.
@@ -128,10 +131,15 @@ std::span<const FormatDesc> formats();
 const FormatDesc* find_format(std::string_view keyword);
 /// The default type of a format (the first accepted one).
 fb::DataTypeId default_type(const FormatDesc& f);
-/// True if `f` accepts `t`.
+/// True if `f` accepts `t` as a file's item (s, s_16, s_fp wherever a, a_16, a_fp are).
 bool accepts(const FormatDesc& f, fb::DataTypeId t);
-/// "rgba, rgba_16, rgba_fp": the accepted types, for messages.
+/// True if `t` is one of `f`'s beside_types: an item only next to an accepted one (iff's z).
+bool holds_beside(const FormatDesc& f, fb::DataTypeId t);
+/// "rgba, rgba_16, rgba_fp": the accepted types, for messages (and the beside types, if any:
+/// "rgb, rgba; z beside one of them").
 std::string accepted_list(const FormatDesc& f);
+/// "exr, iff": the formats that hold several types in one file (multi_type rows), in order.
+std::string multi_type_formats();
 
 /// The format that can read a file: by content first, then by extension; nullptr if none.
 const FormatDesc* detect_format(std::span<const std::uint8_t> head, const std::string& path);

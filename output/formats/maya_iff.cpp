@@ -1,8 +1,14 @@
-// Maya IFF (`iff`: rgb, rgba, rgb_16, rgba_16), tiled and run-length coded, and a reader.
+// Maya IFF (`iff`: rgb, rgba, rgb_16, rgba_16, rgbe; with a depth beside the colour, "+rgba,z"),
+// tiled and run-length coded, and a reader of colour and depth.
 //
 // Format reference: Autodesk, "Maya Image File Format — IFF" (Maya developer documentation:
 // IFF-85 with 4-byte alignment, the CIMG form, TBHD, tiled TBMP); layout facts in FORMATS.md
-// "Maya IFF". Big-endian; every chunk is an id, a u32 size and the data padded to 4 bytes.
+// "Maya IFF". Big-endian; every chunk is an id, a u32 size and the data padded to 4 bytes. The
+// depth map ("can optionally contain a 32-bit floating point depth map", Maya's overview) is
+// one ZBUF chunk per tile in the TBMP form, with TBHD flag 4 (readers find a tile's chunks by
+// their coordinates, in any order); its values, per the
+// Alias|Wavefront knowledge base that Maya's camera depth follows, are −1/z of the eye-space
+// z (negative in front of the camera), i.e. 1/depth for our positive depth, 0 for no hit.
 //
 //   chunk                  offset in data  size  field            value written
 //   FOR4 … CIMG            (the whole file: a form of type CIMG)
@@ -17,6 +23,8 @@
 //     FOR4 … TBMP          (the tiles)
 //       RGBA               0               8     x1, y1, x2, y2   u16, inclusive, y from the bottom
 //                          8               ...   the tile's data
+//       ZBUF (with flag 4) 0               8     x1, y1, x2, y2   one per tile, after all RGBA
+//                          8               ...   the tile's depths: 32-bit floats, 1/depth or 0
 //
 // Tiles are 64 x 64 pixels (smaller at the right and top edges), written from the bottom row of
 // tiles up, left to right. Run-length tile data: one plane per channel byte, planes in reverse
@@ -25,9 +33,13 @@
 // a header byte h, count (h & 0x7F) + 1; high bit set: one byte repeated count times; clear:
 // count bytes as they are. A tile whose coding is not smaller than its raw size is stored raw
 // (readers tell them apart by the size): pixels in the same order, each A, B, G, R (reverse
-// order), 16-bit values high byte first.
+// order), 16-bit values high byte first. ZBUF data is coded the same way as one channel of four
+// bytes: four planes, the floats' most significant bytes first; raw, each float big-endian.
+// RGBE's four bytes are stored as R, G, B, A (8-bit rgba), untouched.
 #include "output/formats/maya_iff.h"
 
+#include <bit>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -41,21 +53,25 @@ using fb::DataTypeId;
 
 constexpr int kTile = 64;
 constexpr std::size_t kMaxPacket = 128;
-constexpr std::uint32_t kFlagRgb = 1, kFlagAlpha = 2;
+constexpr std::uint32_t kFlagRgb = 1, kFlagAlpha = 2, kFlagZ = 4;
 constexpr std::size_t kTbhdSize = 24;
 
-/// How a tile's pixels are stored: channels and bytes per channel.
+/// How a tile's pixels are stored: channels and bytes per channel (1 or 2 for colour, 4 for
+/// the depth floats).
 struct Layout {
     int channels;
     int bytes;
 
-    /// Plane `p` of the run-length data: the component it belongs to and its bit shift.
+    /// Plane `p` of the run-length data: the component it belongs to and its bit shift (the
+    /// most significant bytes of every channel first).
     std::pair<int, int> plane(int p) const {
         const int c = channels - 1 - p % channels;
-        return {c, bytes == 2 && p < channels ? 8 : 0};
+        return {c, 8 * (bytes - 1 - p / channels)};
     }
     int planes() const { return channels * bytes; }
 };
+
+constexpr Layout kDepthLayout{1, 4};
 
 /// A tile's rectangle, inclusive, y from the bottom.
 struct Tile {
@@ -112,10 +128,8 @@ void encode_tile(const fb::TypedImage& image, const Layout& l, const Tile& t,
         for (int x = t.x1; x <= t.x2; ++x)
             for (int c = l.channels - 1; c >= 0; --c) {
                 const std::uint32_t v = image.uint_at(x, y, c);
-                if (l.bytes == 2)
-                    put_u16(out, v);
-                else
-                    out.push_back(static_cast<std::uint8_t>(v));
+                for (int k = l.bytes - 1; k >= 0; --k)
+                    out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
             }
 }
 
@@ -131,39 +145,42 @@ void store_plane_byte(fb::TypedImage& image, const Layout& l, const Tile& t, int
     image.set_uint(x, y, c, (old & ~mask) | static_cast<std::uint32_t>(v) << shift);
 }
 
-/// Decodes the data of one RGBA chunk, bytes [at, end).
+/// Decodes the data of one RGBA or ZBUF chunk (`what`: "tile", "depth tile"), bytes [at, end).
 bool decode_tile(const ByteReader& in, std::size_t at, std::size_t end, const Layout& l,
-                 bool compressed, const Tile& t, int index, fb::TypedImage& image) {
+                 bool compressed, const Tile& t, const char* what, int index,
+                 fb::TypedImage& image) {
     const std::size_t n = t.pixels();
     const std::size_t raw = n * static_cast<std::size_t>(l.planes());
     if (!compressed) {
         if (end - at < raw)
-            return in.fail(at, cat("tile ", index, " holds ", end - at, " bytes, its ", n,
+            return in.fail(at, cat(what, " ", index, " holds ", end - at, " bytes, its ", n,
                                    " raw pixels need ", raw));
         const int tw = t.x2 - t.x1 + 1;
         for (std::size_t i = 0; i < n; ++i)
             for (int c = l.channels - 1; c >= 0; --c) {
                 const int x = t.x1 + static_cast<int>(i % static_cast<std::size_t>(tw));
                 const int y = t.y1 + static_cast<int>(i / static_cast<std::size_t>(tw));
-                image.set_uint(x, y, c, l.bytes == 2 ? in.u16_be(at) : in.u8(at));
-                at += static_cast<std::size_t>(l.bytes);
+                std::uint32_t v = 0;
+                for (int k = 0; k < l.bytes; ++k)
+                    v = v << 8 | in.u8(at++);
+                image.set_uint(x, y, c, v);
             }
         return true;
     }
     for (int p = 0; p < l.planes(); ++p)
         for (std::size_t i = 0; i < n;) {
             if (at >= end)
-                return in.fail(at, cat("tile ", index, " ends in plane ", p, " after ", i, " of ",
+                return in.fail(at, cat(what, " ", index, " ends in plane ", p, " after ", i, " of ",
                                        n, " pixels"));
             const std::uint8_t h = in.u8(at++);
             const std::size_t count = (h & 0x7fu) + 1u;
             const bool run = (h & 0x80u) != 0;
             if (count > n - i)
-                return in.fail(at - 1, cat("tile ", index, " plane ", p, ": a packet of ", count,
+                return in.fail(at - 1, cat(what, " ", index, " plane ", p, ": a packet of ", count,
                                            " bytes at pixel ", i, " passes the tile's ", n));
             const std::size_t data = run ? 1 : count;
             if (data > end - at)
-                return in.fail(at, cat("tile ", index, " plane ", p, ": a packet needs ", data,
+                return in.fail(at, cat(what, " ", index, " plane ", p, ": a packet needs ", data,
                                        " bytes, the chunk has ", end - at, " left"));
             for (std::size_t k = 0; k < count; ++k, ++i)
                 store_plane_byte(image, l, t, p, i, in.u8(run ? at : at + k));
@@ -185,6 +202,7 @@ struct Header {
     Layout layout{0, 0};
     std::uint32_t tiles = 0;
     bool rle = false;
+    bool depth = false;  // flag 4: a ZBUF chunk per tile
 };
 
 std::optional<Header> read_tbhd(const ByteReader& in, std::size_t at, std::size_t size) {
@@ -205,6 +223,7 @@ std::optional<Header> read_tbhd(const ByteReader& in, std::size_t at, std::size_
     h.layout = Layout{(flags & kFlagAlpha) ? 4 : 3, bytes + 1};
     h.tiles = in.u16_be(at + 18);
     h.rle = compression == 1;
+    h.depth = (flags & kFlagZ) != 0;
     if (width > INT32_MAX || height > INT32_MAX)
         return in.fail(at, cat("image of ", width, " x ", height, " pixels is too large"));
     h.width = static_cast<int>(width);
@@ -221,13 +240,26 @@ bool is_id(const ByteReader& in, std::size_t at, const char* id) {
     return std::memcmp(in.span(at, 4).data(), id, 4) == 0;
 }
 
-}  // namespace
+bool is_colour(DataTypeId t) {
+    return t == DataTypeId::kRgb || t == DataTypeId::kRgba || t == DataTypeId::kRgb16 ||
+           t == DataTypeId::kRgba16 || t == DataTypeId::kRgbe;
+}
 
-bool write_maya_iff(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    const DataTypeId t = image.type;
-    if (t != DataTypeId::kRgb && t != DataTypeId::kRgba && t != DataTypeId::kRgb16 &&
-        t != DataTypeId::kRgba16)
-        return refuse_type("iff", t, "rgb, rgba, rgb_16, rgba_16", sink);
+/// The ZBUF value of a depth: 1/depth (−1/z of the eye-space z), 0 for no hit (depth 0) and
+/// for anything that is not a positive finite depth.
+float stored_depth(float depth) {
+    return depth > 0.0f && std::isfinite(depth) ? 1.0f / depth : 0.0f;
+}
+
+/// The depth of a ZBUF value: its reciprocal; 0 (and anything not positive) is no hit.
+float read_depth(float stored) {
+    return stored > 0.0f && std::isfinite(stored) ? 1.0f / stored : 0.0f;
+}
+
+/// The whole file: the colour and, if `depth`, its ZBUF chunks (checked by the caller).
+bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSink& sink) {
+    if (!is_colour(image.type))
+        return refuse_type("iff", image.type, "rgb, rgba, rgb_16, rgba_16, rgbe", sink);
     if (!check_write_size(image, "iff", kIffMaxDimension, kIffMaxDimension,
                           "Maya IFF tiles address 1 to 65535 pixels in each direction", sink))
         return false;
@@ -241,26 +273,45 @@ bool write_maya_iff(const fb::TypedImage& image, const WriteOptions&, ByteSink& 
                       "counts at most 65535"));
         return false;
     }
+    // The depths as ZBUF stores them, each float's bits in a z image.
+    fb::TypedImage zbuf;
+    if (depth) {
+        zbuf.allocate(DataTypeId::kZ, image.width, image.height);
+        for (int y = 0; y < image.height; ++y)
+            for (int x = 0; x < image.width; ++x)
+                zbuf.set_uint(x, y, 0,
+                              std::bit_cast<std::uint32_t>(stored_depth(depth->float_at(x, y, 0))));
+    }
     const Layout l{image.components(), fb::component_bytes(image.component())};
     std::vector<std::uint8_t> tbmp, tile, plane;
     std::vector<RlePacket> packets;
+    const auto put_chunk = [&](const char* id) {
+        put_id(tbmp, id);
+        put_u32(tbmp, static_cast<std::uint32_t>(tile.size()));
+        tbmp.insert(tbmp.end(), tile.begin(), tile.end());
+        tbmp.resize((tbmp.size() + 3) & ~std::size_t{3}, 0);
+    };
     put_id(tbmp, "TBMP");
-    for (int ty = 0; ty < rows; ++ty)
-        for (int tx = 0; tx < columns; ++tx) {
-            const Tile r{tx * kTile, ty * kTile, std::min(image.width, (tx + 1) * kTile) - 1,
-                         std::min(image.height, (ty + 1) * kTile) - 1};
-            encode_tile(image, l, r, packets, plane, tile);
-            put_id(tbmp, "RGBA");
-            put_u32(tbmp, static_cast<std::uint32_t>(tile.size()));
-            tbmp.insert(tbmp.end(), tile.begin(), tile.end());
-            tbmp.resize((tbmp.size() + 3) & ~std::size_t{3}, 0);
-            if (tbmp.size() > UINT32_MAX - 64) {
-                sink.fail(
-                    "cannot write the image as \"iff\": its tiles pass the 4 GiB an IFF "
-                    "chunk size holds");
-                return false;
+    // Every RGBA chunk, then every ZBUF chunk: OpenImageIO 2.4 misreads the colour when a
+    // ZBUF chunk comes between RGBA chunks (skipping it, it seeks to the chunk's size as an
+    // absolute offset); after the last RGBA chunk it never looks.
+    for (const bool zpass : {false, true}) {
+        if (zpass && !depth) break;
+        for (int ty = 0; ty < rows; ++ty)
+            for (int tx = 0; tx < columns; ++tx) {
+                const Tile r{tx * kTile, ty * kTile, std::min(image.width, (tx + 1) * kTile) - 1,
+                             std::min(image.height, (ty + 1) * kTile) - 1};
+                encode_tile(zpass ? zbuf : image, zpass ? kDepthLayout : l, r, packets, plane,
+                            tile);
+                put_chunk(zpass ? "ZBUF" : "RGBA");
+                if (tbmp.size() > UINT32_MAX - 64) {
+                    sink.fail(
+                        "cannot write the image as \"iff\": its tiles pass the 4 GiB an IFF "
+                        "chunk size holds");
+                    return false;
+                }
             }
-        }
+    }
     sink.put_bytes("FOR4", 4);
     sink.put_u32_be(static_cast<std::uint32_t>(4 + 8 + kTbhdSize + 8 + tbmp.size()));
     sink.put_bytes("CIMGTBHD", 8);
@@ -269,7 +320,7 @@ bool write_maya_iff(const fb::TypedImage& image, const WriteOptions&, ByteSink& 
     sink.put_u32_be(static_cast<std::uint32_t>(image.height));
     sink.put_u16_be(1);
     sink.put_u16_be(1);
-    sink.put_u32_be(l.channels == 4 ? kFlagRgb | kFlagAlpha : kFlagRgb);
+    sink.put_u32_be((l.channels == 4 ? kFlagRgb | kFlagAlpha : kFlagRgb) | (depth ? kFlagZ : 0));
     sink.put_u16_be(static_cast<std::uint16_t>(l.bytes - 1));
     sink.put_u16_be(static_cast<std::uint16_t>(tiles));
     sink.put_u32_be(1);
@@ -279,8 +330,39 @@ bool write_maya_iff(const fb::TypedImage& image, const WriteOptions&, ByteSink& 
     return sink.ok();
 }
 
-std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
-                                            const std::string& path, std::string& error) {
+}  // namespace
+
+bool write_maya_iff(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
+    return write_iff(image, nullptr, sink);
+}
+
+bool write_maya_iff_layers(std::span<const Layer> layers, const WriteOptions&, ByteSink& sink) {
+    const fb::TypedImage* colour = nullptr;
+    const fb::TypedImage* depth = nullptr;
+    for (const Layer& l : layers) {
+        const fb::TypedImage*& slot = l.image && l.image->type == DataTypeId::kZ ? depth : colour;
+        if (!l.image || slot) {
+            sink.fail("internal error: an \"iff\" file holds one colour item and one z at most");
+            return false;
+        }
+        slot = l.image;
+    }
+    if (!colour || (depth && (depth->width != colour->width || depth->height != colour->height))) {
+        sink.fail("internal error: an \"iff\" file needs its colour, and a depth of its size");
+        return false;
+    }
+    return write_iff(*colour, depth, sink);
+}
+
+std::vector<std::string> maya_iff_channel_names(fb::BufferId, DataTypeId type, fb::UserContent) {
+    if (fb::data_type(type).semantic == fb::Semantic::kDepth) return {"Z"};
+    if (fb::data_type(type).components == 4) return {"R", "G", "B", "A"};
+    return {"R", "G", "B"};
+}
+
+std::optional<std::vector<ImageLayer>> read_maya_iff_layers(std::span<const std::uint8_t> bytes,
+                                                            const std::string& path,
+                                                            std::string& error) {
     const ByteReader in(bytes, path, error);
     if (!in.has(0, 12)) return in.truncated(0, 12, "the FOR4 CIMG form");
     if (!is_id(in, 0, "FOR4") || !is_id(in, 8, "CIMG"))
@@ -289,8 +371,8 @@ std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
     if (!in.has(8, form_size)) return in.truncated(8, form_size, "the CIMG form");
     // First the chunks: the header and where each tile's data is, checked; pixels come after.
     std::optional<Header> header;
-    std::vector<TileChunk> tiles;
-    std::size_t area = 0;
+    std::vector<TileChunk> tiles, ztiles;
+    std::size_t area = 0, zarea = 0;
     // Chunks of the form, and of the TBMP form inside it: [at, end) and the TBMP's end.
     std::size_t at = 12, end = 8 + form_size, tbmp_end = 0;
     while (at < end) {
@@ -303,6 +385,7 @@ std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
             return in.fail(at + 4,
                            cat("chunk of ", size, " bytes passes the end of its form at ", limit));
         const std::size_t next = data + ((size + 3) & ~std::size_t{3});
+        const bool rgba = is_id(in, at, "RGBA"), zbuf = is_id(in, at, "ZBUF");
         if (is_id(in, at, "TBHD")) {
             header = read_tbhd(in, data, size);
             if (!header) return std::nullopt;
@@ -313,25 +396,26 @@ std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
             tbmp_end = data + size;
             at = data + 4;
             continue;
-        } else if (is_id(in, at, "RGBA") && tbmp_end != 0) {
-            if (size < 8) return in.fail(at + 4, cat("tile chunk of ", size, " bytes"));
+        } else if (tbmp_end != 0 && (rgba || (zbuf && header->depth))) {
+            const char* what = rgba ? "tile" : "depth tile";
+            if (size < 8) return in.fail(at + 4, cat(what, " chunk of ", size, " bytes"));
             const Tile t{in.u16_be(data), in.u16_be(data + 2), in.u16_be(data + 4),
                          in.u16_be(data + 6)};
-            const std::size_t index = tiles.size();
+            const std::size_t index = rgba ? tiles.size() : ztiles.size();
             if (t.x1 > t.x2 || t.y1 > t.y2 || t.x2 >= header->width || t.y2 >= header->height)
-                return in.fail(data, cat("tile ", index, " (", t.x1, ", ", t.y1, ") to (", t.x2,
+                return in.fail(data, cat(what, " ", index, " (", t.x1, ", ", t.y1, ") to (", t.x2,
                                          ", ", t.y2, ") lies outside the ", header->width, " x ",
                                          header->height, " image"));
-            const std::size_t values =
-                t.pixels() * static_cast<std::size_t>(header->layout.planes());
+            const Layout& l = rgba ? header->layout : kDepthLayout;
+            const std::size_t values = t.pixels() * static_cast<std::size_t>(l.planes());
             const bool compressed = header->rle && size - 8 < values;
             // Two bytes of run-length code at most 128 values.
             if (compressed && values > 64 * (size - 8))
                 return in.fail(data,
-                               cat("tile ", index, " claims ", values, " values, its ", size - 8,
+                               cat(what, " ", index, " claims ", values, " values, its ", size - 8,
                                    " bytes of run-length data code at most ", 64 * (size - 8)));
-            tiles.push_back({t, data + 8, data + size, compressed});
-            area += t.pixels();
+            (rgba ? tiles : ztiles).push_back({t, data + 8, data + size, compressed});
+            (rgba ? area : zarea) += t.pixels();
         }
         // Padding may be missing after the last chunk.
         at = std::min(next, tbmp_end != 0 ? tbmp_end : end);
@@ -340,20 +424,51 @@ std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
     if (tiles.size() != header->tiles)
         return in.fail(in.size(), cat("the header announces ", header->tiles,
                                       " tiles, the file holds ", tiles.size()));
+    if (header->depth && ztiles.size() != header->tiles)
+        return in.fail(in.size(), cat("the header announces ", header->tiles,
+                                      " tiles with depth (flag 4), the file holds ", ztiles.size(),
+                                      " ZBUF chunks"));
     const std::size_t pixels =
         static_cast<std::size_t>(header->width) * static_cast<std::size_t>(header->height);
-    if (area < pixels)
-        return in.fail(in.size(), cat("the tiles cover at most ", area, " of the image's ", pixels,
-                                      " pixels"));
-    fb::TypedImage image;
-    image.allocate(type_of(header->layout), header->width, header->height);
+    if (area < pixels || (header->depth && zarea < pixels))
+        return in.fail(in.size(),
+                       cat("the ", area < pixels ? "tiles" : "depth tiles", " cover at most ",
+                           area < pixels ? area : zarea, " of the image's ", pixels, " pixels"));
+    std::vector<ImageLayer> layers(1);
+    ImageLayer& colour = layers.front();
+    colour.image.allocate(type_of(header->layout), header->width, header->height);
+    colour.label = header->layout.channels == 4 ? "RGBA" : "RGB";
+    colour.channels = maya_iff_channel_names(fb::BufferId::kRgba, colour.image.type, {});
     for (std::size_t i = 0; i < tiles.size(); ++i) {
         const TileChunk& c = tiles[i];
-        if (!decode_tile(in, c.data, c.end, header->layout, c.compressed, c.tile,
-                         static_cast<int>(i), image))
+        if (!decode_tile(in, c.data, c.end, header->layout, c.compressed, c.tile, "tile",
+                         static_cast<int>(i), colour.image))
             return std::nullopt;
     }
-    return image;
+    if (!header->depth) return layers;
+    ImageLayer depth;
+    depth.label = "Z";
+    depth.channels = {"Z"};
+    depth.image.allocate(DataTypeId::kZ, header->width, header->height);
+    for (std::size_t i = 0; i < ztiles.size(); ++i) {
+        const TileChunk& c = ztiles[i];
+        if (!decode_tile(in, c.data, c.end, kDepthLayout, c.compressed, c.tile, "depth tile",
+                         static_cast<int>(i), depth.image))
+            return std::nullopt;
+    }
+    for (int y = 0; y < header->height; ++y)
+        for (int x = 0; x < header->width; ++x)
+            depth.image.set_float(x, y, 0,
+                                  read_depth(std::bit_cast<float>(depth.image.uint_at(x, y, 0))));
+    layers.push_back(std::move(depth));
+    return layers;
+}
+
+std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
+                                            const std::string& path, std::string& error) {
+    std::optional<std::vector<ImageLayer>> layers = read_maya_iff_layers(bytes, path, error);
+    if (!layers) return std::nullopt;
+    return std::move(layers->front().image);
 }
 
 bool sniff_maya_iff(std::span<const std::uint8_t> head) {

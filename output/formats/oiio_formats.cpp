@@ -15,7 +15,8 @@
 //   png     png     top-down   colour type 2 / 6, bit depth 8 / 16         big-endian
 //
 // TIFF ExtraSamples of 4-channel files: 1 (associated alpha) when the colour is premultiplied,
-// 2 (unassociated) when `premultiply off`, 0 (unspecified data) for RGBE bytes in RGBA.
+// 2 (unassociated) when `premultiply off`, 0 (unspecified data) for RGBE bytes in RGBA. PNG
+// holds RGBE bytes as an 8-bit RGBA image, the exponent in the alpha sample.
 // DateTime is written empty: the same render gives the same bytes (docs/formats.md).
 #include "output/formats/oiio_formats.h"
 
@@ -71,10 +72,11 @@ const OiioDesc& desc(OiioFormat f) {
     return kOiio[static_cast<std::size_t>(f)];
 }
 
-/// The spec every format starts from: size, channels, no capture date.
+/// The spec every format starts from: size, channels, no capture date. RGBE's fourth byte is
+/// an exponent, not alpha: no alpha channel, so OIIO never (un)premultiplies the bytes.
 OIIO::ImageSpec base_spec(const fb::TypedImage& image, OIIO::TypeDesc format) {
     OIIO::ImageSpec spec(image.width, image.height, image.components(), format);
-    spec.alpha_channel = image.components() == 4 ? 3 : -1;
+    spec.alpha_channel = image.components() == 4 && image.type != DataTypeId::kRgbe ? 3 : -1;
     spec.attribute("DateTime", "");
     return spec;
 }
@@ -83,9 +85,8 @@ bool write_tiff(const OiioDesc& d, const fb::TypedImage& image, const WriteOptio
                 ByteSink& sink) {
     OIIO::ImageSpec spec = base_spec(image, oiio::type_of(image.component()));
     spec.attribute("compression", d.compression);
-    if (image.type == DataTypeId::kRgbe)
-        spec.alpha_channel = -1;  // ExtraSamples 0: the fourth byte is an exponent
-    else if (image.components() == 4 && !o.premultiplied)
+    // RGBE (no alpha channel in the spec) gets ExtraSamples 0: the fourth byte is an exponent.
+    if (image.type != DataTypeId::kRgbe && image.components() == 4 && !o.premultiplied)
         spec.attribute("oiio:UnassociatedAlpha", 1);
     if (image.bytes.size() >= kBigTiffBytes) spec.attribute("tiff:bigtiff", 1);
     return oiio::write_memory(
@@ -223,7 +224,8 @@ bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& o
         spec.attribute("jpeg:subsampling", "4:4:4");
     }
     if (f == OiioFormat::kPpm) spec.attribute("pnm:binary", 1);
-    // PNG stores straight alpha; the executor already un-premultiplied (AlphaStore).
+    // PNG stores straight alpha; the executor already un-premultiplied (AlphaStore). RGBE bytes
+    // go as they are (colour type 6, the exponent in the alpha sample).
     if (f == OiioFormat::kPng) spec.attribute("oiio:UnassociatedAlpha", 1);
     return oiio::write_memory(
         d.plugin, spec, [&](OIIO::ImageOutput& out) { return oiio::write_rows(out, image); }, sink);

@@ -31,25 +31,28 @@ using M = MiFormat;
 using O = OiioFormat;
 using L = LineOrder;
 
-/// `null` accepts every type; rgba, the first, is its default.
+/// `null` accepts every type; rgba, the first, is its default. Synonyms (s for a) are not
+/// listed: accepts() takes them wherever the type they stand for is.
 std::vector<T> every_type() {
     std::vector<T> all;
     for (const fb::DataTypeDesc& d : fb::data_types())
-        all.push_back(d.id);
+        if (fb::canonical_type(d.id) == d.id) all.push_back(d.id);
     return all;
 }
 
 // Keywords, types (default first), compression and descriptions as in the seed's table; the
 // seed's per-type lines of one format are joined, with the magic numbers in parentheses. Only
 // formats that are implemented are listed; exr and png, beyond the seed, come last. rgbe is
-// accepted by the 8-bit RGBA formats (seed: "storing RGBE data in any 8-bit RGBA format").
+// accepted by every format that accepts 8-bit rgba (seed: "mental ray will also allow storing
+// RGBE data in any 8-bit RGBA format, such as SGI RGB"), its four bytes stored as R, G, B, A.
+// s, s_16 and s_fp are not listed: accepts() takes them wherever a, a_16, a_fp are.
 // Line orders as each format's source file (and FORMATS.md, SPEC.md §5) states them for the
 // files we write; tif, tga, bmp and exr files may say otherwise in their headers (layout).
 const std::vector<FormatDesc>& table() {
     static const std::vector<FormatDesc> kFormats = {
         {"rla",
          {"rla"},
-         {T::kRgba, T::kRgba16, T::kRgbaFp, T::kRgb, T::kRgb16, T::kRgbFp},
+         {T::kRgba, T::kRgba16, T::kRgbaFp, T::kRgb, T::kRgb16, T::kRgbFp, T::kRgbe},
          "RLE",
          L::kBottomUp,
          "8-bit, 16-bit or floating-point Utah/Wavefront color, type A",
@@ -59,7 +62,7 @@ const std::vector<FormatDesc>& table() {
          sniff_rla},
         {"rlb",
          {"rlb"},
-         {T::kRgba},
+         {T::kRgba, T::kRgbe},
          "RLE",
          L::kBottomUp,
          "Utah/Wavefront color, type B",
@@ -69,7 +72,7 @@ const std::vector<FormatDesc>& table() {
          sniff_rlb},
         {"pic",
          {"pic"},
-         {T::kRgba, T::kRgba16, T::kRgb, T::kRgb16},
+         {T::kRgba, T::kRgba16, T::kRgb, T::kRgb16, T::kRgbe},
          "RLE",
          L::kTopDown,
          "8-bit or 16-bit Softimage color",
@@ -100,7 +103,7 @@ const std::vector<FormatDesc>& table() {
          sniff_alias_pix},
         {"rgb",
          {"rgb", "rgba", "sgi", "bw"},
-         {T::kRgba, T::kRgb, T::kRgba16, T::kRgb16},
+         {T::kRgba, T::kRgb, T::kRgba16, T::kRgb16, T::kRgbe},
          "RLE",
          L::kBottomUp,
          "Silicon Graphics 8-bit or 16-bit RGBA or RGB color",
@@ -144,16 +147,22 @@ const std::vector<FormatDesc>& table() {
          .sniff = sniff_oiio_image<O::kTif>,
          .layout = tiff_layout,
          .library_bytes = true},
-        {"iff",
-         {"iff"},
-         {T::kRgb, T::kRgba, T::kRgb16, T::kRgba16},
-         "RLE",
-         L::kBottomUp,
-         "Alias|Wavefront Maya 8-bit or 16-bit RGB or RGBA image",
-         kIffMaxDimension,
-         write_maya_iff,
-         read_maya_iff,
-         sniff_maya_iff},
+        // Several types: the colour and, beside it, its depth as a ZBUF chunk ("+rgba,z").
+        {.keyword = "iff",
+         .extensions = {"iff"},
+         .types = {T::kRgb, T::kRgba, T::kRgb16, T::kRgba16, T::kRgbe},
+         .compression = "RLE",
+         .line_order = L::kBottomUp,
+         .description = "Alias|Wavefront Maya 8-bit or 16-bit RGB or RGBA image, depth beside",
+         .max_dimension = kIffMaxDimension,
+         .write = write_maya_iff,
+         .read = read_maya_iff,
+         .sniff = sniff_maya_iff,
+         .multi_type = true,
+         .write_layers = write_maya_iff_layers,
+         .channel_names = maya_iff_channel_names,
+         .read_layers = read_maya_iff_layers,
+         .beside_types = {T::kZ}},
         // No published layout: writing refuses with the reason (docs/formats-legacy.md).
         {.keyword = "picture",
          .extensions = {},
@@ -361,8 +370,8 @@ const std::vector<FormatDesc>& table() {
         {.keyword = "exr",
          .extensions = {"exr"},
          .types = {T::kRgbaH, T::kRgbaFp, T::kRgba, T::kRgba16, T::kRgbH, T::kRgbFp, T::kRgb,
-                   T::kRgb16, T::kA, T::kA16, T::kAFp, T::kS, T::kS16, T::kSFp, T::kZ, T::kN, T::kM,
-                   T::kTag, T::kCoverage},
+                   T::kRgb16, T::kRgbe, T::kA, T::kA16, T::kAFp, T::kZ, T::kN, T::kM, T::kTag,
+                   T::kCoverage},
          .compression = "ZIP",
          .line_order = L::kTopDown,
          .description = "OpenEXR, several buffers a file (beyond the seed)",
@@ -380,7 +389,7 @@ const std::vector<FormatDesc>& table() {
          .library_bytes = true},
         {.keyword = "png",
          .extensions = {"png"},
-         .types = {T::kRgb, T::kRgba, T::kRgb16, T::kRgba16},
+         .types = {T::kRgb, T::kRgba, T::kRgb16, T::kRgba16, T::kRgbe},
          .compression = "Deflate",
          .line_order = L::kTopDown,
          .description = "PNG, 8-bit or 16-bit RGB or RGBA (beyond the seed)",
@@ -404,14 +413,29 @@ bool has_extension(const FormatDesc& f, const std::string& ext) {
     return std::find(f.extensions.begin(), f.extensions.end(), ext) != f.extensions.end();
 }
 
-/// "rgba#, rgba_16, rgba_fp" (the default marked, as the seed does), or "any".
+/// "z" (iff): the beside types, for messages.
+std::string beside_text(const FormatDesc& f) {
+    std::string s;
+    for (T t : f.beside_types) {
+        s += s.empty() ? "" : ", ";
+        s += fb::data_type(t).name;
+    }
+    return s;
+}
+
+/// "rgba#, rgba_16, rgba_fp" (the default marked, as the seed does), or "any"; beside types
+/// follow with a plus: "rgb#, rgba, +z".
 std::string types_column(const FormatDesc& f) {
-    if (f.types.size() == static_cast<std::size_t>(fb::kDataTypeCount)) return "any";
+    if (f.types == every_type()) return "any";
     std::string s;
     for (std::size_t i = 0; i < f.types.size(); ++i) {
         if (i > 0) s += ", ";
         s += fb::data_type(f.types[i]).name;
         if (i == 0) s += '#';
+    }
+    for (T t : f.beside_types) {
+        s += ", +";
+        s += fb::data_type(t).name;
     }
     return s;
 }
@@ -455,7 +479,12 @@ fb::DataTypeId default_type(const FormatDesc& f) {
 }
 
 bool accepts(const FormatDesc& f, fb::DataTypeId t) {
-    return std::find(f.types.begin(), f.types.end(), t) != f.types.end();
+    return std::find(f.types.begin(), f.types.end(), fb::canonical_type(t)) != f.types.end();
+}
+
+bool holds_beside(const FormatDesc& f, fb::DataTypeId t) {
+    return std::find(f.beside_types.begin(), f.beside_types.end(), fb::canonical_type(t)) !=
+           f.beside_types.end();
 }
 
 std::string accepted_list(const FormatDesc& f) {
@@ -463,6 +492,17 @@ std::string accepted_list(const FormatDesc& f) {
     for (fb::DataTypeId t : f.types) {
         if (!s.empty()) s += ", ";
         s += fb::data_type(t).name;
+    }
+    if (!f.beside_types.empty()) s += "; " + beside_text(f) + " beside one of them";
+    return s;
+}
+
+std::string multi_type_formats() {
+    std::string s;
+    for (const FormatDesc& f : table()) {
+        if (!f.multi_type) continue;
+        if (!s.empty()) s += ", ";
+        s += f.keyword;
     }
     return s;
 }
@@ -536,7 +576,8 @@ std::string format_table() {
         for (std::size_t k = 1; k < types[i].size(); ++k)
             out += line("", types[i][k], "", "");
     }
-    out += "# marks the default type\n";
+    out += "# marks the default type; +z: only beside another type in one file (\"rgba,z\")\n";
+    out += "s, s_16, s_fp: accepted wherever a, a_16, a_fp are (the seed's synonyms)\n";
     return out;
 }
 

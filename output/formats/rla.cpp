@@ -1,5 +1,5 @@
 // Wavefront RLA (`rla`, 8-bit, 16-bit and floating-point RGBA or RGB) and RLB (`rlb`, the older
-// header, 8-bit RGBA), and a reader of both.
+// header, 8-bit RGBA), rgbe as its four bytes in 8-bit colour and matte, and a reader of both.
 //
 // Format reference: Wavefront Technologies, "RLA image file format" (the `rla_header.h` and
 // `rlb_header.h` structures of Wavefront's TAV, as reproduced in the Utah Raster Toolkit's
@@ -265,9 +265,12 @@ std::optional<Channels> channels(const ByteReader& in, bool rla, bool matte) {
 
 bool write_rla(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
     const DataTypeId t = image.type;
+    // rgbe: its four bytes as 8-bit colour and matte.
     if (t != DataTypeId::kRgba && t != DataTypeId::kRgba16 && t != DataTypeId::kRgbaFp &&
-        t != DataTypeId::kRgb && t != DataTypeId::kRgb16 && t != DataTypeId::kRgbFp)
-        return refuse_type("rla", image.type, "rgba, rgba_16, rgba_fp, rgb, rgb_16, rgb_fp", sink);
+        t != DataTypeId::kRgb && t != DataTypeId::kRgb16 && t != DataTypeId::kRgbFp &&
+        t != DataTypeId::kRgbe)
+        return refuse_type("rla", image.type, "rgba, rgba_16, rgba_fp, rgb, rgb_16, rgb_fp, rgbe",
+                           sink);
     Header h = common_header(image);
     const int bits = 8 * fb::component_bytes(image.component());
     const int storage = image.component() == fb::ComponentType::kFloat ? kFloatType : 0;
@@ -281,7 +284,8 @@ bool write_rla(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
 }
 
 bool write_rlb(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    if (image.type != DataTypeId::kRgba) return refuse_type("rlb", image.type, "rgba", sink);
+    if (image.type != DataTypeId::kRgba && image.type != DataTypeId::kRgbe)
+        return refuse_type("rlb", image.type, "rgba, rgbe", sink);
     return write_family(image, common_header(image), "rlb", sink);
 }
 

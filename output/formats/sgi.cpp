@@ -1,5 +1,5 @@
-// SGI image (`rgb`): run-length coded 8- and 16-bit RGB(A), and a reader of every SGI image of
-// one to four channels.
+// SGI image (`rgb`): run-length coded 8- and 16-bit RGB(A) (rgbe as its four bytes in 8-bit
+// RGBA), and a reader of every SGI image of one to four channels.
 //
 // Format reference: Paul Haeberli, "The SGI Image File Format", version 1.00 (Silicon Graphics
 // Computer Systems); layout facts in FORMATS.md "SGI image". All integers big-endian.
@@ -126,9 +126,10 @@ bool decode_row(const ByteReader& in, std::size_t start, std::size_t length, int
 
 bool write_sgi(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
     const DataTypeId t = image.type;
+    // rgbe: its four bytes as an 8-bit RGBA image (the seed's own example of RGBE transport).
     if (t != DataTypeId::kRgba && t != DataTypeId::kRgb && t != DataTypeId::kRgba16 &&
-        t != DataTypeId::kRgb16)
-        return refuse_type("rgb", t, "rgba, rgb, rgba_16, rgb_16", sink);
+        t != DataTypeId::kRgb16 && t != DataTypeId::kRgbe)
+        return refuse_type("rgb", t, "rgba, rgb, rgba_16, rgb_16, rgbe", sink);
     if (!check_write_size(image, "rgb", kSgiMaxDimension, kSgiMaxDimension,
                           "SGI images hold 1 to 65535 pixels in each direction", sink))
         return false;

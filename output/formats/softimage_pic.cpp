@@ -1,5 +1,5 @@
-// Softimage PICTURE (`pic`, 8-bit and 16-bit RGBA) and Softimage depth (`Zpic`), and readers of
-// both.
+// Softimage PICTURE (`pic`, 8-bit and 16-bit RGBA; rgbe as its four bytes in 8-bit RGBA) and
+// Softimage depth (`Zpic`), and readers of both.
 //
 // Format reference: Softimage, "Softimage 3D Picture File Format" (Softimage wiki, "INFO: PIC
 // file format"); Zpic: Softimage documentation and our no-hit value (SPEC.md §5); layout facts
@@ -206,10 +206,12 @@ bool companion_size(const std::filesystem::path& pic, int& width, int& height, s
 }  // namespace
 
 bool write_pic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    const bool alpha = image.type == DataTypeId::kRgba || image.type == DataTypeId::kRgba16;
+    // rgbe: its four bytes as 8-bit RGB and alpha.
+    const bool alpha = image.type == DataTypeId::kRgba || image.type == DataTypeId::kRgba16 ||
+                       image.type == DataTypeId::kRgbe;
     const bool wide = image.type == DataTypeId::kRgba16 || image.type == DataTypeId::kRgb16;
     if (!alpha && image.type != DataTypeId::kRgb && image.type != DataTypeId::kRgb16)
-        return refuse_type("pic", image.type, "rgba, rgba_16, rgb, rgb_16", sink);
+        return refuse_type("pic", image.type, "rgba, rgba_16, rgb, rgb_16, rgbe", sink);
     if (!check_write_size(image, "pic", kPicMaxDimension, kPicMaxDimension,
                           "Softimage pictures hold 1 to 65535 pixels in each direction", sink))
         return false;

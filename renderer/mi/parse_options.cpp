@@ -6,15 +6,14 @@
 namespace fbtrace::mi::detail {
 namespace {
 
-// `+`/`-` of a user buffer declared without a sign: interpolate colours, alpha and
-// intensity, keep the last sample of everything else (the seed's defaults per type).
+// `+`/`-` of a user buffer declared without a sign: interpolate colours and alpha (s types
+// are alpha), keep the last sample of everything else (the seed's defaults per type).
 fb::Interp unsigned_mode(fb::DataTypeId type) {
     switch (fb::data_type(type).semantic) {
         case fb::Semantic::kColorAlpha:
         case fb::Semantic::kColor:
         case fb::Semantic::kRgbe:
         case fb::Semantic::kAlpha:
-        case fb::Semantic::kIntensity:
             return fb::Interp::kInterpolate;
         default:
             return fb::Interp::kLast;

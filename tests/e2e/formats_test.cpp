@@ -1,9 +1,12 @@
 // End-to-end tests of the file formats through build/fbtrace: a render writes every format,
-// an EXR type list holds every buffer with exact labels, sizes a format cannot hold stop the
-// render before it starts, and alpha association follows `premultiply` where a format can
-// say so.
+// an EXR type list holds every buffer with exact labels, a Maya IFF holds the colour and its
+// depth, s types write a's files, sizes a format cannot hold stop the render before it starts,
+// alpha association follows `premultiply` where a format can say so, and the formats golden
+// scene covers every (format, type) pair of the registry.
 #include <gtest/gtest.h>
 
+#include <regex>
+#include <set>
 #include <string>
 
 #include "output/formats/exr.h"
@@ -174,6 +177,105 @@ TEST(Formats, AlphaAssociationFollowsPremultiplyWhereTheFormatCanSaySo) {
             }
         EXPECT_GT(partial, 0);
     }
+}
+
+// `output "+rgba,z" "iff"`: the colour the same as a colour-only iff of the render, the depth
+// (ZBUF, 1/depth) the zt file's depth within float rounding, no hit 0.
+TEST(Formats, IffHoldsTheColourAndItsDepth) {
+    test::TempDir dir;
+    const auto r = render(dir, scene("  output \"+rgba,z\" \"iff\" \"both.iff\"\n"
+                                     "  output \"rgba\" \"iff\" \"colour.iff\"\n"
+                                     "  output \"z\" \"zt\" \"d.zt\"\n"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::string error;
+    const auto layers = output::find_format("iff")->read_layers(test::read_bytes(dir / "both.iff"),
+                                                                "both.iff", error);
+    ASSERT_TRUE(layers) << error;
+    ASSERT_EQ(layers->size(), 2u);
+    const auto colour = read_back(dir / "colour.iff");
+    const auto zt = read_back(dir / "d.zt");
+    ASSERT_TRUE(colour && zt);
+    EXPECT_EQ((*layers)[0].image.bytes, colour->bytes);
+    const fb::TypedImage& z = (*layers)[1].image;
+    int hits = 0, empty = 0;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 8; ++x) {
+            const float want = zt->float_at(x, y, 0);
+            (want == 0 ? empty : hits) += 1;
+            EXPECT_NEAR(z.float_at(x, y, 0), want, 2.5e-7f * want) << x << " " << y;
+        }
+    EXPECT_GT(hits, 0);
+    EXPECT_GT(empty, 0);
+    // One colour and one depth at most; formats of one type name the ones that hold several.
+    for (const char* bad : {"\"z\" \"iff\"", "\"rgba,rgb\" \"iff\"", "\"rgba,z\" \"tga\""}) {
+        const auto refused = render(dir, scene(std::string("  output ") + bad + " \"x\"\n"));
+        EXPECT_EQ(refused.exit_code, 2) << bad;
+        EXPECT_NE(refused.err.find("s.mi:"), std::string::npos) << refused.err;
+    }
+    const auto refused = render(dir, scene("  output \"rgba,z\" \"tga\" \"x.tga\"\n"));
+    EXPECT_NE(refused.err.find("(formats that hold several: iff, exr)"), std::string::npos)
+        << refused.err;
+}
+
+// s, s_16, s_fp are a, a_16, a_fp (the seed's table): the same files, byte for byte.
+TEST(Formats, AlphaSynonymsWriteTheFilesOfAlpha) {
+    test::TempDir dir;
+    const auto r = render(dir, scene("  output \"a\" \"st\" \"a.st\"\n"
+                                     "  output \"s\" \"st\" \"s.st\"\n"
+                                     "  output \"a_16\" \"map\" \"a16.map\"\n"
+                                     "  output \"s_16\" \"map\" \"s16.map\"\n"
+                                     "  output \"rgb,a_fp\" \"exr\" \"afp.exr\"\n"
+                                     "  output \"rgb,s_fp\" \"exr\" \"sfp.exr\"\n",
+                                     "gamma 2.2 dither on"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(test::read_bytes(dir / "s.st"), test::read_bytes(dir / "a.st"));
+    EXPECT_EQ(test::read_bytes(dir / "s16.map"), test::read_bytes(dir / "a16.map"));
+    EXPECT_EQ(test::read_bytes(dir / "sfp.exr"), test::read_bytes(dir / "afp.exr"));
+    // Alpha, not a luma: partly covered pixels, 0 where nothing was hit, 1 inside.
+    const auto st = read_back(dir / "s.st");
+    ASSERT_TRUE(st);
+    std::set<std::uint32_t> values;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 8; ++x)
+            values.insert(st->uint_at(x, y, 0));
+    EXPECT_TRUE(values.count(0) && values.count(255)) << values.size();
+}
+
+// tests/e2e/scenes/formats.mi writes every format with every type it accepts (and iff's depth
+// beside its colour); map (five types of twenty), null (nothing lasting), the Quantel frames
+// (quantel.mi) and picture (refused) excepted.
+TEST(Formats, GoldenSceneWritesEveryFormatWithEveryTypeItAccepts) {
+    const std::string text =
+        test::read_text(fs::path(FBTRACE_SOURCE_DIR) / "tests/e2e/scenes/formats.mi");
+    std::set<std::pair<std::string, fb::DataTypeId>> written;
+    const std::regex statement(R"re(output\s+"([^"]*)"\s+"([^"]+)")re");
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), statement);
+         it != std::sregex_iterator(); ++it) {
+        const std::string format = (*it)[2];
+        std::string list = (*it)[1];
+        for (std::size_t at = 0; at <= list.size();) {
+            const std::size_t comma = std::min(list.find(',', at), list.size());
+            std::string item = list.substr(at, comma - at);
+            if (!item.empty() && (item[0] == '+' || item[0] == '-')) item.erase(0, 1);
+            if (const auto t = fb::find_data_type(item))
+                written.insert({format, fb::canonical_type(*t)});
+            at = comma + 1;
+        }
+    }
+    int pairs = 0;
+    for (const output::FormatDesc& f : output::formats()) {
+        const std::string k(f.keyword);
+        if (k == "map" || k == "null" || k == "qntpal" || k == "qntntsc" || k == "picture")
+            continue;
+        std::vector<fb::DataTypeId> types = f.types;
+        types.insert(types.end(), f.beside_types.begin(), f.beside_types.end());
+        for (fb::DataTypeId t : types) {
+            EXPECT_TRUE(written.count({k, t}))
+                << "formats.mi writes no \"" << fb::data_type(t).name << "\" \"" << k << "\"";
+            ++pairs;
+        }
+    }
+    EXPECT_GT(pairs, 80);
 }
 
 }  // namespace

@@ -85,7 +85,8 @@ TEST_P(SampleRoundTrip, ToExrAndBackIsLossless) {
     EXPECT_GT(channels, 0) << diff.out;
 
     // And the copy is the same kind of file: format, size, data type and channels as fbinfo
-    // states them for the original.
+    // states them for the original's first image (the colour layer of a file that holds
+    // several, as iff with depth: fbconvert converts that one).
     const auto info = test::run(tool("fbinfo") + " " + test::shell_quote(original.string()) + " " +
                                 test::shell_quote(back.string()));
     ASSERT_EQ(info.exit_code, 0) << info.err;
@@ -94,8 +95,12 @@ TEST_P(SampleRoundTrip, ToExrAndBackIsLossless) {
     std::istringstream info_lines(info.out);
     while (std::getline(info_lines, line)) {
         if (!line.empty() && line[0] != ' ') ++file;
-        for (const char* key : {"  format ", "  resolution ", "  type ", "  components "})
-            if (file >= 0 && file < 2 && line.starts_with(key)) facts[file].push_back(line);
+        const std::string fact = line.substr(std::min(line.find_first_not_of(' '), line.size()));
+        for (const char* key : {"format ", "resolution ", "type ", "components "})
+            if (file >= 0 && file < 2 && fact.starts_with(key) &&
+                std::none_of(facts[file].begin(), facts[file].end(),
+                             [&](const std::string& f) { return f.starts_with(key); }))
+                facts[file].push_back(fact);
     }
     EXPECT_EQ(facts[0].size(), 4u) << info.out;
     EXPECT_EQ(facts[0], facts[1]) << info.out;

@@ -95,7 +95,7 @@ TEST(Sanitize, MapsNanAndInfinities) {
 TEST(Convert, NanAndInfinityToEveryIntegerType) {
     struct Expect {
         float in;
-        std::uint32_t scalar;  // colour, alpha, intensity: 0 or 1 (the maximum)
+        std::uint32_t scalar;  // colour, alpha: 0 or 1 (the maximum)
         U rgbe;
         std::uint32_t bit;
     };
@@ -123,6 +123,45 @@ TEST(Convert, NanAndInfinityToEveryIntegerType) {
         ++checked;
     }
     EXPECT_EQ(checked, 12);  // rgba rgba_16 rgb rgb_16 rgbe a a_16 s s_16 vta vts bit
+}
+
+// The seed's table: s, s_16, s_fp are "synonymous with" a, a_16, a_fp. Every plane a can be
+// converted from gives the same image (of type a) under every option; the others fail alike.
+TEST(Convert, SynonymsGiveTheImagesOfTheTypesTheyStandFor) {
+    const std::vector<std::pair<T, T>> synonyms = {
+        {T::kS, T::kA}, {T::kS16, T::kA16}, {T::kSFp, T::kAFp}};
+    std::vector<float> v;
+    for (int i = 0; i < 4 * 6; ++i)
+        v.push_back(static_cast<float>((i * 37) % 23) / 11.0f - 0.3f);  // above 1, negative too
+    v[5] = kNan;
+    const std::vector<Plane> planes = {rgba_plane(v), float_plane(BufferId::kFb2, 1, v)};
+    std::vector<ConvertOptions> options(5);
+    options[1].gamma = 2.2f;
+    options[2].dither = true;
+    options[3].premultiply = false;
+    options[4].colorclip = ColorClip::kAlpha;
+    int compared = 0;
+    for (const auto& [s, a] : synonyms) {
+        EXPECT_EQ(canonical_type(s), a);
+        EXPECT_EQ(data_type(s).semantic, Semantic::kAlpha);
+        for (const Plane& p : planes)
+            for (const ConvertOptions& o : options) {
+                const int w = p.components == 4 ? 3 : 12;
+                const TypedImage from_s = must_convert(p, w, 2, s, o);
+                EXPECT_EQ(from_s.type, a) << data_type(s).name;
+                EXPECT_EQ(from_s.bytes, must_convert(p, w, 2, a, o).bytes) << data_type(s).name;
+                ++compared;
+            }
+        std::string error;
+        EXPECT_FALSE(convert(float_plane(BufferId::kN, 3, {1, 2, 3}), 1, 1, s, {}, error));
+    }
+    EXPECT_EQ(compared, 30);
+    for (const DataTypeDesc& d : data_types()) {
+        if (d.id != T::kS && d.id != T::kS16 && d.id != T::kSFp) {
+            EXPECT_EQ(canonical_type(d.id), d.id);
+        }
+    }
+    EXPECT_EQ(find_data_type("s"), T::kS);  // the keyword stays
 }
 
 TEST(Convert, FloatTypesKeepNanAndInfinity) {
@@ -238,8 +277,7 @@ TEST(Convert, GammaOnColourOfIntegerTypesOnly) {
     EXPECT_EQ(pixel(must_convert(p, 1, 1, T::kA, o)), (U{128}));  // alpha: no gamma
     EXPECT_EQ(must_convert(p, 1, 1, T::kRgbaFp, o).float_at(0, 0, 0), 0.5f);
     EXPECT_EQ(must_convert(p, 1, 1, T::kRgbaH, o).float_at(0, 0, 0), 0.5f);
-    const Plane grey = rgba_plane({0.5f, 0.5f, 0.5f, 1.0f});
-    EXPECT_EQ(pixel(must_convert(grey, 1, 1, T::kS, o)), (U{g05}));  // intensity: on its luma
+    EXPECT_EQ(pixel(must_convert(p, 1, 1, T::kS, o)), (U{128}));  // s is alpha: no gamma
     std::string error;
     o.gamma = 0.0f;
     EXPECT_FALSE(convert(p, 1, 1, T::kRgba, o, error));
@@ -409,13 +447,14 @@ TEST(Convert, LabelsStayIntegers) {
     EXPECT_NE(error.find("type \"tag\""), std::string::npos) << error;
 }
 
-TEST(Convert, AlphaIntensityAndBitFromRgba) {
+TEST(Convert, AlphaSynonymsAndBitFromRgba) {
     // Two pixels: a red half-covered one and an empty one.
     const Plane p = rgba_plane({0.5f, 0.0f, 0.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.0f});
     EXPECT_EQ(pixel(must_convert(p, 2, 1, T::kA)), (U{128}));
     EXPECT_EQ(must_convert(p, 2, 1, T::kAFp).float_at(0, 0, 0), 0.5f);
-    EXPECT_EQ(pixel(must_convert(p, 2, 1, T::kS16)), (U{quantize(luma(0.5f, 0, 0), 65535)}));
-    EXPECT_FLOAT_EQ(must_convert(p, 2, 1, T::kSFp).float_at(0, 0, 0), 0.2126f * 0.5f);
+    // s, s_16, s_fp: alpha (the seed's synonyms), not a luma (0.2126 · 0.5 here).
+    EXPECT_EQ(pixel(must_convert(p, 2, 1, T::kS16)), (U{quantize(0.5f, 65535)}));
+    EXPECT_EQ(must_convert(p, 2, 1, T::kSFp).float_at(0, 0, 0), 0.5f);
     const TypedImage bit = must_convert(p, 2, 1, T::kBit);
     EXPECT_EQ(bit.uint_at(0, 0, 0), 1u);
     EXPECT_EQ(bit.uint_at(1, 0, 0), 0u);

@@ -1,6 +1,6 @@
-// Malformed files for every hand-written legacy reader (rla/rlb, pic, Zpic, alias, rgb, iff,
-// qntpal/qntntsc): truncated at every length, bytes corrupted one at a time and at random, lying
-// run counts, offsets past the end, huge dimensions. Each read must fail with
+// Malformed files for every hand-written legacy reader (rla/rlb, pic, Zpic, alias, rgb, iff
+// with and without depth, qntpal/qntntsc): truncated at every length, bytes corrupted one at a time
+// and at random, lying run counts, offsets past the end, huge dimensions. Each read must fail with
 // "path: offset N: …" or succeed with a consistent image, never crash or read out of bounds:
 // this file also builds into fbtrace_formats_asan_tests, under AddressSanitizer and UBSan.
 // It calls the format functions directly (no registry), so that target stays small.
@@ -25,6 +25,16 @@ using Bytes = std::vector<std::uint8_t>;
 Bytes written(WriteFn write, const fb::TypedImage& image) {
     ByteSink sink;
     EXPECT_TRUE(write(image, {}, sink)) << sink.error();
+    return sink.bytes();
+}
+
+/// A Maya IFF file of `colour` and its depth (ZBUF chunks), as "+rgba,z" writes it.
+Bytes written_with_depth(const fb::TypedImage& colour, const fb::TypedImage& depth) {
+    const Layer layers[2] = {
+        {fb::BufferId::kRgba, fb::Interp::kInterpolate, fb::UserContent::kMaterial, &colour},
+        {fb::BufferId::kZ, fb::Interp::kLast, fb::UserContent::kMaterial, &depth}};
+    ByteSink sink;
+    EXPECT_TRUE(write_maya_iff_layers(std::span<const Layer>(layers), {}, sink)) << sink.error();
     return sink.bytes();
 }
 
@@ -85,6 +95,9 @@ class LegacyMalformed : public ::testing::Test {
             {"iff", read_maya_iff, written(write_maya_iff, busy(T::kRgba, 70, 66)), dir + "h.iff"},
             {"iff 16-bit", read_maya_iff, written(write_maya_iff, busy(T::kRgb16, 20, 3)),
              dir + "i.iff"},
+            {"iff depth", read_maya_iff,
+             written_with_depth(busy(T::kRgba, 70, 66), test::sample_image(T::kZ, 70, 66, 5)),
+             dir + "j.iff"},
             {"Zpic", read_zpic, written(write_zpic, test::sample_image(T::kZ, 7, 3)),
              dir + "z.Zpic"},
             {"qntpal", read_quantel, written(write_qntpal, busy(T::kRgb, 720, 576)), dir + "q.yuv",

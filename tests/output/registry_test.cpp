@@ -20,8 +20,10 @@ using T = fb::DataTypeId;
 fb::DataTypeId read_back_type(const FormatDesc& f, fb::DataTypeId written) {
     // st stores coverage and a_fp alike (magic 15).
     if (written == T::kCoverage && f.keyword == "st") return T::kAFp;
-    // RGBE bytes in an 8-bit RGBA format come back as the RGBA bytes they are.
-    if (written == T::kRgbe && f.keyword != "ht" && f.keyword != "hdr" && f.keyword != "map")
+    // RGBE bytes in an 8-bit RGBA format come back as the RGBA bytes they are (exr's metadata
+    // and map's directory name the type).
+    if (written == T::kRgbe && f.keyword != "ht" && f.keyword != "hdr" && f.keyword != "map" &&
+        f.keyword != "exr")
         return T::kRgba;
     return written;
 }
@@ -197,11 +199,11 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
             ++pairs;
         }
     }
-    // rla 6, rlb, pic 4, Zpic, alias, rgb 4, jpg, tif 5, tifu 7, iff 4, hdr, ppm, tga 3, bmp,
-    // qntpal, qntntsc, ct 4, st 4, vt, wt, zt, nt, mt, tt, bit, ht, map 23, exr 19, png 4
-    // (picture has no reader).
-    EXPECT_EQ(pairs, 6 + 1 + 4 + 1 + 1 + 4 + 1 + 5 + 7 + 4 + 1 + 1 + 3 + 1 + 1 + 1 + 4 + 4 + 8 +
-                         23 + 19 + 4);
+    // rla 7, rlb 2, pic 5, Zpic, alias, rgb 5, jpg, tif 5, tifu 7, iff 5, hdr, ppm, tga 3, bmp,
+    // qntpal, qntntsc, ct 4, st 4, vt, wt, zt, nt, mt, tt, bit, ht, map 20 (every type but the
+    // synonyms s, s_16, s_fp), exr 17, png 5 (picture has no reader).
+    EXPECT_EQ(pairs, 7 + 2 + 5 + 1 + 1 + 5 + 1 + 5 + 7 + 5 + 1 + 1 + 3 + 1 + 1 + 1 + 4 + 4 + 8 +
+                         20 + 17 + 5);
 }
 
 TEST(Registry, WritesThroughAFileSink) {

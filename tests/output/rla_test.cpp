@@ -337,9 +337,9 @@ TEST(Rla, RefusesOtherTypesAndSizes) {
     EXPECT_FALSE(find_format("rla")->write(test::sample_image(T::kZ, 1, 1), {}, a));
     EXPECT_EQ(a.error(),
               "format \"rla\" cannot hold type \"z\" (accepted: rgba, rgba_16, "
-              "rgba_fp, rgb, rgb_16, rgb_fp)");
+              "rgba_fp, rgb, rgb_16, rgb_fp, rgbe)");
     EXPECT_FALSE(find_format("rlb")->write(test::sample_image(T::kRgba16, 1, 1), {}, b));
-    EXPECT_EQ(b.error(), "format \"rlb\" cannot hold type \"rgba_16\" (accepted: rgba)");
+    EXPECT_EQ(b.error(), "format \"rlb\" cannot hold type \"rgba_16\" (accepted: rgba, rgbe)");
     fb::TypedImage tall;
     tall.allocate(T::kRgba, 1, 32768);
     EXPECT_FALSE(find_format("rla")->write(tall, {}, c));

@@ -197,7 +197,8 @@ TEST(Sgi, RefusesOtherTypesAndSizes) {
     ByteSink a, b;
     EXPECT_FALSE(find_format("rgb")->write(test::sample_image(T::kZ, 1, 1), {}, a));
     EXPECT_EQ(a.error(),
-              "format \"rgb\" cannot hold type \"z\" (accepted: rgba, rgb, rgba_16, rgb_16)");
+              "format \"rgb\" cannot hold type \"z\" (accepted: rgba, rgb, rgba_16, rgb_16, "
+              "rgbe)");
     fb::TypedImage wide;
     wide.allocate(T::kRgb, 65536, 1);
     EXPECT_FALSE(find_format("rgb")->write(wide, {}, b));

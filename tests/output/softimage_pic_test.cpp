@@ -288,7 +288,8 @@ TEST(SoftimagePic, RefusesOtherTypesAndSizes) {
     ByteSink a, b;
     EXPECT_FALSE(find_format("pic")->write(test::sample_image(T::kZ, 1, 1), {}, a));
     EXPECT_EQ(a.error(),
-              "format \"pic\" cannot hold type \"z\" (accepted: rgba, rgba_16, rgb, rgb_16)");
+              "format \"pic\" cannot hold type \"z\" (accepted: rgba, rgba_16, rgb, rgb_16, "
+              "rgbe)");
     EXPECT_FALSE(find_format("Zpic")->write(test::sample_image(T::kRgba, 1, 1), {}, b));
     EXPECT_EQ(b.error(), "format \"Zpic\" cannot hold type \"rgba\" (accepted: z)");
 }

@@ -113,7 +113,7 @@ TEST(Validate, ErrorMessages) {
               "a.mi:3:5: error: \"zt\" does not accept type \"rgba_fp\" of fb1 (accepted: z)\n");
     EXPECT_EQ(error_of({file("rgba,rgba_16", "ct", "f.ct")}),
               "a.mi:3:12: error: format \"ct\" writes one type per file, but \"rgba,rgba_16\" "
-              "names 2\n");
+              "names 2 (formats that hold several: iff, exr)\n");
     EXPECT_EQ(error_of({file("z", "zt", "")}),
               "a.mi:3:5: error: output to format \"zt\" has an empty file name\n");
     EXPECT_EQ(error_of({file("fb3", "ct", "f.ct")}),
@@ -230,6 +230,7 @@ TEST(BuildPlan, LightingOnlyWhereColourIsRead) {
     const LightingCase cases[] = {
         {{file("", "zt", "z.zt")}, false},
         {{file("", "st", "a.st")}, false},
+        {{file("s_16", "st", "a.st")}, false},  // s is alpha, not a luma of the colour
         {{file("", "vt", "v.vt")}, false},
         {{file("", "bit", "m.bit")}, false},
         {{file("", "nt", "n.nt"), file("", "mt", "m.mt")}, false},
@@ -308,8 +309,62 @@ TEST(Validate, ExrTakesATypeListWithDistinctChannels) {
               "\"exr\" file\n");
     EXPECT_EQ(error_of({file("z,vta", "exr", "z.exr")}),
               "a.mi:3:5: error: \"exr\" does not accept type \"vta\" (accepted: rgba_h, rgba_fp, "
-              "rgba, rgba_16, rgb_h, rgb_fp, rgb, rgb_16, a, a_16, a_fp, s, s_16, s_fp, z, n, m, "
-              "tag, coverage)\n");
+              "rgba, rgba_16, rgb_h, rgb_fp, rgb, rgb_16, rgbe, a, a_16, a_fp, z, n, m, tag, "
+              "coverage)\n");
+}
+
+// s, s_16, s_fp are a, a_16, a_fp (the seed's synonyms): accepted by every format that accepts
+// the type they stand for, refused by the others, and writing the same channels.
+TEST(Validate, AlphaSynonymsGoWhereAlphaGoes) {
+    const std::vector<std::pair<std::string, std::string>> synonyms = {
+        {"s", "a"}, {"s_16", "a_16"}, {"s_fp", "a_fp"}};
+    int accepted = 0;
+    for (const FormatDesc& f : formats())
+        for (const auto& [s, a] : synonyms) {
+            const std::string name = std::string(f.keyword) + " " + s;
+            EXPECT_EQ(validate({file(s, std::string(f.keyword), "x")}).ok,
+                      validate({file(a, std::string(f.keyword), "x")}).ok)
+                << name;
+            accepted += validate({file(s, std::string(f.keyword), "x")}).ok ? 1 : 0;
+        }
+    EXPECT_EQ(accepted, 3 * 4);  // st, map, null, exr
+    EXPECT_EQ(error_of({file("rgba,s", "exr", "x.exr")}),
+              "a.mi:3:12: error: items \"rgba\" and \"s\" would both write channel \"A\" of the "
+              "\"exr\" file\n");
+    EXPECT_EQ(error_of({file("s", "ct", "x.ct")}),
+              "a.mi:3:5: error: \"ct\" does not accept type \"s\" (accepted: rgba, rgba_16, "
+              "rgba_fp, rgbe)\n");
+}
+
+// Maya IFF holds one colour item and, beside it, at most one depth (a ZBUF chunk).
+TEST(Validate, IffTakesColourAndOneDepth) {
+    for (const char* list : {"+rgba,z", "z,rgb", "rgba_16,-z", "rgbe,+z", "rgb_16"}) {
+        Validated v = validate({file(list, "iff", "x.iff")});
+        EXPECT_TRUE(v.ok) << list << ": " << v.diags.format();
+    }
+    EXPECT_EQ(error_of({file("z", "iff", "x.iff")}),
+              "a.mi:3:5: error: \"iff\" does not accept type \"z\" (accepted: rgb, rgba, rgb_16, "
+              "rgba_16, rgbe; z beside one of them)\n");
+    EXPECT_EQ(error_of({file("rgba,rgb,z", "iff", "x.iff")}),
+              "a.mi:3:12: error: format \"iff\" holds exactly one of rgb, rgba, rgb_16, rgba_16 or "
+              "rgbe and at most one z in a file, but \"rgba,rgb,z\" names 2 of the former and 1 of "
+              "the latter\n");
+    EXPECT_EQ(error_of({file("rgba,+z,-z", "iff", "x.iff")}),
+              "a.mi:3:12: error: format \"iff\" holds exactly one of rgb, rgba, rgb_16, rgba_16 or "
+              "rgbe and at most one z in a file, but \"rgba,+z,-z\" names 1 of the former and 2 of "
+              "the latter\n");
+    EXPECT_EQ(error_of({file("rgba,n", "iff", "x.iff")}),
+              "a.mi:3:5: error: \"iff\" does not accept type \"n\" (accepted: rgb, rgba, rgb_16, "
+              "rgba_16, rgbe; z beside one of them)\n");
+    // Formats that hold one type name the ones that hold several, from the registry.
+    std::string several;
+    for (const FormatDesc& f : formats())
+        if (f.multi_type) several += (several.empty() ? "" : ", ") + std::string(f.keyword);
+    EXPECT_EQ(several, "iff, exr");
+    EXPECT_EQ(error_of({file("rgba,rgbe", "tga", "x.tga")}),
+              "a.mi:3:12: error: format \"tga\" writes one type per file, but \"rgba,rgbe\" "
+              "names 2 (formats that hold several: " +
+                  several + ")\n");
 }
 
 TEST(Validate, QualityAndCompressAreCheckedAgainstTheFormat) {

@@ -132,27 +132,45 @@ std::size_t first_difference(const std::vector<std::uint8_t>& a,
     return i;
 }
 
-/// Decoded comparison of one file within `threshold`.
+/// Decoded comparison of one file within `threshold`: every image it holds (each layer of a
+/// multi-buffer file: exr, iff with depth), layer by layer.
 void compare_decoded(FileResult& r, const fs::path& actual, const fs::path& expected,
                      double threshold, const std::string& why) {
     std::string error;
-    auto a = tools::load_image(actual / r.name, error);
-    auto e = a ? tools::load_image(expected / r.name, error) : std::nullopt;
-    auto diff = a && e ? tools::diff_images(a->image, e->image, threshold, error) : std::nullopt;
-    if (!diff) {
+    auto a = tools::load_file(actual / r.name, error);
+    auto e = a ? tools::load_file(expected / r.name, error) : std::nullopt;
+    if (a && e && a->layers.size() != e->layers.size())
+        error = r.name + ": " + std::to_string(a->layers.size()) + " images, expected " +
+                std::to_string(e->layers.size());
+    std::vector<tools::ImageDiff> diffs;
+    for (std::size_t i = 0; a && e && error.empty() && i < a->layers.size(); ++i) {
+        auto diff = tools::diff_images(a->layers[i].image, e->layers[i].image, threshold, error);
+        if (diff) diffs.push_back(std::move(*diff));
+    }
+    if (!error.empty() || !a || !e) {
         r.verdict = Verdict::kError;
         r.detail = error;
         return;
     }
+    double largest = 0;
+    bool within = true;
+    for (const tools::ImageDiff& d : diffs) {
+        largest = std::max(largest, d.max_abs());
+        within = within && d.within();
+    }
     char head[160];
     std::snprintf(head, sizeof head, "%s: decoded values, largest difference %.6g, threshold %.6g",
-                  why.c_str(), diff->max_abs(), threshold);
+                  why.c_str(), largest, threshold);
     r.detail = head;
-    if (diff->within()) {
+    if (within) {
         r.verdict = Verdict::kWithin;
-    } else {
-        r.verdict = Verdict::kDifferent;
-        r.detail += "\n" + tools::format_diff(*diff);
+        return;
+    }
+    r.verdict = Verdict::kDifferent;
+    for (std::size_t i = 0; i < diffs.size(); ++i) {
+        if (diffs[i].within()) continue;
+        if (diffs.size() > 1) r.detail += "\nlayer \"" + a->layers[i].label + "\":";
+        r.detail += "\n" + tools::format_diff(diffs[i]);
     }
 }
 
