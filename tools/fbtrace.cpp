@@ -78,10 +78,15 @@ std::string list_types() {
     std::string out = "type        comp  bits  buffer\n";
     for (const auto& d : fbtrace::fb::data_types()) {
         char line[128];
-        std::snprintf(line, sizeof line, "%-10s  %4d  %4d  %s\n", std::string(d.name).c_str(),
+        std::snprintf(line, sizeof line, "%-10s  %4d  %4d  %s", std::string(d.name).c_str(),
                       d.components, d.bits,
                       std::string(fbtrace::fb::buffer_name(d.buffer)).c_str());
         out += line;
+        // The seed's synonyms (s for a) say which type's files they write.
+        const fbtrace::fb::DataTypeId same = fbtrace::fb::canonical_type(d.id);
+        if (same != d.id)
+            out += "    the same as " + std::string(fbtrace::fb::data_type(same).name);
+        out += '\n';
     }
     return out;
 }

@@ -193,7 +193,7 @@ std::optional<MapHeader> parse(std::span<const std::uint8_t> b, const std::strin
     std::memcpy(name, b.data() + 24, kTypeField);
     const std::optional<fb::DataTypeId> type = fb::find_data_type(name);
     if (!type) return fail(24, "unknown data type \"" + std::string(name) + "\"");
-    h.type = *type;
+    h.type = fb::canonical_type(*type);  // "s_16" (older files) is a_16
     const fb::DataTypeDesc& d = fb::data_type(h.type);
     if (load32(b, 16, h.swapped) != static_cast<std::uint32_t>(d.components))
         return fail(16, "component count does not match type \"" + std::string(name) + "\"");

@@ -151,6 +151,9 @@ TEST(Cli, InformationalCommands) {
     r = test::run(fbtrace_cmd("--list-types"));
     EXPECT_EQ(r.exit_code, 0);
     EXPECT_NE(r.out.find("rgba_16"), std::string::npos);
+    // s keeps its keyword, as the seed's synonym of a.
+    EXPECT_NE(r.out.find("\ns_16           1    16  rgba    the same as a_16\n"), std::string::npos)
+        << r.out;
 }
 
 TEST(Cli, ReadmeFormatTableMatchesTheRegistry) {
