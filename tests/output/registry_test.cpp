@@ -117,6 +117,16 @@ TEST(Registry, LooksUpKeywordsAndTypes) {
     EXPECT_FALSE(accepts(*ct, T::kRgb));
     EXPECT_EQ(accepted_list(*ct), "rgba, rgba_16, rgba_fp, rgbe");
     EXPECT_EQ(accepted_list(*find_format("st")), "a, a_16, a_fp, coverage");
+    // The seed's synonyms: s where a is, never listed apart.
+    EXPECT_TRUE(accepts(*find_format("st"), T::kS16));
+    EXPECT_FALSE(accepts(*ct, T::kS));
+    // iff holds its depth only beside the colour; exr and iff hold several types a file.
+    const FormatDesc* iff = find_format("iff");
+    EXPECT_FALSE(accepts(*iff, T::kZ));
+    EXPECT_TRUE(holds_beside(*iff, T::kZ));
+    EXPECT_FALSE(holds_beside(*ct, T::kZ));
+    EXPECT_EQ(accepted_list(*iff), "rgb, rgba, rgb_16, rgba_16, rgbe; z beside one of them");
+    EXPECT_EQ(multi_type_formats(), "iff, exr");
     EXPECT_EQ(default_type(*find_format("zt")), T::kZ);
     EXPECT_EQ(default_type(*find_format("ht")), T::kRgbe);
     EXPECT_EQ(find_format("CT"), nullptr);  // keywords are case-sensitive, as in mental ray
@@ -140,6 +150,8 @@ TEST(Registry, FormatTable) {
     }
     EXPECT_NE(table.find("rgba#, rgba_16, rgba_fp"), std::string::npos) << table;
     EXPECT_NE(table.find("a#, a_16, a_fp, coverage"), std::string::npos);
+    EXPECT_NE(table.find("+z"), std::string::npos) << table;  // iff's depth, beside the colour
+    EXPECT_NE(table.find("s, s_16, s_fp: accepted wherever a, a_16, a_fp are"), std::string::npos);
     EXPECT_NE(table.find("mental images depth map (8)"), std::string::npos);
     EXPECT_NE(table.find("any"), std::string::npos);
     EXPECT_NE(table.find("null, deleted on close, write only"), std::string::npos);
