@@ -221,7 +221,7 @@ TEST(Map, ReadsTheOtherByteOrderAndEveryType) {
         for (const Bytes* b : {&mine, &other}) {
             const auto back = read_map(*b, "in.map", error);
             ASSERT_TRUE(back) << error;
-            EXPECT_EQ(back->type, d.id);
+            EXPECT_EQ(back->type, fb::canonical_type(d.id));  // an s keyword reads as its a
             EXPECT_EQ(back->bytes, im.bytes);
             EXPECT_EQ(map_levels(*b, "in.map", error), 4);  // 5x3, 3x2, 2x1, 1x1
             const auto top = read_map_level(*b, 3, "in.map", error);
