@@ -176,7 +176,7 @@ std::string_view convention(const Layer& l) {
 
 std::string metadata(const Layer& l) {
     std::string s = "type=";
-    s += fb::data_type(l.image->type).name;
+    s += fb::data_type(fb::canonical_type(l.image->type)).name;  // s_16 is a_16: the same file
     s += "; buffer=";
     s += l.mode == fb::Interp::kInterpolate ? '+' : '-';
     s += fb::buffer_name(l.buffer);

@@ -300,8 +300,10 @@ bool write_map(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     put32(static_cast<std::uint32_t>(image.height));
     put32(static_cast<std::uint32_t>(d.components));
     put32(static_cast<std::uint32_t>(fb::component_bytes(d.component)));
+    // A synonym (s_16) is stored as the type it stands for (a_16): the same file.
+    const std::string_view keyword = fb::data_type(fb::canonical_type(image.type)).name;
     std::array<char, kTypeField> name{};
-    std::memcpy(name.data(), d.name.data(), std::min(d.name.size(), kTypeField));
+    std::memcpy(name.data(), keyword.data(), std::min(keyword.size(), kTypeField));
     sink.put_bytes(name.data(), name.size());
     put32(levels);
     put32(0);

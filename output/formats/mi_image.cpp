@@ -75,8 +75,10 @@ std::string keyword(MiFormat f) {
 }
 
 const MiMagic* magic_for_write(MiFormat f, DataTypeId t) {
+    // s, s_16, s_fp write the files of a, a_16, a_fp (the seed's synonyms).
     for (const MiMagic& m : kMagics)
-        if (m.format == f && m.type == t && m.direction != Direction::kReadOnly) return &m;
+        if (m.format == f && m.type == fb::canonical_type(t) && m.direction != Direction::kReadOnly)
+            return &m;
     return nullptr;
 }
 

@@ -474,15 +474,13 @@ TEST(Exr, EightAndSixteenBitTypesAreHalfAndFloatChannels) {
         const std::string p = write_file(dir, "e.exr", "exr", im);
         const test::RunResult hdr = test::run_decoder("exrheader " + test::shell_quote(p));
         const bool half = im.component() == fb::ComponentType::kU8;
-        const std::string first =
-            fb::data_type(t).components == 1
-                ? (fb::data_type(t).semantic == fb::Semantic::kAlpha ? "A" : "Y")
-                : "R";
+        const std::string first = fb::data_type(t).components == 1 ? "A" : "R";  // s_16 is a_16
         EXPECT_NE(hdr.out.find("    " + first +
                                (half ? ", 16-bit floating-point" : ", 32-bit floating-point")),
                   std::string::npos)
             << hdr.out;
         EXPECT_EQ(read_ours(p).bytes, im.bytes);
+        EXPECT_EQ(read_ours(p).type, fb::canonical_type(t));
     }
 }
 

@@ -218,6 +218,24 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
                          20 + 17 + 5);
 }
 
+// An image of a synonym's type (s_16) written by any format that takes it gives the file of
+// the type it stands for (a_16), byte for byte.
+TEST(Registry, SynonymImagesWriteTheFilesOfTheirTypes) {
+    int files = 0;
+    for (const FormatDesc& f : formats())
+        for (const auto& [s, a] :
+             {std::pair{T::kS, T::kA}, {T::kS16, T::kA16}, {T::kSFp, T::kAFp}}) {
+            if (!accepts(f, a)) continue;
+            SCOPED_TRACE(std::string(f.keyword) + " " + std::string(fb::data_type(s).name));
+            const fb::TypedImage alpha = test::sample_image(a, 5, 3, 4);
+            fb::TypedImage synonym = alpha;
+            synonym.type = s;
+            EXPECT_EQ(write_to_memory(f, synonym), write_to_memory(f, alpha));
+            ++files;
+        }
+    EXPECT_EQ(files, 12);  // st, map, null, exr
+}
+
 TEST(Registry, WritesThroughAFileSink) {
     test::TempDir dir;
     const FormatDesc* zt = find_format("zt");
