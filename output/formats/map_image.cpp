@@ -193,7 +193,7 @@ std::optional<MapHeader> parse(std::span<const std::uint8_t> b, const std::strin
     std::memcpy(name, b.data() + 24, kTypeField);
     const std::optional<fb::DataTypeId> type = fb::find_data_type(name);
     if (!type) return fail(24, "unknown data type \"" + std::string(name) + "\"");
-    h.type = *type;
+    h.type = fb::canonical_type(*type);  // "s_16" (older files) is a_16
     const fb::DataTypeDesc& d = fb::data_type(h.type);
     if (load32(b, 16, h.swapped) != static_cast<std::uint32_t>(d.components))
         return fail(16, "component count does not match type \"" + std::string(name) + "\"");
@@ -300,8 +300,10 @@ bool write_map(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     put32(static_cast<std::uint32_t>(image.height));
     put32(static_cast<std::uint32_t>(d.components));
     put32(static_cast<std::uint32_t>(fb::component_bytes(d.component)));
+    // A synonym (s_16) is stored as the type it stands for (a_16): the same file.
+    const std::string_view keyword = fb::data_type(fb::canonical_type(image.type)).name;
     std::array<char, kTypeField> name{};
-    std::memcpy(name.data(), d.name.data(), std::min(d.name.size(), kTypeField));
+    std::memcpy(name.data(), keyword.data(), std::min(keyword.size(), kTypeField));
     sink.put_bytes(name.data(), name.size());
     put32(levels);
     put32(0);

@@ -20,8 +20,10 @@ using T = fb::DataTypeId;
 fb::DataTypeId read_back_type(const FormatDesc& f, fb::DataTypeId written) {
     // st stores coverage and a_fp alike (magic 15).
     if (written == T::kCoverage && f.keyword == "st") return T::kAFp;
-    // RGBE bytes in an 8-bit RGBA format come back as the RGBA bytes they are.
-    if (written == T::kRgbe && f.keyword != "ht" && f.keyword != "hdr" && f.keyword != "map")
+    // RGBE bytes in an 8-bit RGBA format come back as the RGBA bytes they are (exr's metadata
+    // and map's directory name the type).
+    if (written == T::kRgbe && f.keyword != "ht" && f.keyword != "hdr" && f.keyword != "map" &&
+        f.keyword != "exr")
         return T::kRgba;
     return written;
 }
@@ -115,6 +117,16 @@ TEST(Registry, LooksUpKeywordsAndTypes) {
     EXPECT_FALSE(accepts(*ct, T::kRgb));
     EXPECT_EQ(accepted_list(*ct), "rgba, rgba_16, rgba_fp, rgbe");
     EXPECT_EQ(accepted_list(*find_format("st")), "a, a_16, a_fp, coverage");
+    // The seed's synonyms: s where a is, never listed apart.
+    EXPECT_TRUE(accepts(*find_format("st"), T::kS16));
+    EXPECT_FALSE(accepts(*ct, T::kS));
+    // iff holds its depth only beside the colour; exr and iff hold several types a file.
+    const FormatDesc* iff = find_format("iff");
+    EXPECT_FALSE(accepts(*iff, T::kZ));
+    EXPECT_TRUE(holds_beside(*iff, T::kZ));
+    EXPECT_FALSE(holds_beside(*ct, T::kZ));
+    EXPECT_EQ(accepted_list(*iff), "rgb, rgba, rgb_16, rgba_16, rgbe; z beside one of them");
+    EXPECT_EQ(multi_type_formats(), "iff, exr");
     EXPECT_EQ(default_type(*find_format("zt")), T::kZ);
     EXPECT_EQ(default_type(*find_format("ht")), T::kRgbe);
     EXPECT_EQ(find_format("CT"), nullptr);  // keywords are case-sensitive, as in mental ray
@@ -138,6 +150,8 @@ TEST(Registry, FormatTable) {
     }
     EXPECT_NE(table.find("rgba#, rgba_16, rgba_fp"), std::string::npos) << table;
     EXPECT_NE(table.find("a#, a_16, a_fp, coverage"), std::string::npos);
+    EXPECT_NE(table.find("+z"), std::string::npos) << table;  // iff's depth, beside the colour
+    EXPECT_NE(table.find("s, s_16, s_fp: accepted wherever a, a_16, a_fp are"), std::string::npos);
     EXPECT_NE(table.find("mental images depth map (8)"), std::string::npos);
     EXPECT_NE(table.find("any"), std::string::npos);
     EXPECT_NE(table.find("null, deleted on close, write only"), std::string::npos);
@@ -197,11 +211,29 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
             ++pairs;
         }
     }
-    // rla 6, rlb, pic 4, Zpic, alias, rgb 4, jpg, tif 5, tifu 7, iff 4, hdr, ppm, tga 3, bmp,
-    // qntpal, qntntsc, ct 4, st 4, vt, wt, zt, nt, mt, tt, bit, ht, map 23, exr 19, png 4
-    // (picture has no reader).
-    EXPECT_EQ(pairs, 6 + 1 + 4 + 1 + 1 + 4 + 1 + 5 + 7 + 4 + 1 + 1 + 3 + 1 + 1 + 1 + 4 + 4 + 8 +
-                         23 + 19 + 4);
+    // rla 7, rlb 2, pic 5, Zpic, alias, rgb 5, jpg, tif 5, tifu 7, iff 5, hdr, ppm, tga 3, bmp,
+    // qntpal, qntntsc, ct 4, st 4, vt, wt, zt, nt, mt, tt, bit, ht, map 20 (every type but the
+    // synonyms s, s_16, s_fp), exr 17, png 5 (picture has no reader).
+    EXPECT_EQ(pairs, 7 + 2 + 5 + 1 + 1 + 5 + 1 + 5 + 7 + 5 + 1 + 1 + 3 + 1 + 1 + 1 + 4 + 4 + 8 +
+                         20 + 17 + 5);
+}
+
+// An image of a synonym's type (s_16) written by any format that takes it gives the file of
+// the type it stands for (a_16), byte for byte.
+TEST(Registry, SynonymImagesWriteTheFilesOfTheirTypes) {
+    int files = 0;
+    for (const FormatDesc& f : formats())
+        for (const auto& [s, a] :
+             {std::pair{T::kS, T::kA}, {T::kS16, T::kA16}, {T::kSFp, T::kAFp}}) {
+            if (!accepts(f, a)) continue;
+            SCOPED_TRACE(std::string(f.keyword) + " " + std::string(fb::data_type(s).name));
+            const fb::TypedImage alpha = test::sample_image(a, 5, 3, 4);
+            fb::TypedImage synonym = alpha;
+            synonym.type = s;
+            EXPECT_EQ(write_to_memory(f, synonym), write_to_memory(f, alpha));
+            ++files;
+        }
+    EXPECT_EQ(files, 12);  // st, map, null, exr
 }
 
 TEST(Registry, WritesThroughAFileSink) {
