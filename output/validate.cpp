@@ -178,6 +178,9 @@ bool check_settings(const OutputStatement& s, const ResolvedStatement& r, int wi
                                                  " holds only its whole frame"));
         ok = false;
     }
+    if (s.dpi && !f.takes_dpi)
+        diags.warning(s.loc,
+                      "dpi ignored: format " + in_quotes(f.keyword) + " stores no resolution");
     if (s.dod)
         diags.warn_once("output:dod", s.loc,
                         "dod ignored: fbtrace writes the whole image, not a data window");

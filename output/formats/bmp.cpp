@@ -18,7 +18,7 @@
 //   28      2     bits per pixel        8 (RLE8) or 24
 //   30      4     compression           1 BI_RLE8 or 0 BI_RGB
 //   34      4     image size            bytes of pixel data
-//   38      8     pixels per metre x, y 2835, 2835 (72 dpi)
+//   38      8     pixels per metre x, y 2835, 2835 (72 dpi; a `dpi` option's value)
 //   46      4     colours used          palette entries (RLE8), 0 (24-bit)
 //   50      4     important colours     0
 //   54      4·n   palette               B, G, R, 0; sorted by colour (B, G, R packed as R<<16..)
@@ -30,6 +30,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 namespace fbtrace::output {
@@ -131,8 +132,15 @@ void encode_rle8_row(const std::vector<std::uint8_t>& row, bool last,
     out.push_back(last ? 1 : 0);
 }
 
+/// Pixels per metre of a `dpi` statement option (72 dpi without one); 0.0254 m to the inch.
+std::uint32_t pixels_per_metre(const WriteOptions& o) {
+    if (!o.dpi) return kPixelsPerMetre;
+    return static_cast<std::uint32_t>(std::clamp(std::lround(*o.dpi / 0.0254), 1L, 0x7fffffffL));
+}
+
 void put_headers(ByteSink& sink, const fb::TypedImage& image, std::uint16_t bits,
-                 std::uint32_t compression, std::uint32_t palette, std::uint32_t pixel_bytes) {
+                 std::uint32_t compression, std::uint32_t palette, std::uint32_t pixel_bytes,
+                 std::uint32_t ppm) {
     const std::uint32_t offset = kHeadersSize + 4 * palette;
     sink.put_u8('B');
     sink.put_u8('M');
@@ -146,13 +154,13 @@ void put_headers(ByteSink& sink, const fb::TypedImage& image, std::uint16_t bits
     sink.put_u16_le(bits);
     sink.put_u32_le(compression);
     sink.put_u32_le(pixel_bytes);
-    sink.put_u32_le(kPixelsPerMetre);
-    sink.put_u32_le(kPixelsPerMetre);
+    sink.put_u32_le(ppm);
+    sink.put_u32_le(ppm);
     sink.put_u32_le(palette);
     sink.put_u32_le(0);
 }
 
-bool write_rle8(const fb::TypedImage& image, Palette& palette, ByteSink& sink) {
+bool write_rle8(const fb::TypedImage& image, Palette& palette, std::uint32_t ppm, ByteSink& sink) {
     palette.sort();
     std::vector<std::uint8_t> data;
     std::vector<std::uint8_t> row(static_cast<std::size_t>(image.width));
@@ -163,7 +171,7 @@ bool write_rle8(const fb::TypedImage& image, Palette& palette, ByteSink& sink) {
         encode_rle8_row(row, y == image.height - 1, data);
     }
     const auto entries = static_cast<std::uint32_t>(palette.colours().size());
-    put_headers(sink, image, 8, 1, entries, static_cast<std::uint32_t>(data.size()));
+    put_headers(sink, image, 8, 1, entries, static_cast<std::uint32_t>(data.size()), ppm);
     for (std::uint32_t c : palette.colours()) {
         sink.put_u8(static_cast<std::uint8_t>(c));
         sink.put_u8(static_cast<std::uint8_t>(c >> 8));
@@ -174,9 +182,9 @@ bool write_rle8(const fb::TypedImage& image, Palette& palette, ByteSink& sink) {
     return sink.ok();
 }
 
-bool write_rgb24(const fb::TypedImage& image, ByteSink& sink) {
+bool write_rgb24(const fb::TypedImage& image, std::uint32_t ppm, ByteSink& sink) {
     const std::size_t row_bytes = (static_cast<std::size_t>(image.width) * 3 + 3) / 4 * 4;
-    put_headers(sink, image, 24, 0, 0, static_cast<std::uint32_t>(row_bytes * image.height));
+    put_headers(sink, image, 24, 0, 0, static_cast<std::uint32_t>(row_bytes * image.height), ppm);
     std::vector<std::uint8_t> row(row_bytes, 0);
     for (int y = 0; y < image.height && sink.ok(); ++y) {
         const std::uint8_t* in = image.bytes.data() + static_cast<std::size_t>(y) * image.width * 3;
@@ -215,7 +223,7 @@ std::optional<FileLayout> bmp_layout(std::span<const std::uint8_t> bytes) {
                       std::string(kCompressions[compression])};
 }
 
-bool write_bmp(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
+bool write_bmp(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
     if (image.type != fb::DataTypeId::kRgb) {
         std::string e = "BMP writes 8-bit RGB only, not \"";
         e += fb::data_type(image.type).name;
@@ -237,7 +245,8 @@ bool write_bmp(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
     bool few = true;
     for (std::size_t i = 0; i < pixels && few; ++i)
         few = palette.add(packed(&image.bytes[3 * i]));
-    return few ? write_rle8(image, palette, sink) : write_rgb24(image, sink);
+    const std::uint32_t ppm = pixels_per_metre(options);
+    return few ? write_rle8(image, palette, ppm, sink) : write_rgb24(image, ppm, sink);
 }
 
 }  // namespace fbtrace::output

@@ -125,6 +125,7 @@ struct FormatDesc {
     // multi_type formats whose file holds one item of `types` and, beside it, at most one item
     // of each of these (iff: the colour and a ZBUF depth); empty: any items (exr).
     std::vector<fb::DataTypeId> beside_types = {};
+    bool takes_dpi = false;  // the files store a resolution (`dpi`): tif, tifu, png, jpg, bmp
 };
 
 /// Every registered format, in the order of the seed's table.

@@ -72,10 +72,17 @@ const OiioDesc& desc(OiioFormat f) {
     return kOiio[static_cast<std::size_t>(f)];
 }
 
-/// The spec every format starts from: size, channels, no capture date. RGBE's fourth byte is
+/// The spec every format starts from: size, channels, no capture date, and the resolution a
+/// `dpi` option gives (TIFF's XResolution, PNG's pHYs, JFIF's density). RGBE's fourth byte is
 /// an exponent, not alpha: no alpha channel, so OIIO never (un)premultiplies the bytes.
-OIIO::ImageSpec base_spec(const fb::TypedImage& image, OIIO::TypeDesc format) {
+OIIO::ImageSpec base_spec(const fb::TypedImage& image, OIIO::TypeDesc format,
+                          const WriteOptions& options) {
     OIIO::ImageSpec spec(image.width, image.height, image.components(), format);
+    if (options.dpi) {
+        spec.attribute("XResolution", static_cast<float>(*options.dpi));
+        spec.attribute("YResolution", static_cast<float>(*options.dpi));
+        spec.attribute("ResolutionUnit", "in");
+    }
     spec.alpha_channel = image.components() == 4 && image.type != DataTypeId::kRgbe ? 3 : -1;
     spec.attribute("DateTime", "");
     return spec;
@@ -83,7 +90,7 @@ OIIO::ImageSpec base_spec(const fb::TypedImage& image, OIIO::TypeDesc format) {
 
 bool write_tiff(const OiioDesc& d, const fb::TypedImage& image, const WriteOptions& o,
                 ByteSink& sink) {
-    OIIO::ImageSpec spec = base_spec(image, oiio::type_of(image.component()));
+    OIIO::ImageSpec spec = base_spec(image, oiio::type_of(image.component()), o);
     spec.attribute("compression", d.compression);
     // RGBE (no alpha channel in the spec) gets ExtraSamples 0: the fourth byte is an exponent.
     if (image.type != DataTypeId::kRgbe && image.components() == 4 && !o.premultiplied)
@@ -103,7 +110,7 @@ bool write_hdr(const OiioDesc& d, const fb::TypedImage& image, ByteSink& sink) {
         fb::rgbe_decode(&image.bytes[4 * i], f);
         std::memcpy(&rgb.bytes[12 * i], f, sizeof f);
     }
-    OIIO::ImageSpec spec = base_spec(rgb, OIIO::TypeDesc::FLOAT);
+    OIIO::ImageSpec spec = base_spec(rgb, OIIO::TypeDesc::FLOAT, WriteOptions{});
     return oiio::write_memory(
         d.plugin, spec, [&](OIIO::ImageOutput& out) { return oiio::write_rows(out, rgb); }, sink);
 }
@@ -216,7 +223,7 @@ bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& o
         default:
             break;
     }
-    OIIO::ImageSpec spec = base_spec(image, oiio::type_of(image.component()));
+    OIIO::ImageSpec spec = base_spec(image, oiio::type_of(image.component()), options);
     if (f == OiioFormat::kJpg) {
         std::string compression = "jpeg:";
         compression += std::to_string(options.quality.value_or(kDefaultJpegQuality));

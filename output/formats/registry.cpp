@@ -122,7 +122,8 @@ const std::vector<FormatDesc>& table() {
          .read = read_oiio_image<O::kJpg>,
          .sniff = sniff_oiio_image<O::kJpg>,
          .takes_quality = true,
-         .library_bytes = true},
+         .library_bytes = true,
+         .takes_dpi = true},
         {.keyword = "tif",
          .extensions = {"tif", "tiff"},
          .types = {T::kRgba, T::kRgba16, T::kRgb, T::kRgb16, T::kRgbe},
@@ -134,7 +135,8 @@ const std::vector<FormatDesc>& table() {
          .read = read_oiio_image<O::kTif>,
          .sniff = sniff_oiio_image<O::kTif>,
          .layout = tiff_layout,
-         .library_bytes = true},
+         .library_bytes = true,
+         .takes_dpi = true},
         {.keyword = "tifu",
          .extensions = {},
          .types = {T::kRgba, T::kRgba16, T::kRgbaFp, T::kRgb, T::kRgb16, T::kRgbFp, T::kRgbe},
@@ -146,7 +148,8 @@ const std::vector<FormatDesc>& table() {
          .read = read_oiio_image<O::kTif>,  // one TIFF reader for both
          .sniff = sniff_oiio_image<O::kTif>,
          .layout = tiff_layout,
-         .library_bytes = true},
+         .library_bytes = true,
+         .takes_dpi = true},
         // Several types: the colour and, beside it, its depth as a ZBUF chunk ("+rgba,z").
         {.keyword = "iff",
          .extensions = {"iff"},
@@ -220,7 +223,8 @@ const std::vector<FormatDesc>& table() {
          .read = read_oiio_image<O::kBmp>,
          .sniff = sniff_oiio_image<O::kBmp>,
          .fits = bmp_fits,
-         .layout = bmp_layout},
+         .layout = bmp_layout,
+         .takes_dpi = true},
         // Headerless frames of one size; the reader tells PAL and NTSC apart by the file size.
         {.keyword = "qntpal",
          .extensions = {"qntpal", "yuv"},
@@ -399,7 +403,8 @@ const std::vector<FormatDesc>& table() {
          .read = read_oiio_image<O::kPng>,
          .sniff = sniff_oiio_image<O::kPng>,
          .alpha = AlphaStore::kUnassociated,
-         .library_bytes = true},
+         .library_bytes = true,
+         .takes_dpi = true},
     };
     return kFormats;
 }

@@ -85,6 +85,40 @@ TEST(Statements, OptionsInAnyOrderAndUnknownWordsKeepTheStatement) {
     EXPECT_EQ(read_image(dir / "q.jpg").type, fb::DataTypeId::kRgb);
 }
 
+TEST(Statements, DpiIsStoredByTheFormatsThatHaveAResolution) {
+    test::TempDir dir;
+    const auto r = render_text(dir, tilted_scene("  output \"rgb\" dpi 300 \"tif\" \"a.tif\"\n"
+                                                 "  output \"rgba\" \"png\" dpi 150 \"a.png\"\n"
+                                                 "  output dpi 240 \"jpg\" \"a.jpg\"\n"
+                                                 "  output \"bmp\" \"a.bmp\" \n"
+                                                 "  output dpi 600 \"bmp\" \"b.bmp\"\n"
+                                                 "  output \"z\" dpi 72 \"zt\" \"a.zt\"\n"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("s.mi:13:3: warning: dpi ignored: format \"zt\" stores no resolution"),
+              std::string::npos)
+        << r.err;
+    // Read by independent readers (tools/setup test installs both): libtiff's tiffdump and
+    // Pillow, which reports TIFF's XResolution, PNG's pHYs and JFIF's density as dpi.
+    const auto tiff = test::run("tiffdump " + test::shell_quote((dir / "a.tif").string()));
+    ASSERT_EQ(tiff.exit_code, 0) << tiff.err;
+    EXPECT_NE(tiff.out.find("XResolution (282) RATIONAL (5) 1<300>"), std::string::npos)
+        << tiff.out;
+    EXPECT_NE(tiff.out.find("ResolutionUnit (296) SHORT (3) 1<2>"), std::string::npos)
+        << tiff.out;  // 2: inches
+    const auto dpi = [&](const char* file) {
+        const auto p = test::run(
+            "/usr/bin/python3 -c \"from PIL import Image; "
+            "print(round(Image.open('" +
+            (dir / file).string() + "').info['dpi'][0]))\"");
+        EXPECT_EQ(p.exit_code, 0) << file << ": " << p.err;
+        return p.out;
+    };
+    EXPECT_EQ(dpi("a.png"), "150\n");
+    EXPECT_EQ(dpi("a.jpg"), "240\n");
+    EXPECT_EQ(dpi("b.bmp"), "600\n");
+    EXPECT_EQ(dpi("a.bmp"), "72\n");  // without dpi: 2835 pixels per metre, as before
+}
+
 TEST(Statements, EvenAndOddFieldsHoldEveryOtherScanLineFromTheTop) {
     test::TempDir dir;
     const auto r = render_text(dir, tilted_scene("  output \"z\" \"zt\" \"frame.zt\"\n"
