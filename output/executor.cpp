@@ -262,10 +262,7 @@ bool prepare_folders(const std::vector<ResolvedStatement>& statements,
             }
         }
         if (!problem.empty()) {
-            if (loc)
-                diags.error(*loc, what + ": " + problem);
-            else
-                diags.error({}, what + ": " + problem);
+            diags.error(loc ? *loc : SourceLoc{}, what + ": " + problem);
             return false;
         }
         checked.push_back(folder);

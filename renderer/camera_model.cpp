@@ -22,34 +22,20 @@ CameraModel::CameraModel(const WorldCamera& camera, int width, int height)
     near_ = c.clip_near;
     far_ = c.clip_far;
     const glm::dmat4& m = camera.world_from_camera;
-    eye_ = glm::vec3(m[3]);
-    axis_x_ = glm::vec3(m[0]);
-    axis_y_ = glm::vec3(m[1]);
-    axis_z_ = glm::vec3(m[2]);
+    start_ = frame_of(m);
+    end_ = frame_of(camera.world_from_camera_at_end);
     moving_ = camera.moving;
-    const glm::dmat4& e = camera.world_from_camera_at_end;
-    end_eye_ = glm::vec3(e[3]);
-    end_axis_x_ = glm::vec3(e[0]);
-    end_axis_y_ = glm::vec3(e[1]);
-    end_axis_z_ = glm::vec3(e[2]);
-    start_from_end_ = glm::mat4(m * glm::inverse(e));
+    start_from_end_ = glm::mat4(m * glm::inverse(camera.world_from_camera_at_end));
 }
 
-void CameraModel::moving_ray(float fx, float fy, float time, glm::vec3& origin,
-                             glm::vec3& direction) const {
-    // The columns of world_from_camera(t) = (1 − t)·M0 + t·M1.
+CameraModel::Frame CameraModel::frame_of(const glm::dmat4& m) {
+    return {glm::vec3(m[3]), glm::vec3(m[0]), glm::vec3(m[1]), glm::vec3(m[2])};
+}
+
+CameraModel::Frame CameraModel::at(float time) const {
     const float s = 1.0f - time;
-    const glm::vec3 eye = s * eye_ + time * end_eye_;
-    const glm::vec3 ax = s * axis_x_ + time * end_axis_x_;
-    const glm::vec3 ay = s * axis_y_ + time * end_axis_y_;
-    const glm::vec3 az = s * axis_z_ + time * end_axis_z_;
-    if (orthographic_) {
-        origin = eye + fx * ax + fy * ay;
-        direction = -az;
-    } else {
-        origin = eye;
-        direction = fx * ax + fy * ay - az;
-    }
+    return {s * start_.eye + time * end_.eye, s * start_.x + time * end_.x,
+            s * start_.y + time * end_.y, s * start_.z + time * end_.z};
 }
 
 }  // namespace fbtrace::render

@@ -21,14 +21,8 @@ class CameraModel {
     void ray(float x, float y, float time, glm::vec3& origin, glm::vec3& direction) const {
         const float fx = (x - offset_x_) * sx_ - half_w_;
         const float fy = (y - offset_y_) * sy_ - half_h_;
-        if (moving_) return moving_ray(fx, fy, time, origin, direction);
-        if (orthographic_) {
-            origin = eye_ + fx * axis_x_ + fy * axis_y_;
-            direction = -axis_z_;
-        } else {
-            origin = eye_;
-            direction = fx * axis_x_ + fy * axis_y_ - axis_z_;
-        }
+        if (moving_) return through(at(time), fx, fy, origin, direction);
+        through(start_, fx, fy, origin, direction);
     }
 
     float clip_near() const { return near_; }
@@ -37,8 +31,8 @@ class CameraModel {
     int height() const { return height_; }
     /// The world-space view axis (camera −Z) and camera position (ortho: the film centre), at
     /// time 0.
-    glm::vec3 view_axis() const { return -axis_z_; }
-    glm::vec3 eye() const { return eye_; }
+    glm::vec3 view_axis() const { return -start_.z; }
+    glm::vec3 eye() const { return start_.eye; }
 
     /// True when the camera moves over the motion interval (motion on).
     bool moving() const { return moving_; }
@@ -49,16 +43,33 @@ class CameraModel {
     }
 
   private:
-    void moving_ray(float fx, float fy, float time, glm::vec3& origin, glm::vec3& direction) const;
+    /// The camera's position and axes in world space: the columns of world_from_camera.
+    struct Frame {
+        glm::vec3 eye, x, y, z;
+    };
+    static Frame frame_of(const glm::dmat4& world_from_camera);
+    /// The frame at `time`: the columns of (1 − t)·M0 + t·M1.
+    Frame at(float time) const;
+    /// The ray through film point (fx, fy) of `f`.
+    void through(const Frame& f, float fx, float fy, glm::vec3& origin,
+                 glm::vec3& direction) const {
+        if (orthographic_) {
+            origin = f.eye + fx * f.x + fy * f.y;
+            direction = -f.z;
+        } else {
+            origin = f.eye;
+            direction = fx * f.x + fy * f.y - f.z;
+        }
+    }
 
     int width_, height_;
     bool orthographic_;
     float sx_, sy_, half_w_, half_h_;
     float offset_x_, offset_y_;
     float near_, far_;
-    glm::vec3 eye_, axis_x_, axis_y_, axis_z_;
+    Frame start_;  // at time 0
+    Frame end_;    // at time 1
     bool moving_ = false;
-    glm::vec3 end_eye_, end_axis_x_, end_axis_y_, end_axis_z_;  // at time 1
     glm::mat4 start_from_end_{1.0f};
 };
 

@@ -200,13 +200,8 @@ TEST(CameraMotion, RaysAtTimeOneLeaveTheCameraAtTheEnd) {
                                            world, "\"half_i\" \"card_i\""));
         ASSERT_EQ(moving.code, ExitCode::kOk) << moving.diags.format();
         ASSERT_EQ(still.code, ExitCode::kOk) << still.diags.format();
+        test::expect_same_planes(moving.buffers(), still.buffers(), lens);
         const auto& pm = moving.buffers().planes();
-        const auto& ps = still.buffers().planes();
-        ASSERT_EQ(pm.size(), ps.size());
-        for (std::size_t i = 0; i < pm.size(); ++i) {
-            EXPECT_EQ(pm[i].f, ps[i].f) << lens << i;
-            EXPECT_EQ(pm[i].u, ps[i].u) << lens << i;
-        }
         // And the moving camera's image differs from its start (identity) position.
         Rendered start = render_text(
             scene(options, camera_with(outputs, "", lens), world, "\"half_i\" \"card_i\""));
@@ -235,13 +230,7 @@ TEST(CameraMotion, ACameraThatDoesNotMoveRendersAsToday) {
                   "\"half_i\" \"card_i\""));
         ASSERT_EQ(plain.code, ExitCode::kOk) << plain.diags.format();
         ASSERT_EQ(other.code, ExitCode::kOk) << other.diags.format();
-        const auto& a = plain.buffers().planes();
-        const auto& b = other.buffers().planes();
-        ASSERT_EQ(a.size(), b.size());
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            EXPECT_EQ(a[i].f, b[i].f) << placement << i;
-            EXPECT_EQ(a[i].u, b[i].u) << placement << i;
-        }
+        test::expect_same_planes(plain.buffers(), other.buffers(), placement);
     };
     same("  samples 1 2\n  jitter 1\n  motion on\n  shutter 0 1\n",
          translated("motion transform", 0.1));

@@ -9,6 +9,7 @@
 #include "renderer/mi/parser.h"
 #include "renderer/ray_tracer.h"
 #include "renderer/world.h"
+#include "tests/support/render_support.h"
 #include "tests/support/test_support.h"
 
 namespace fbtrace::render {
@@ -78,14 +79,6 @@ instgroup "root" "cam_i" "l_i" "ground_i" "tri_i" end instgroup
 render "root" "cam_i" "opt"
 )";
 
-void expect_same(const fb::FrameBufferSet& a, const fb::FrameBufferSet& b) {
-    ASSERT_EQ(a.planes().size(), b.planes().size());
-    for (std::size_t i = 0; i < a.planes().size(); ++i) {
-        EXPECT_EQ(a.planes()[i].f, b.planes()[i].f) << "plane " << i;
-        EXPECT_EQ(a.planes()[i].u, b.planes()[i].u) << "plane " << i;
-    }
-}
-
 TEST(Regions, QuadrantsRenderedApartEqualTheWholeFrame) {
     Prepared s(kScene);
     ASSERT_TRUE(s.tracer);
@@ -97,7 +90,7 @@ TEST(Regions, QuadrantsRenderedApartEqualTheWholeFrame) {
     for (const fb::PixelRect& r : {fb::PixelRect{0, 0, 23, 17}, fb::PixelRect{23, 0, w, 17},
                                    fb::PixelRect{0, 17, 23, h}, fb::PixelRect{23, 17, w, h}})
         renderer.render(parts, {}, &r);
-    expect_same(whole, parts);
+    test::expect_same_planes(whole, parts);
 }
 
 TEST(Regions, TileSizeDoesNotChangeTheBytes) {
@@ -111,7 +104,7 @@ TEST(Regions, TileSizeDoesNotChangeTheBytes) {
         settings.tile_size = tile;
         fb::FrameBufferSet other(s.plan, w, h);
         FrameRenderer(*s.tracer, *s.camera, s.plan, settings).render(other);
-        expect_same(reference, other);
+        test::expect_same_planes(reference, other);
     }
 }
 

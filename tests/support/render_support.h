@@ -1,6 +1,8 @@
 // Helpers for tests that render scene text in-process and inspect the resolved buffers.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cstdint>
 #include <string>
 
@@ -67,6 +69,16 @@ inline std::uint32_t label_at(const fb::FrameBufferSet& set, fb::BufferId b, fb:
                               int y) {
     const fb::Plane* p = set.find(b, m);
     return p->u[p->index(set.width(), x, y)];
+}
+
+/// Every plane of `a` equals the one of `b`, bit for bit (`what` names the case on failure).
+inline void expect_same_planes(const fb::FrameBufferSet& a, const fb::FrameBufferSet& b,
+                               const std::string& what = "") {
+    ASSERT_EQ(a.planes().size(), b.planes().size()) << what;
+    for (std::size_t i = 0; i < a.planes().size(); ++i) {
+        EXPECT_EQ(a.planes()[i].f, b.planes()[i].f) << what << " plane " << i;
+        EXPECT_EQ(a.planes()[i].u, b.planes()[i].u) << what << " plane " << i;
+    }
 }
 
 }  // namespace fbtrace::test
