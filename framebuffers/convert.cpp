@@ -15,7 +15,7 @@
 #include <cstring>
 #include <limits>
 
-#include "framebuffers/checked.h"
+#include "framebuffers/base/checked.h"
 
 namespace fbtrace::fb {
 namespace {

@@ -38,11 +38,6 @@ const Plane* FrameBufferSet::find(BufferId b, Interp mode) const {
     return const_cast<FrameBufferSet*>(this)->find(b, mode);
 }
 
-const Plane* FrameBufferSet::find_any(BufferId b, Interp preferred) const {
-    if (const Plane* p = find(b, preferred)) return p;
-    return find(b, preferred == Interp::kLast ? Interp::kInterpolate : Interp::kLast);
-}
-
 std::size_t FrameBufferSet::bytes() const {
     std::size_t n = 0;
     for (const Plane& p : planes_)

@@ -40,8 +40,6 @@ class FrameBufferSet {
     /// The plane of `b` resolved in `mode`, or nullptr if the plan has none.
     Plane* find(BufferId b, Interp mode);
     const Plane* find(BufferId b, Interp mode) const;
-    /// The plane of `b` in `mode` if planned, else in the other mode, else nullptr.
-    const Plane* find_any(BufferId b, Interp preferred) const;
 
     std::vector<Plane>& planes() { return planes_; }
     const std::vector<Plane>& planes() const { return planes_; }

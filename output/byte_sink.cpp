@@ -93,9 +93,6 @@ void ByteSink::put_u32_le(std::uint32_t v) {
 void ByteSink::put_f32_be(float v) {
     put_u32_be(std::bit_cast<std::uint32_t>(v));
 }
-void ByteSink::put_f32_le(float v) {
-    put_u32_le(std::bit_cast<std::uint32_t>(v));
-}
 
 void ByteSink::put_bytes(std::span<const std::uint8_t> bytes) {
     buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
@@ -110,29 +107,6 @@ void ByteSink::put_bytes(const void* data, std::size_t n) {
 void ByteSink::put_zeros(std::size_t n) {
     buffer_.insert(buffer_.end(), n, 0);
     flush_if_needed();
-}
-
-void ByteSink::patch_u32_be(std::size_t offset, std::uint32_t v) {
-    std::uint8_t b[4] = {static_cast<std::uint8_t>(v >> 24), static_cast<std::uint8_t>(v >> 16),
-                         static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v)};
-    if (offset + 4 > size()) {
-        fail("internal error: patch beyond the end of the output");
-        return;
-    }
-    for (int i = 0; i < 4; ++i) {
-        const std::size_t at = offset + static_cast<std::size_t>(i);
-        if (at >= flushed_) {
-            buffer_[at - flushed_] = b[i];
-            continue;
-        }
-        // Already on disk: write it in place and come back to the end.
-        if (!file_ || !ok()) return;
-        if (fseeko(file_, static_cast<off_t>(at), SEEK_SET) != 0 ||
-            std::fputc(b[i], file_) == EOF || fseeko(file_, 0, SEEK_END) != 0) {
-            fail(target_.string() + ": cannot write " + temp_.string() + ": " + system_reason());
-            return;
-        }
-    }
 }
 
 void ByteSink::flush_if_needed() {

@@ -31,15 +31,10 @@ class ByteSink {
     void put_u16_le(std::uint16_t v);
     void put_u32_be(std::uint32_t v);
     void put_u32_le(std::uint32_t v);
-    void put_i16_be(std::int16_t v) { put_u16_be(static_cast<std::uint16_t>(v)); }
-    void put_i32_be(std::int32_t v) { put_u32_be(static_cast<std::uint32_t>(v)); }
     void put_f32_be(float v);
-    void put_f32_le(float v);
     void put_bytes(std::span<const std::uint8_t> bytes);
     void put_bytes(const void* data, std::size_t n);
     void put_zeros(std::size_t n);
-    /// Overwrites 4 bytes at `offset` (< size()) big-endian: for offset tables and chunk sizes.
-    void patch_u32_be(std::size_t offset, std::uint32_t v);
 
     /// Bytes written so far (including flushed ones).
     std::size_t size() const { return flushed_ + buffer_.size(); }

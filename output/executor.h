@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "framebuffers/convert.h"
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "framebuffers/frame_buffer_set.h"
 #include "output/fbtrace_shader.h"
 #include "output/validate.h"

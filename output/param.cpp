@@ -3,12 +3,6 @@
 
 namespace fbtrace::output {
 
-const Param* find_param(const std::vector<Param>& params, std::string_view name) {
-    for (const Param& p : params)
-        if (p.name == name) return &p;
-    return nullptr;
-}
-
 std::optional<std::vector<double>> numbers_of(const Param& p) {
     std::vector<double> out;
     for (const ParamValue& v : p.values) {

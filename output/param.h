@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 
 namespace fbtrace::output {
 
@@ -32,8 +32,6 @@ struct Param {
     bool names_framebuffer = false;
 };
 
-/// The first parameter called `name`, or nullptr.
-const Param* find_param(const std::vector<Param>& params, std::string_view name);
 /// The parameter's values as numbers if all are numbers (booleans count as 0/1).
 std::optional<std::vector<double>> numbers_of(const Param& p);
 

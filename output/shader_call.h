@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "framebuffers/plan.h"
 #include "output/fbtrace_shader.h"
 #include "output/shader_registry.h"

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "output/fbtrace_shader.h"
 
 namespace fbtrace::output {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "framebuffers/data_type.h"
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "framebuffers/plan.h"
 #include "output/param.h"
 

@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "framebuffers/plan.h"
 #include "output/formats/format.h"
 #include "output/statement.h"

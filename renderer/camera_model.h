@@ -29,10 +29,6 @@ class CameraModel {
     float clip_far() const { return far_; }
     int width() const { return width_; }
     int height() const { return height_; }
-    /// The world-space view axis (camera −Z) and camera position (ortho: the film centre), at
-    /// time 0.
-    glm::vec3 view_axis() const { return -start_.z; }
-    glm::vec3 eye() const { return start_.eye; }
 
     /// True when the camera moves over the motion interval (motion on).
     bool moving() const { return moving_; }

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "framebuffers/plan.h"
 #include "output/statement.h"
 #include "renderer/scene_desc.h"

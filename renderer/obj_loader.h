@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "renderer/scene_desc.h"
 
 namespace fbtrace::render {

@@ -84,7 +84,6 @@ struct RayTracer::Impl {
     RTCDevice device = nullptr;
     RTCScene top = nullptr;
     std::vector<RTCScene> object_scenes;
-    std::size_t triangles = 0;
 
     ~Impl() {
         if (top) rtcReleaseScene(top);
@@ -165,7 +164,6 @@ bool RayTracer::Impl::build(Diagnostics& diags) {
         rtcReleaseGeometry(g);
         rtcCommitScene(s);
         object_scenes[o] = s;
-        triangles += mesh.triangles.size();
     }
 
     top = rtcNewScene(device);
@@ -572,10 +570,6 @@ void RayTracer::trace(const SampleRequest* requests, std::size_t n, const Camera
     for (std::size_t i = 0; i < n; i += kPacket)
         impl_->trace_packet(requests + i, static_cast<int>(std::min<std::size_t>(kPacket, n - i)),
                             camera, block, counters);
-}
-
-std::size_t RayTracer::triangle_count() const {
-    return impl_->triangles;
 }
 
 double RayTracer::raw_primary_rays_per_second(const CameraModel& camera, int spp) const {

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "framebuffers/plan.h"
 #include "framebuffers/sample_block.h"
 #include "renderer/camera_model.h"
@@ -44,9 +44,6 @@ class RayTracer {
     /// Baseline for benchmarks: primary rays per second of plain Embree 16-wide packets over
     /// the camera's image (`spp` regular samples per pixel, no shading, every core).
     double raw_primary_rays_per_second(const CameraModel& camera, int spp) const;
-
-    /// Triangles in the scene (all objects, each counted once per object).
-    std::size_t triangle_count() const;
 
     struct Impl;
 

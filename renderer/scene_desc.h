@@ -12,7 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "framebuffers/convert.h"
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "framebuffers/plan.h"
 #include "output/param.h"
 #include "output/statement.h"

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "framebuffers/frame_buffer_set.h"
 #include "framebuffers/plan.h"
 #include "renderer/frame_renderer.h"

@@ -9,7 +9,7 @@
 
 #include <glm/glm.hpp>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "renderer/scene_desc.h"
 
 namespace fbtrace::render {

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <type_traits>
 
-#include "framebuffers/checked.h"
+#include "framebuffers/base/checked.h"
 #include "framebuffers/typed_image.h"
 #include "output/byte_sink.h"
 #include "output/message.h"
@@ -112,9 +112,9 @@ inline bool check_read_size(const ByteReader& in, std::size_t offset, std::int64
     }
     const fb::DataTypeDesc& d = fb::data_type(type);
     const std::optional<std::size_t> pixels =
-        fb::checked_mul(static_cast<std::size_t>(width), static_cast<std::size_t>(height));
+        checked_mul(static_cast<std::size_t>(width), static_cast<std::size_t>(height));
     const std::optional<std::size_t> bytes =
-        pixels ? fb::checked_mul(*pixels,
+        pixels ? checked_mul(*pixels,
                                  static_cast<std::size_t>(d.components) *
                                      static_cast<std::size_t>(fb::component_bytes(d.component)))
                : pixels;
@@ -137,10 +137,10 @@ inline bool check_write_size(const fb::TypedImage& image, std::string_view keywo
                       in_quotes(keyword), ": ", limit));
         return false;
     }
-    const std::optional<std::size_t> values = fb::checked_image_size(
+    const std::optional<std::size_t> values = checked_image_size(
         image.width, image.height, static_cast<std::size_t>(image.components()));
     const std::optional<std::size_t> bytes =
-        values ? fb::checked_mul(*values,
+        values ? checked_mul(*values,
                                  static_cast<std::size_t>(fb::component_bytes(image.component())))
                : values;
     if (!bytes || *bytes != image.bytes.size()) {

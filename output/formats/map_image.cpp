@@ -41,7 +41,7 @@
 #include <cstring>
 #include <vector>
 
-#include "framebuffers/checked.h"
+#include "framebuffers/base/checked.h"
 #include "framebuffers/convert.h"
 #include "framebuffers/half.h"
 
@@ -213,7 +213,7 @@ std::optional<MapHeader> parse(std::span<const std::uint8_t> b, const std::strin
         if (w == 0 || ht == 0 || w > 0x7fffffffu || ht > 0x7fffffffu)
             return fail(at, "bad level size");
         const std::optional<std::size_t> need =
-            fb::checked_image_size(static_cast<int>(w), static_cast<int>(ht), pixel_bytes);
+            checked_image_size(static_cast<int>(w), static_cast<int>(ht), pixel_bytes);
         if (!need || size != *need) return fail(at + 16, "level size does not match its pixels");
         if (offset > b.size() || size > b.size() - offset) {
             std::string e = "file truncated: level " + std::to_string(k);

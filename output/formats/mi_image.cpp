@@ -24,7 +24,7 @@
 #include <cstring>
 #include <utility>
 
-#include "framebuffers/checked.h"
+#include "framebuffers/base/checked.h"
 #include "output/message.h"
 
 namespace fbtrace::output {
@@ -92,7 +92,7 @@ const MiMagic* magic_for_read(MiFormat f, std::uint8_t magic) {
 std::optional<std::size_t> row_bytes(DataTypeId t, int width) {
     const fb::DataTypeDesc& d = fb::data_type(t);
     if (d.component == fb::ComponentType::kBit) return (static_cast<std::size_t>(width) + 7) / 8;
-    return fb::checked_image_size(width, 1,
+    return checked_image_size(width, 1,
                                   static_cast<std::size_t>(d.components) *
                                       static_cast<std::size_t>(fb::component_bytes(d.component)));
 }
@@ -184,7 +184,7 @@ bool write_mi(MiFormat f, const fb::TypedImage& image, ByteSink& sink) {
         sink.fail(e);
         return false;
     }
-    const std::optional<std::size_t> values = fb::checked_image_size(
+    const std::optional<std::size_t> values = checked_image_size(
         image.width, image.height, static_cast<std::size_t>(image.components()));
     if (!values || *values * static_cast<std::size_t>(fb::component_bytes(image.component())) !=
                        image.bytes.size()) {
@@ -235,8 +235,8 @@ std::optional<fb::TypedImage> read_mi(MiFormat f, std::span<const std::uint8_t> 
     if (width == 0) return fail(2, "zero width");
     if (height == 0) return fail(4, "zero height");
     const std::size_t row = *row_bytes(m->type, width);
-    const std::optional<std::size_t> data = fb::checked_mul(row, static_cast<std::size_t>(height));
-    const std::optional<std::size_t> need = data ? fb::checked_add(*data, kHeaderSize) : data;
+    const std::optional<std::size_t> data = checked_mul(row, static_cast<std::size_t>(height));
+    const std::optional<std::size_t> need = data ? checked_add(*data, kHeaderSize) : data;
     if (!need) return fail(2, "image size overflows");
     if (bytes.size() < *need) {
         std::string e = "file truncated: " + std::to_string(width) + " x " + std::to_string(height);

@@ -27,7 +27,7 @@
 #include <string_view>
 #include <vector>
 
-#include "framebuffers/checked.h"
+#include "framebuffers/base/checked.h"
 #include "framebuffers/convert.h"
 #include "output/formats/oiio_common.h"
 
@@ -255,7 +255,7 @@ std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8
         f == OiioFormat::kHdr ? fb::ComponentType::kFloat : kept_component(spec.format);
     const int size = fb::component_bytes(kept);
     const std::optional<std::size_t> n =
-        fb::checked_image_size(spec.width, spec.height, static_cast<std::size_t>(channels) * size);
+        checked_image_size(spec.width, spec.height, static_cast<std::size_t>(channels) * size);
     if (spec.width < 1 || spec.height < 1 || channels < 1 || !n) {
         error = oiio::read_error(path, "unsupported image size or channel count");
         return std::nullopt;

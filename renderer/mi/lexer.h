@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 
 namespace fbtrace::mi {
 

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 #include "renderer/scene_desc.h"
 
 namespace fbtrace::mi {

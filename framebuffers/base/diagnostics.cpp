@@ -1,5 +1,5 @@
 // Diagnostics: compiler-style errors and warnings collected from every module.
-#include "framebuffers/diagnostics.h"
+#include "framebuffers/base/diagnostics.h"
 
 namespace fbtrace {
 
@@ -18,10 +18,6 @@ void Diagnostics::error(const SourceLoc& loc, std::string message) {
 }
 
 void Diagnostics::warning(const SourceLoc& loc, std::string message) {
-    if (warnings_are_errors_) {
-        error(loc, std::move(message));
-        return;
-    }
     entries_.push_back({Severity::kWarning, loc, std::move(message)});
     ++warnings_;
 }

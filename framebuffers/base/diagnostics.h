@@ -57,16 +57,12 @@ class Diagnostics {
 
     void clear();
 
-    /// Turns every later warning into an error (`--strict`).
-    void set_warnings_are_errors(bool on) { warnings_are_errors_ = on; }
-
   private:
     std::vector<Diagnostic> entries_;
     std::map<std::string, std::size_t, std::less<>> once_index_;  // kind -> entry
     std::map<std::size_t, int> once_more_;                        // entry -> further count
     int errors_ = 0;
     int warnings_ = 0;
-    bool warnings_are_errors_ = false;
 };
 
 }  // namespace fbtrace

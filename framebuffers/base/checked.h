@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <optional>
 
-namespace fbtrace::fb {
+namespace fbtrace {
 
 /// a × b, or nullopt if the product does not fit in std::size_t.
 inline std::optional<std::size_t> checked_mul(std::size_t a, std::size_t b) {
@@ -29,4 +29,4 @@ inline std::optional<std::size_t> checked_image_size(int width, int height, std:
     return checked_mul(*pixels, per_pixel);
 }
 
-}  // namespace fbtrace::fb
+}  // namespace fbtrace
