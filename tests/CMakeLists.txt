@@ -11,7 +11,11 @@ endif()
 set(FBTRACE_SAMPLES_DIR "${fb_samples_default}" CACHE PATH
     "Image files written by other software, read by the tests (they skip without them)")
 if(NOT IS_DIRECTORY "${FBTRACE_SAMPLES_DIR}")
-    message(STATUS "fbtrace: no sample images at ${FBTRACE_SAMPLES_DIR}: their tests will skip")
+    if("$ENV{FBTRACE_REQUIRE_ALL}" STREQUAL "1")
+        message(STATUS "fbtrace: no sample images at ${FBTRACE_SAMPLES_DIR}: their tests will fail (FBTRACE_REQUIRE_ALL=1)")
+    else()
+        message(STATUS "fbtrace: no sample images at ${FBTRACE_SAMPLES_DIR}: their tests will skip, each shown as Skipped")
+    endif()
 endif()
 
 # fbtrace_test(NAME LIBS LABEL SOURCES...): one test binary, its tests discovered by ctest.

@@ -115,10 +115,14 @@ std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Samples, SampleRoundTrip, ::testing::ValuesIn(sample_files()), test_name);
+// Without the samples folder the suite has no instances; the test below then says so, as a
+// skip, or as a failure under FBTRACE_REQUIRE_ALL=1, so the suite cannot vanish unnoticed.
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(SampleRoundTrip);
 
 TEST(SampleRoundTripSet, CoversTheSampleFolder) {
-    if (!fs::is_directory(kSamples)) GTEST_SKIP() << kSamples << " is absent";
+    if (!fs::is_directory(kSamples))
+        FB_MISSING("the sample files folder " << kSamples << ": SampleRoundTrip has no instances");
+    ASSERT_FALSE(sample_files().empty()) << kSamples << " holds no sample image";
     // Every format the manifest lists for these samples is in the set.
     const auto files = sample_files();
     for (const std::string ext : {".rla", ".pic", ".iff", ".rgb", ".sgi", ".tga", ".hdr", ".bmp"}) {

@@ -11,7 +11,7 @@
 #include "framebuffers/half.h"
 #include "output/formats/exr.h"
 #include "output/formats/format.h"
-#include "tests/output/oracles.h"
+#include "tests/output/oracle.h"
 
 namespace fbtrace::output {
 namespace {

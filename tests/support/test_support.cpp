@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "framebuffers/half.h"
 
@@ -69,6 +70,11 @@ std::string shell_quote(const std::string& s) {
             q += c;
     }
     return q + "'";
+}
+
+bool require_all() {
+    const char* v = std::getenv("FBTRACE_REQUIRE_ALL");
+    return v && std::string_view(v) == "1";
 }
 
 RunResult run(const std::string& command) {

@@ -44,6 +44,19 @@ RunResult run(const std::string& command);
 /// Quotes a path for the shell.
 std::string shell_quote(const std::string& s);
 
+/// True when the environment says FBTRACE_REQUIRE_ALL=1 (`.ci/run` does): then a missing
+/// samples folder, decoder program or parameter set fails its test instead of skipping it.
+bool require_all();
+
+/// Skips the current test because `what` is missing, printed as ctest's "Skipped" with the
+/// reason; under FBTRACE_REQUIRE_ALL=1 fails it instead, naming what is missing.
+#define FB_MISSING(what)                                                                      \
+    do {                                                                                      \
+        if (::fbtrace::test::require_all())                                                   \
+            FAIL() << "missing: " << what << " (FBTRACE_REQUIRE_ALL=1 makes this a failure)"; \
+        GTEST_SKIP() << "missing: " << what;                                                  \
+    } while (0)
+
 /// A deterministic image of `type` whose every value a lossless format must keep: any 8, 16
 /// and 32-bit integers (labels up to 2^32 − 1), finite floats and halves (including
 /// subnormals, large and negative values), 0/1 bits, and normalised RGBE pixels (the largest
