@@ -47,9 +47,9 @@ void hold_precision(Plane& plane, int width, int height, const UserBufferDecls& 
         for (int x = 0; x < width; ++x)
             for (int c = 0; c < components; ++c) {
                 const std::size_t i = plane.index(width, x, y) + static_cast<std::size_t>(c);
-                plane.f[i] = ct == ComponentType::kHalf
-                                 ? image->float_at(x, y, c)
-                                 : static_cast<float>(image->uint_at(x, y, c)) / max;
+                plane.values[i] = ct == ComponentType::kHalf
+                                      ? image->float_at(x, y, c)
+                                      : static_cast<float>(image->uint_at(x, y, c)) / max;
             }
 }
 

@@ -42,7 +42,7 @@ struct Source {
 
     int components() const { return plane.components; }
     float at(int x, int y, int c) const {
-        return plane.f[plane.index(width, x, y) + static_cast<std::size_t>(c)];
+        return plane.values[plane.index(width, x, y) + static_cast<std::size_t>(c)];
     }
     /// RGBA by component count: 4 as is, 3 with alpha 1, 2 as (u, v, 0, 1), 1 as opaque grey.
     Rgba rgba(int x, int y) const {
@@ -94,34 +94,34 @@ Rgba limit_rgb(Rgba c, float limit, bool desaturate) {
     c.r = std::max(c.r, 0.0f);
     c.g = std::max(c.g, 0.0f);
     c.b = std::max(c.b, 0.0f);
-    const float m = max3(c);
-    if (m <= limit) return c;
-    const float s = desaturate ? limit / m : 1.0f;
-    c.r = std::min(c.r * s, limit);
-    c.g = std::min(c.g * s, limit);
-    c.b = std::min(c.b * s, limit);
+    const float largest = max3(c);
+    if (largest <= limit) return c;
+    const float scale = desaturate ? limit / largest : 1.0f;
+    c.r = std::min(c.r * scale, limit);
+    c.g = std::min(c.g * scale, limit);
+    c.b = std::min(c.b * scale, limit);
     return c;
 }
 
 /// The colour an integer type stores, before gamma: every channel ends in 0..1.
-Rgba clipped(Rgba c, const ConvertOptions& o) {
+Rgba clipped(Rgba c, const ConvertOptions& options) {
     c = sanitized(c);
-    switch (o.colorclip) {
+    switch (options.colorclip) {
         case ColorClip::kRgb:
-            c = limit_rgb(c, 1.0f, o.desaturate);
+            c = limit_rgb(c, 1.0f, options.desaturate);
             c.a = std::clamp(c.a, max3(c), 1.0f);
             break;
         case ColorClip::kAlpha:
             c.a = std::clamp(c.a, 0.0f, 1.0f);
-            c = limit_rgb(c, c.a, o.desaturate);
+            c = limit_rgb(c, c.a, options.desaturate);
             break;
         case ColorClip::kRaw:
-            c = limit_rgb(c, 1.0f, o.desaturate);
+            c = limit_rgb(c, 1.0f, options.desaturate);
             c.a = std::clamp(c.a, 0.0f, 1.0f);
             break;
     }
     // Clip in premultiplied space, where RGB <= A holds; dividing can still exceed 1 (raw).
-    if (!o.premultiply) c = limit_rgb(unpremultiplied(c), 1.0f, o.desaturate);
+    if (!options.premultiply) c = limit_rgb(unpremultiplied(c), 1.0f, options.desaturate);
     return c;
 }
 
@@ -136,55 +136,55 @@ struct IntegerWriter {
     std::uint32_t max = max_of(out.component());
 
     void put(int x, int y, int c, float v) const {
-        const float d = options.dither ? dither_offset(x, y) : 0.0f;
-        out.set_uint(x, y, c, quantize(v, max, d));
+        const float offset = options.dither ? dither_offset(x, y) : 0.0f;
+        out.set_uint(x, y, c, quantize(v, max, offset));
     }
 };
 
 using ConvertFn = void (*)(const Source&, const ConvertOptions&, TypedImage&);
 
 // rgba, rgb (and their 16-bit, fp and half variants).
-void convert_color(const Source& src, const ConvertOptions& o, TypedImage& out) {
-    const int n = out.components();
+void convert_color(const Source& src, const ConvertOptions& options, TypedImage& out) {
+    const int components = out.components();
     if (is_integer(out.component())) {
-        const IntegerWriter w{out, o};
+        const IntegerWriter writer{out, options};
         for (int y = 0; y < src.height; ++y)
             for (int x = 0; x < src.width; ++x) {
-                const Rgba c = clipped(src.rgba(x, y), o);
-                w.put(x, y, 0, gamma_encoded(c.r, o.gamma));
-                w.put(x, y, 1, gamma_encoded(c.g, o.gamma));
-                w.put(x, y, 2, gamma_encoded(c.b, o.gamma));
-                if (n == 4) w.put(x, y, 3, c.a);
+                const Rgba c = clipped(src.rgba(x, y), options);
+                writer.put(x, y, 0, gamma_encoded(c.r, options.gamma));
+                writer.put(x, y, 1, gamma_encoded(c.g, options.gamma));
+                writer.put(x, y, 2, gamma_encoded(c.b, options.gamma));
+                if (components == 4) writer.put(x, y, 3, c.a);
             }
         return;
     }
     for (int y = 0; y < src.height; ++y)
         for (int x = 0; x < src.width; ++x) {
             Rgba c = src.rgba(x, y);
-            if (!o.premultiply) c = unpremultiplied(c);
+            if (!options.premultiply) c = unpremultiplied(c);
             out.set_float(x, y, 0, c.r);
             out.set_float(x, y, 1, c.g);
             out.set_float(x, y, 2, c.b);
-            if (n == 4) out.set_float(x, y, 3, c.a);
+            if (components == 4) out.set_float(x, y, 3, c.a);
         }
 }
 
-void convert_rgbe(const Source& src, const ConvertOptions& o, TypedImage& out) {
+void convert_rgbe(const Source& src, const ConvertOptions& options, TypedImage& out) {
     for (int y = 0; y < src.height; ++y)
         for (int x = 0; x < src.width; ++x) {
             Rgba c = sanitized(src.rgba(x, y));
-            if (!o.premultiply) c = unpremultiplied(c);
+            if (!options.premultiply) c = unpremultiplied(c);
             const float rgb[3] = {c.r, c.g, c.b};
-            std::uint8_t e[4];
-            rgbe_encode(rgb, e);
+            std::uint8_t bytes[4];
+            rgbe_encode(rgb, bytes);
             for (int i = 0; i < 4; ++i)
-                out.set_uint(x, y, i, e[i]);
+                out.set_uint(x, y, i, bytes[i]);
         }
 }
 
-void convert_alpha(const Source& src, const ConvertOptions& o, TypedImage& out) {
+void convert_alpha(const Source& src, const ConvertOptions& options, TypedImage& out) {
     const bool integer = is_integer(out.component());
-    const IntegerWriter w{out, o};
+    const IntegerWriter writer{out, options};
     for (int y = 0; y < src.height; ++y)
         for (int x = 0; x < src.width; ++x) {
             if (!integer) {
@@ -192,21 +192,22 @@ void convert_alpha(const Source& src, const ConvertOptions& o, TypedImage& out) 
             } else if (src.components() == 4) {
                 // The same alpha an rgba file of this render would hold (colorclip rgb may
                 // raise it to max(R,G,B)).
-                w.put(x, y, 0, clipped(src.rgba(x, y), o).a);
+                writer.put(x, y, 0, clipped(src.rgba(x, y), options).a);
             } else {
-                w.put(x, y, 0, std::clamp(sanitize(src.alpha(x, y)), 0.0f, 1.0f));
+                writer.put(x, y, 0, std::clamp(sanitize(src.alpha(x, y)), 0.0f, 1.0f));
             }
         }
 }
 
 // z, n, m, coverage: the plane's floats as they are (same layout as the typed image).
 void convert_copy(const Source& src, const ConvertOptions&, TypedImage& out) {
-    std::memcpy(out.bytes.data(), src.plane.f.data(), src.plane.f.size() * sizeof(float));
+    std::memcpy(out.bytes.data(), src.plane.values.data(), src.plane.values.size() * sizeof(float));
 }
 
 void convert_label(const Source& src, const ConvertOptions&, TypedImage& out) {
     // Integers end to end: uint32 plane to uint32 image, never through a float.
-    std::memcpy(out.bytes.data(), src.plane.u.data(), src.plane.u.size() * sizeof(std::uint32_t));
+    std::memcpy(out.bytes.data(), src.plane.labels.data(),
+                src.plane.labels.size() * sizeof(std::uint32_t));
 }
 
 // Our decision (SPEC.md §2 is silent on the mapping): the bump basis (du, dv) of a field f is
@@ -278,12 +279,12 @@ constexpr bool rules_in_order() {
 }
 static_assert(rules_in_order(), "kRules must be in Semantic order");
 
-std::string plane_text(const Plane& p) {
-    std::string s = "a ";
-    s += std::to_string(p.components);
-    s += p.integer ? "-component integer plane of buffer " : "-component plane of buffer ";
-    s += buffer_name(p.buffer);
-    return s;
+std::string plane_text(const Plane& plane) {
+    std::string text = "a ";
+    text += std::to_string(plane.components);
+    text += plane.integer ? "-component integer plane of buffer " : "-component plane of buffer ";
+    text += buffer_name(plane.buffer);
+    return text;
 }
 
 // The inverse of the conversion, for to_plane().
@@ -306,12 +307,12 @@ std::uint32_t quantize(float v, std::uint32_t max_value) {
 }
 
 std::uint32_t quantize(float v, std::uint32_t max_value, float dither) {
-    const float m = static_cast<float>(max_value);
+    const float top = static_cast<float>(max_value);
     const float unit = std::clamp(sanitize(v), 0.0f, 1.0f);
     // Float arithmetic on purpose: it lands the float nearest to each half-step exactly on the
     // half-step, which then rounds up.
-    const float r = std::floor(unit * m + 0.5f + dither);
-    return static_cast<std::uint32_t>(std::clamp(r, 0.0f, m));
+    const float rounded = std::floor(unit * top + 0.5f + dither);
+    return static_cast<std::uint32_t>(std::clamp(rounded, 0.0f, top));
 }
 
 float dither_offset(int x, int y) {
@@ -358,10 +359,10 @@ void rgbe_decode(const std::uint8_t in[4], float rgb[3]) {
 
 std::optional<TypedImage> convert(const Plane& source, int width, int height, DataTypeId type,
                                   const ConvertOptions& options, std::string& error) {
-    const DataTypeDesc& d = data_type(canonical_type(type));
-    const Rule& rule = kRules[static_cast<std::size_t>(d.semantic)];
+    const DataTypeDesc& desc = data_type(canonical_type(type));
+    const Rule& rule = kRules[static_cast<std::size_t>(desc.semantic)];
     std::string type_text = "type \"";
-    type_text += d.name;
+    type_text += desc.name;
     type_text += '"';
     if (!(options.gamma > 0.0f) || !std::isfinite(options.gamma)) {
         error = "gamma must be a positive number, not " + std::to_string(options.gamma);
@@ -378,9 +379,9 @@ std::optional<TypedImage> convert(const Plane& source, int width, int height, Da
         checked_image_size(width, height, static_cast<std::size_t>(source.components));
     const auto out_bytes =
         checked_image_size(width, height,
-                           static_cast<std::size_t>(d.components) *
-                               static_cast<std::size_t>(component_bytes(d.component)));
-    const std::size_t held = source.integer ? source.u.size() : source.f.size();
+                           static_cast<std::size_t>(desc.components) *
+                               static_cast<std::size_t>(component_bytes(desc.component)));
+    const std::size_t held = source.integer ? source.labels.size() : source.values.size();
     if (!values || !out_bytes || held != *values) {
         error = plane_text(source);
         error += " holds " + std::to_string(held) + " values, not " + std::to_string(width);
@@ -388,59 +389,59 @@ std::optional<TypedImage> convert(const Plane& source, int width, int height, Da
         return std::nullopt;
     }
     TypedImage out;
-    out.allocate(d.id, width, height);
+    out.allocate(desc.id, width, height);
     rule.convert(Source{source, width, height}, options, out);
     return out;
 }
 
 std::optional<Plane> to_plane(const TypedImage& image, std::string& error) {
-    const DataTypeDesc& d = data_type(image.type);
+    const DataTypeDesc& desc = data_type(image.type);
     const auto bytes =
         checked_image_size(image.width, image.height,
-                           static_cast<std::size_t>(d.components) *
-                               static_cast<std::size_t>(component_bytes(d.component)));
+                           static_cast<std::size_t>(desc.components) *
+                               static_cast<std::size_t>(component_bytes(desc.component)));
     if (!bytes || *bytes != image.bytes.size()) {
         error = "image of type \"";
-        error += d.name;
+        error += desc.name;
         error += "\" holds " + std::to_string(image.bytes.size()) + " bytes, not the size of ";
         error += std::to_string(image.width) + " x " + std::to_string(image.height) + " pixels";
         return std::nullopt;
     }
-    const bool color = d.semantic == Semantic::kColorAlpha || d.semantic == Semantic::kColor ||
-                       d.semantic == Semantic::kRgbe;
-    const bool uv = d.semantic == Semantic::kUvAlpha || d.semantic == Semantic::kUvIntensity;
-    Plane p;
-    p.buffer = d.buffer;
-    p.mode = d.buffer == BufferId::kRgba ? Interp::kInterpolate : Interp::kLast;
-    p.components = color ? 4 : d.components;
-    p.integer = d.semantic == Semantic::kLabel;
-    p.precision = d.precision;
+    const bool color = desc.semantic == Semantic::kColorAlpha ||
+                       desc.semantic == Semantic::kColor || desc.semantic == Semantic::kRgbe;
+    const bool uv = desc.semantic == Semantic::kUvAlpha || desc.semantic == Semantic::kUvIntensity;
+    Plane plane;
+    plane.buffer = desc.buffer;
+    plane.mode = buffer_kind(desc.buffer).default_mode;
+    plane.components = color ? 4 : desc.components;
+    plane.integer = desc.semantic == Semantic::kLabel;
+    plane.precision = desc.precision;
     const std::size_t pixels =
         static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
-    if (p.integer) {
-        p.u.resize(pixels);
-        std::memcpy(p.u.data(), image.bytes.data(), pixels * sizeof(std::uint32_t));
-        return p;
+    if (plane.integer) {
+        plane.labels.resize(pixels);
+        std::memcpy(plane.labels.data(), image.bytes.data(), pixels * sizeof(std::uint32_t));
+        return plane;
     }
-    p.f.resize(pixels * static_cast<std::size_t>(p.components));
+    plane.values.resize(pixels * static_cast<std::size_t>(plane.components));
     for (int y = 0; y < image.height; ++y)
         for (int x = 0; x < image.width; ++x) {
-            float* out = p.f.data() + p.index(image.width, x, y);
-            if (d.semantic == Semantic::kRgbe) {
-                std::uint8_t e[4];
+            float* out = plane.values.data() + plane.index(image.width, x, y);
+            if (desc.semantic == Semantic::kRgbe) {
+                std::uint8_t rgbe[4];
                 for (int i = 0; i < 4; ++i)
-                    e[i] = static_cast<std::uint8_t>(image.uint_at(x, y, i));
-                rgbe_decode(e, out);
+                    rgbe[i] = static_cast<std::uint8_t>(image.uint_at(x, y, i));
+                rgbe_decode(rgbe, out);
                 out[3] = 1.0f;
                 continue;
             }
-            for (int c = 0; c < d.components; ++c) {
+            for (int c = 0; c < desc.components; ++c) {
                 const float v = unit_value(image, x, y, c);
                 out[c] = uv ? 2.0f * v - 1.0f : v;
             }
-            if (color && d.components == 3) out[3] = 1.0f;
+            if (color && desc.components == 3) out[3] = 1.0f;
         }
-    return p;
+    return plane;
 }
 
 }  // namespace fbtrace::fb

@@ -7,30 +7,31 @@ FrameBufferSet::FrameBufferSet(const Plan& plan, int width, int height)
     : width_(width), height_(height) {
     const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
     for (int b = 0; b < kBufferCount; ++b) {
-        const BufferPlan& bp = plan.buffers[b];
-        for (int m = 0; m < 2; ++m) {
-            if (!bp.modes[m]) continue;
-            // Coverage has a single meaning; keep one plane for it.
-            if (static_cast<BufferId>(b) == BufferId::kCoverage && m == 1 && bp.modes[0]) continue;
-            Plane p;
-            p.buffer = static_cast<BufferId>(b);
-            p.mode = static_cast<Interp>(m);
-            p.components = bp.components;
-            p.integer = bp.integer;
-            p.precision = bp.precision;
+        const BufferPlan& wanted = plan.buffers[b];
+        for (int mode = 0; mode < 2; ++mode) {
+            if (!wanted.modes[mode]) continue;
+            // One meaning in both modes (coverage): one plane.
+            if (one_plane_for_both_modes(static_cast<BufferId>(b)) && mode == 1 && wanted.modes[0])
+                continue;
+            Plane plane;
+            plane.buffer = static_cast<BufferId>(b);
+            plane.mode = static_cast<Interp>(mode);
+            plane.components = wanted.components;
+            plane.integer = wanted.integer;
+            plane.precision = wanted.precision;
             // Zero pages, first touched by the tiles that write them (zeroed_storage.h).
-            if (p.integer)
-                p.u.resize(pixels * static_cast<std::size_t>(p.components));
+            if (plane.integer)
+                plane.labels.resize(pixels * static_cast<std::size_t>(plane.components));
             else
-                p.f.resize(pixels * static_cast<std::size_t>(p.components));
-            planes_.push_back(std::move(p));
+                plane.values.resize(pixels * static_cast<std::size_t>(plane.components));
+            planes_.push_back(std::move(plane));
         }
     }
 }
 
 Plane* FrameBufferSet::find(BufferId b, Interp mode) {
     for (Plane& p : planes_)
-        if (p.buffer == b && (p.mode == mode || b == BufferId::kCoverage)) return &p;
+        if (p.buffer == b && (p.mode == mode || one_plane_for_both_modes(b))) return &p;
     return nullptr;
 }
 
@@ -39,10 +40,10 @@ const Plane* FrameBufferSet::find(BufferId b, Interp mode) const {
 }
 
 std::size_t FrameBufferSet::bytes() const {
-    std::size_t n = 0;
+    std::size_t total = 0;
     for (const Plane& p : planes_)
-        n += p.f.size() * sizeof(float) + p.u.size() * sizeof(std::uint32_t);
-    return n;
+        total += p.values.size() * sizeof(float) + p.labels.size() * sizeof(std::uint32_t);
+    return total;
 }
 
 }  // namespace fbtrace::fb

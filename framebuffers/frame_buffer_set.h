@@ -18,8 +18,8 @@ struct Plane {
     int components = 0;
     bool integer = false;
     Precision precision = Precision::k8;
-    ZeroedStorage<float> f;          // !integer (sized once: see zeroed_storage.h)
-    ZeroedStorage<std::uint32_t> u;  // integer
+    ZeroedStorage<float> values;          // !integer (sized once: see zeroed_storage.h)
+    ZeroedStorage<std::uint32_t> labels;  // integer
 
     std::size_t index(int width, int x, int y) const {
         return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +

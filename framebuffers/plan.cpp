@@ -9,20 +9,21 @@ namespace {
 struct ContentName {
     UserContent content;
     std::string_view name;
+    std::string_view meaning;
 };
 constexpr std::array<ContentName, 12> kContents = {{
-    {UserContent::kMaterial, "material"},
-    {UserContent::kAlbedo, "albedo"},
-    {UserContent::kDiffuse, "diffuse"},
-    {UserContent::kSpecular, "specular"},
-    {UserContent::kShadow, "shadow"},
-    {UserContent::kP, "P"},
-    {UserContent::kUv, "uv"},
-    {UserContent::kNg, "Ng"},
-    {UserContent::kInstance, "instance"},
-    {UserContent::kPrimitive, "primitive"},
-    {UserContent::kTime, "time"},
-    {UserContent::kSamples, "samples"},
+    {UserContent::kMaterial, "material", "the material's fbN constant"},
+    {UserContent::kAlbedo, "albedo", "the material's diffuse colour, alpha 1; no hit: 0"},
+    {UserContent::kDiffuse, "diffuse", "direct diffuse lighting; no hit: 0"},
+    {UserContent::kSpecular, "specular", "direct specular lighting; no hit: 0"},
+    {UserContent::kShadow, "shadow", "fraction of the light reaching the point (1 = unshadowed)"},
+    {UserContent::kP, "P", "hit position, world space, scene units"},
+    {UserContent::kUv, "uv", "interpolated texture coordinates u, v"},
+    {UserContent::kNg, "Ng", "geometric normal facing the ray, world space"},
+    {UserContent::kInstance, "instance", "placed instance number + 1; no hit: 0"},
+    {UserContent::kPrimitive, "primitive", "triangle number + 1; no hit: 0"},
+    {UserContent::kTime, "time", "the sample's time in the motion interval 0..1"},
+    {UserContent::kSamples, "samples", "samples taken in the pixel"},
 }};
 
 struct FilterName {
@@ -38,10 +39,6 @@ constexpr std::array<FilterName, 5> kFilters = {{
     {FilterKind::kLanczos, "lanczos", 4.0f},
 }};
 
-constexpr std::array<std::string_view, kBufferCount> kBufferNames = {
-    "rgba", "z",   "n",   "m",   "tag", "coverage", "fb0",
-    "fb1",  "fb2", "fb3", "fb4", "fb5", "fb6",      "fb7"};
-
 }  // namespace
 
 std::optional<UserContent> find_user_content(std::string_view name) {
@@ -52,6 +49,10 @@ std::optional<UserContent> find_user_content(std::string_view name) {
 
 std::string_view name_of(UserContent c) {
     return kContents[static_cast<int>(c)].name;
+}
+
+std::string_view content_meaning(UserContent c) {
+    return kContents[static_cast<int>(c)].meaning;
 }
 
 std::optional<FilterKind> find_filter(std::string_view name) {
@@ -69,53 +70,53 @@ float default_filter_width(FilterKind k) {
 }
 
 std::string_view buffer_name(BufferId b) {
-    return kBufferNames[index_of(b)];
+    return buffer_kind(b).name;
 }
 
 int buffer_components(BufferId b, const UserBufferDecls& user) {
-    switch (b) {
-        case BufferId::kRgba:
-            return 4;
-        case BufferId::kZ:
-        case BufferId::kTag:
-        case BufferId::kCoverage:
-            return 1;
-        case BufferId::kN:
-        case BufferId::kM:
-            return 3;
-        default:
-            break;
-    }
-    const UserBufferDecl& d = user[user_index(b)];
+    const BufferKind& kind = buffer_kind(b);
+    if (kind.components > 0) return kind.components;
     // A user buffer keeps every component its declared type has (rgbe, vta: their sources).
-    switch (data_type(d.type).semantic) {
-        case Semantic::kColorAlpha:
-        case Semantic::kRgbe:
-            return 4;
-        case Semantic::kColor:
-        case Semantic::kNormal:
-        case Semantic::kMotion:
-            return 3;
-        case Semantic::kUvAlpha:
-        case Semantic::kUvIntensity:
-            return 2;
-        default:
-            return 1;
-    }
+    return data_type(user[user_index(b)].type).components;
 }
 
 bool buffer_is_integer(BufferId b, const UserBufferDecls& user) {
-    if (b == BufferId::kTag) return true;
-    if (!is_user_buffer(b)) return false;
+    switch (buffer_kind(b).element) {
+        case Element::kFloat:
+            return false;
+        case Element::kLabel:
+            return true;
+        case Element::kDeclared:
+            break;
+    }
     return data_type(user[user_index(b)].type).semantic == Semantic::kLabel;
 }
 
 void Plan::request(BufferId b, Interp mode, Precision p) {
-    BufferPlan& bp = (*this)[b];
-    bp.modes[static_cast<int>(mode)] = true;
-    bp.precision = std::max(bp.precision, p);
-    bp.components = buffer_components(b, user);
-    bp.integer = buffer_is_integer(b, user);
+    BufferPlan& wanted = (*this)[b];
+    wanted.modes[static_cast<int>(mode)] = true;
+    wanted.precision = std::max(wanted.precision, p);
+    wanted.components = buffer_components(b, user);
+    wanted.integer = buffer_is_integer(b, user);
+}
+
+bool SampleChannels::wants(BufferId b) const {
+    switch (b) {
+        case BufferId::kRgba:
+            return true;
+        case BufferId::kZ:
+            return z;
+        case BufferId::kN:
+            return n;
+        case BufferId::kM:
+            return m;
+        case BufferId::kTag:
+            return tag;
+        case BufferId::kCoverage:
+            return false;
+        default:
+            return user[user_index(b)];
+    }
 }
 
 SampleChannels Plan::channels() const {

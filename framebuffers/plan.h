@@ -7,12 +7,10 @@
 #include <string>
 #include <string_view>
 
+#include "framebuffers/buffer_kind.h"
 #include "framebuffers/data_type.h"
 
 namespace fbtrace::fb {
-
-/// `-` (no interpolation) or `+` (interpolation) of SPEC.md §1.
-enum class Interp : std::uint8_t { kLast = 0, kInterpolate = 1 };
 
 /// What a user frame buffer holds per sample (SCENE.md, string option "fbN content").
 enum class UserContent : std::uint8_t {
@@ -31,6 +29,8 @@ enum class UserContent : std::uint8_t {
 };
 std::optional<UserContent> find_user_content(std::string_view name);
 std::string_view name_of(UserContent c);
+/// What a content's values are (docs/semantics.md "User buffer contents"; EXR metadata text).
+std::string_view content_meaning(UserContent c);
 
 /// A `frame buffer N "[+-]type"` declaration of the options block with its content.
 struct UserBufferDecl {
@@ -71,6 +71,9 @@ struct SampleChannels {
     bool m = false;
     bool tag = false;
     std::array<bool, kUserBufferCount> user{};
+
+    /// Whether buffer `b` needs a sample column (rgba always has one: alpha is always known).
+    bool wants(BufferId b) const;
 };
 
 /// Which buffers exist and how they resolve. RGBA always exists.
@@ -91,10 +94,12 @@ struct Plan {
     SampleChannels channels() const;
 };
 
-/// Components and integer-ness of a buffer: fixed for the main ones, from the declared type
-/// for user buffers.
+/// Components of a buffer per pixel: the table's for the main ones, the declared type's for
+/// user buffers.
 int buffer_components(BufferId b, const UserBufferDecls& user);
+/// Whether a buffer holds uint32 labels: the table's element, or the user buffer's type.
 bool buffer_is_integer(BufferId b, const UserBufferDecls& user);
+/// The buffer's keyword ("rgba", "z", ..., "fb7").
 std::string_view buffer_name(BufferId b);
 
 }  // namespace fbtrace::fb

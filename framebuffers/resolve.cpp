@@ -28,7 +28,7 @@ Majority find_majority(const SampleBlock& block, std::uint32_t begin, std::uint3
         const std::uint32_t label = block.tag(i);
         if (label == 0) continue;
         auto it = std::find_if(labels.begin(), labels.end(),
-                               [label](const auto& l) { return l.label == label; });
+                               [label](const auto& seen) { return seen.label == label; });
         if (it == labels.end()) {
             labels.push_back({label, 0, 0.0});
             it = labels.end() - 1;
@@ -38,102 +38,487 @@ Majority find_majority(const SampleBlock& block, std::uint32_t begin, std::uint3
     }
     Majority best;
     if (labels.empty()) return best;
-    const ResolveScratch::LabelCount* win = &labels[0];
-    for (const auto& l : labels) {
-        if (l.count != win->count) {
-            if (l.count > win->count) win = &l;
+    const ResolveScratch::LabelCount* winner = &labels[0];
+    for (const auto& candidate : labels) {
+        if (candidate.count != winner->count) {
+            if (candidate.count > winner->count) winner = &candidate;
             continue;
         }
         // Equal counts: compare mean depths exactly (same count, so compare sums).
-        if (l.depth_sum != win->depth_sum) {
-            if (l.depth_sum < win->depth_sum) win = &l;
-        } else if (l.label < win->label) {
-            win = &l;
+        if (candidate.depth_sum != winner->depth_sum) {
+            if (candidate.depth_sum < winner->depth_sum) winner = &candidate;
+        } else if (candidate.label < winner->label) {
+            winner = &candidate;
         }
     }
-    best.label = win->label;
-    best.coverage = static_cast<float>(win->count) / static_cast<float>(count);
+    best.label = winner->label;
+    best.coverage = static_cast<float>(winner->count) / static_cast<float>(count);
     return best;
 }
 
-// SPEC.md §1 rules over the samples [b, b + n) of one pixel. `major` is the majority label
-// when coverage is planned (0: none); the `-` rules are coupled to it.
-float lowest_depth(const SampleBlock& block, std::uint32_t b, std::uint32_t n,
-                   std::uint32_t major) {
+// SPEC.md §1 rules over the samples [first, first + count) of one pixel, reading the column
+// of buffer `column`. `major` is the majority label when coverage is planned (0: none); the
+// `-` rules are coupled to it.
+float lowest_depth(const SampleBlock& block, BufferId column, std::uint32_t first,
+                   std::uint32_t count, std::uint32_t major) {
     float best = std::numeric_limits<float>::infinity();
-    for (std::uint32_t i = b; i < b + n; ++i)
-        if (block.z(i) > 0.0f && (major == 0 || block.tag(i) == major))
-            best = std::min(best, block.z(i));
+    for (std::uint32_t i = first; i < first + count; ++i) {
+        const float depth = *block.values(column, i);
+        if (depth > 0.0f && (major == 0 || block.tag(i) == major)) best = std::min(best, depth);
+    }
     return best == std::numeric_limits<float>::infinity() ? 0.0f : best;
 }
 
-float average_depth(const SampleBlock& block, std::uint32_t b, std::uint32_t n) {
+float average_depth(const SampleBlock& block, BufferId column, std::uint32_t first,
+                    std::uint32_t count) {
     double sum = 0;
     std::uint32_t hits = 0;
-    for (std::uint32_t i = b; i < b + n; ++i)
-        if (block.z(i) > 0.0f) {
-            sum += block.z(i);
+    for (std::uint32_t i = first; i < first + count; ++i) {
+        const float depth = *block.values(column, i);
+        if (depth > 0.0f) {
+            sum += depth;
             ++hits;
         }
+    }
     return hits ? static_cast<float>(sum / hits) : 0.0f;
 }
 
-void last_normal(const SampleBlock& block, std::uint32_t b, std::uint32_t n, std::uint32_t major,
-                 float* r) {
-    r[0] = r[1] = r[2] = 0.0f;
-    for (std::uint32_t i = b + n; i-- > b;)
-        if (!is_null(block.n(i)) && (major == 0 || block.tag(i) == major)) {
-            std::copy(block.n(i), block.n(i) + 3, r);
+void last_normal(const SampleBlock& block, BufferId column, std::uint32_t first,
+                 std::uint32_t count, std::uint32_t major, float* result) {
+    result[0] = result[1] = result[2] = 0.0f;
+    for (std::uint32_t i = first + count; i-- > first;) {
+        const float* normal = block.values(column, i);
+        if (!is_null(normal) && (major == 0 || block.tag(i) == major)) {
+            std::copy(normal, normal + 3, result);
             return;
         }
+    }
 }
 
 // The average of the non-null normals, renormalised; a lone normal keeps its bits; if they
 // cancel (length below 1e-6 per normal) the last non-null normal (ours).
-void average_normal(const SampleBlock& block, std::uint32_t b, std::uint32_t n, float* r) {
-    double s[3] = {0, 0, 0};
-    std::uint32_t k = 0;
+void average_normal(const SampleBlock& block, BufferId column, std::uint32_t first,
+                    std::uint32_t count, float* result) {
+    double sum[3] = {0, 0, 0};
+    std::uint32_t non_null = 0;
     const float* last_any = nullptr;
-    for (std::uint32_t i = b; i < b + n; ++i) {
-        const float* v = block.n(i);
-        if (is_null(v)) continue;
+    for (std::uint32_t i = first; i < first + count; ++i) {
+        const float* normal = block.values(column, i);
+        if (is_null(normal)) continue;
         for (int c = 0; c < 3; ++c)
-            s[c] += v[c];
-        last_any = v;
-        ++k;
+            sum[c] += normal[c];
+        last_any = normal;
+        ++non_null;
     }
-    r[0] = r[1] = r[2] = 0.0f;
+    result[0] = result[1] = result[2] = 0.0f;
     if (!last_any) return;
-    const double len = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    if (k == 1 || len < 1e-6 * k) {
-        std::copy(last_any, last_any + 3, r);
+    const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+    if (non_null == 1 || len < 1e-6 * non_null) {
+        std::copy(last_any, last_any + 3, result);
         return;
     }
     for (int c = 0; c < 3; ++c)
-        r[c] = static_cast<float>(s[c] / len);
+        result[c] = static_cast<float>(sum[c] / len);
 }
 
-void last_motion(const SampleBlock& block, std::uint32_t b, std::uint32_t n, std::uint32_t major,
-                 float* r) {
-    std::uint32_t pick = b + n - 1;
+void last_motion(const SampleBlock& block, BufferId column, std::uint32_t first,
+                 std::uint32_t count, std::uint32_t major, float* result) {
+    std::uint32_t pick = first + count - 1;
     if (major != 0)
-        for (std::uint32_t i = b; i < b + n; ++i)
+        for (std::uint32_t i = first; i < first + count; ++i)
             if (block.tag(i) == major) pick = i;
-    std::copy(block.m(pick), block.m(pick) + 3, r);
+    const float* motion = block.values(column, pick);
+    std::copy(motion, motion + 3, result);
 }
 
-void average_motion(const SampleBlock& block, std::uint32_t b, std::uint32_t n, float* r) {
-    double s[3] = {0, 0, 0};
-    std::uint32_t k = 0;
-    for (std::uint32_t i = b; i < b + n; ++i) {
-        const float* v = block.m(i);
-        if (is_null(v)) continue;
+void average_motion(const SampleBlock& block, BufferId column, std::uint32_t first,
+                    std::uint32_t count, float* result) {
+    double sum[3] = {0, 0, 0};
+    std::uint32_t non_null = 0;
+    for (std::uint32_t i = first; i < first + count; ++i) {
+        const float* motion = block.values(column, i);
+        if (is_null(motion)) continue;
         for (int c = 0; c < 3; ++c)
-            s[c] += v[c];
-        ++k;
+            sum[c] += motion[c];
+        ++non_null;
     }
     for (int c = 0; c < 3; ++c)
-        r[c] = k ? static_cast<float>(s[c] / k) : 0.0f;
+        result[c] = non_null ? static_cast<float>(sum[c] / non_null) : 0.0f;
+}
+
+// One region resolved into one frame buffer set: the pixels, their samples and their
+// majority objects, and what filtering needs.
+struct RegionPass {
+    const PixelGrid& grid;
+    const SampleBlock& block;
+    const PixelRect& region;
+    FrameBufferSet& set;
+    int origin_x, origin_y;  // the set's pixel (0, 0) in image pixels
+    const PixelFilter& filter;
+    ResolveScratch& scratch;
+    bool coupled;  // coverage is planned: scratch.majority holds every pixel's majority object
+
+    std::size_t region_index(int x, int y) const {
+        return static_cast<std::size_t>(y - region.y0) * static_cast<std::size_t>(region.width()) +
+               static_cast<std::size_t>(x - region.x0);
+    }
+
+    // Visits every sampled pixel of the region:
+    // visit(x, y, first sample, sample count, plane offset, majority label or 0).
+    template <class Visit>
+    void each(const Plane& plane, Visit&& visit) const {
+        const std::size_t comps = static_cast<std::size_t>(plane.components);
+        for (int y = region.y0; y < region.y1; ++y) {
+            const std::size_t row = grid.index(region.x0, y);
+            const std::uint32_t* count = &grid.count[row];
+            const std::uint32_t* begin = &grid.begin[row];
+            const ResolveScratch::PixelMajority* major =
+                coupled ? &scratch.majority[region_index(region.x0, y)] : nullptr;
+            std::size_t offset = plane.index(set.width(), region.x0 - origin_x, y - origin_y);
+            for (int x = region.x0, k = 0; x < region.x1; ++x, ++k, offset += comps) {
+                if (count[k] == 0) continue;
+                visit(x, y, begin[k], count[k], offset, major ? major[k].label : 0u);
+            }
+        }
+    }
+};
+
+using u32 = std::uint32_t;
+
+// Adds every sample's weighted components into scratch.filter_sums: per pixel of the region,
+// `Comps` weighted sums, the weight sum and the sum of |weight| (see filtered_average).
+template <int Comps>
+void splat(const RegionPass& pass, BufferId column) {
+    constexpr int stride = Comps + 2;
+    const PixelFilter& filter = pass.filter;
+    const PixelGrid& grid = pass.grid;
+    const PixelRect& region = pass.region;
+    const int halo = filter.halo();
+    const int rw = region.width();
+    const PixelRect src{
+        std::max(grid.rect.x0, region.x0 - halo), std::max(grid.rect.y0, region.y0 - halo),
+        std::min(grid.rect.x1, region.x1 + halo), std::min(grid.rect.y1, region.y1 + halo)};
+    std::vector<float>& wx = pass.scratch.filter_wx;
+    std::vector<float>& wy = pass.scratch.filter_wy;
+    wx.resize(static_cast<std::size_t>(2 * halo + 1));
+    wy.resize(static_cast<std::size_t>(2 * halo + 1));
+    double* __restrict acc = pass.scratch.filter_sums.data();
+    for (int qy = src.y0; qy < src.y1; ++qy) {
+        const int py0 = std::max(region.y0, qy - halo), py1 = std::min(region.y1, qy + halo + 1);
+        for (int qx = src.x0; qx < src.x1; ++qx) {
+            const int px0 = std::max(region.x0, qx - halo);
+            const int px1 = std::min(region.x1, qx + halo + 1);
+            const std::size_t qi = grid.index(qx, qy);
+            const u32 first = grid.begin[qi], end = first + grid.count[qi];
+            for (u32 i = first; i < end; ++i) {
+                for (int py = py0; py < py1; ++py)
+                    wy[static_cast<std::size_t>(py - py0)] =
+                        filter.weight_1d_y(pass.block.y(i) - (static_cast<float>(py) + 0.5f));
+                for (int px = px0; px < px1; ++px)
+                    wx[static_cast<std::size_t>(px - px0)] =
+                        filter.weight_1d_x(pass.block.x(i) - (static_cast<float>(px) + 0.5f));
+                double sample[Comps];
+                const float* values = pass.block.values(column, i);
+                for (int c = 0; c < Comps; ++c)
+                    sample[c] = values[c];
+                for (int py = py0; py < py1; ++py) {
+                    const float wyv = wy[static_cast<std::size_t>(py - py0)];
+                    if (wyv == 0.0f) continue;
+                    double* __restrict row = acc + (static_cast<std::size_t>(py - region.y0) *
+                                                        static_cast<std::size_t>(rw) +
+                                                    static_cast<std::size_t>(px0 - region.x0)) *
+                                                       stride;
+                    for (int px = px0; px < px1; ++px, row += stride) {
+                        const float w = wx[static_cast<std::size_t>(px - px0)] * wyv;
+                        if (w == 0.0f) continue;
+                        const double dw = w;
+                        for (int c = 0; c < Comps; ++c)
+                            row[c] += dw * sample[c];
+                        row[Comps] += dw;
+                        row[Comps + 1] += std::fabs(dw);
+                    }
+                }
+            }
+        }
+    }
+}
+
+// The filtered average of the plane's buffer column into `plane` for every sampled pixel of
+// the region. Each sample is splatted into the pixels whose support holds it, visiting source
+// pixels in raster order and their samples in order: every pixel then sums its contributions
+// in the same order as a per-pixel gather would, so the result does not depend on how the
+// image is cut into tiles. A weight sum near zero (negative lobes cancelling, or no sample
+// inside the support) falls back to the pixel's own plain average.
+void filtered_average(const RegionPass& pass, Plane& plane) {
+    const BufferId column = plane.buffer;
+    const int comps = plane.components;
+    const int stride = comps + 2;  // components, weight sum, sum of |weight|
+    const bool box = pass.filter.is_pixel_box();
+    std::vector<double>& acc = pass.scratch.filter_sums;
+    if (!box) {
+        acc.assign(static_cast<std::size_t>(pass.region.width()) * pass.region.height() *
+                       static_cast<std::size_t>(stride),
+                   0.0);
+        using Splat = void (*)(const RegionPass&, BufferId);
+        constexpr std::array<Splat, 4> kSplats = {splat<1>, splat<2>, splat<3>, splat<4>};
+        kSplats[static_cast<std::size_t>(std::clamp(comps, 1, 4) - 1)](pass, column);
+    }
+    pass.each(plane, [&](int x, int y, u32 first, u32 count, std::size_t offset, u32) {
+        float* result = &plane.values[offset];
+        if (!box) {
+            const double* sums = &acc[pass.region_index(x, y) * static_cast<std::size_t>(stride)];
+            const double wsum = sums[comps];
+            if (wsum > 1e-4 * sums[comps + 1] && wsum > 0.0) {
+                for (int c = 0; c < comps; ++c)
+                    result[c] = static_cast<float>(sums[c] / wsum);
+                return;
+            }
+        }
+        if (count == 1) {  // the sample is the pixel
+            const float* values = pass.block.values(column, first);
+            std::copy(values, values + comps, result);
+            return;
+        }
+        double sum[4] = {0, 0, 0, 0};
+        for (u32 i = first; i < first + count; ++i) {
+            const float* values = pass.block.values(column, i);
+            for (int c = 0; c < comps; ++c)
+                sum[c] += values[c];
+        }
+        for (int c = 0; c < comps; ++c)
+            result[c] = static_cast<float>(sum[c] / count);
+    });
+}
+
+void last_sample(const RegionPass& pass, Plane& plane) {
+    const BufferId column = plane.buffer;
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32) {
+        const u32 last = first + count - 1;
+        if (plane.integer) {
+            plane.labels[offset] = pass.block.label(column, last);
+            return;
+        }
+        const float* values = pass.block.values(column, last);
+        std::copy(values, values + plane.components, &plane.values[offset]);
+    });
+}
+
+void depth_average(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32) {
+        plane.values[offset] = average_depth(pass.block, plane.buffer, first, count);
+    });
+}
+
+void depth_lowest(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32 major) {
+        plane.values[offset] = lowest_depth(pass.block, plane.buffer, first, count, major);
+    });
+}
+
+void normal_average(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32) {
+        average_normal(pass.block, plane.buffer, first, count, &plane.values[offset]);
+    });
+}
+
+void normal_last(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32 major) {
+        last_normal(pass.block, plane.buffer, first, count, major, &plane.values[offset]);
+    });
+}
+
+void motion_average(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32) {
+        average_motion(pass.block, plane.buffer, first, count, &plane.values[offset]);
+    });
+}
+
+void motion_last(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32 major) {
+        last_motion(pass.block, plane.buffer, first, count, major, &plane.values[offset]);
+    });
+}
+
+void label_maximum(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32) {
+        u32 top = 0;
+        for (u32 i = first; i < first + count; ++i)
+            top = std::max(top, pass.block.label(plane.buffer, i));
+        plane.labels[offset] = top;
+    });
+}
+
+void label_majority(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32 major) {
+        plane.labels[offset] =
+            major != 0 ? major : pass.block.label(plane.buffer, first + count - 1);
+    });
+}
+
+void majority_coverage(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int x, int y, u32, u32, std::size_t offset, u32) {
+        plane.values[offset] = pass.scratch.majority[pass.region_index(x, y)].coverage;
+    });
+}
+
+// The `samples` content of a user buffer: the resolve knows the count, the samples do not.
+void sample_count(const RegionPass& pass, Plane& plane) {
+    pass.each(plane, [&](int, int, u32, u32 count, std::size_t offset, u32) {
+        if (plane.integer) {
+            plane.labels[offset] = count;
+            return;
+        }
+        for (int c = 0; c < plane.components; ++c)
+            plane.values[offset + c] = c == 0 ? static_cast<float>(count) : 0.0f;
+    });
+}
+
+using RuleFn = void (*)(const RegionPass&, Plane&);
+struct RuleStep {
+    CombineRule rule;
+    RuleFn resolve;
+};
+constexpr std::array<RuleStep, 11> kRuleSteps = {{
+    {CombineRule::kFilteredAverage, filtered_average},
+    {CombineRule::kLastSample, last_sample},
+    {CombineRule::kAverageDepth, depth_average},
+    {CombineRule::kLowestDepth, depth_lowest},
+    {CombineRule::kAverageNormal, normal_average},
+    {CombineRule::kLastNormal, normal_last},
+    {CombineRule::kAverageMotion, motion_average},
+    {CombineRule::kLastMotion, motion_last},
+    {CombineRule::kMaximumLabel, label_maximum},
+    {CombineRule::kMajorityLabel, label_majority},
+    {CombineRule::kMajorityCoverage, majority_coverage},
+}};
+
+constexpr bool rule_steps_in_order() {
+    for (std::size_t i = 0; i < kRuleSteps.size(); ++i)
+        if (static_cast<std::size_t>(kRuleSteps[i].rule) != i) return false;
+    return true;
+}
+static_assert(rule_steps_in_order(), "kRuleSteps must be in CombineRule order");
+
+// Copies one pixel's components between planes of the same layout.
+void copy_pixel(const Plane& src, std::size_t from, Plane& dst, std::size_t to) {
+    for (int c = 0; c < dst.components; ++c) {
+        if (dst.integer)
+            dst.labels[to + c] = src.labels[from + c];
+        else
+            dst.values[to + c] = src.values[from + c];
+    }
+}
+
+bool zone_sampled(const ResolveScratch& scratch, int x, int y) {
+    const PixelRect& zone = scratch.zone_rect;
+    return zone.contains(x, y) &&
+           scratch.sampled[static_cast<std::size_t>(y - zone.y0) * zone.width() + (x - zone.x0)] !=
+               0;
+}
+
+struct NearestPixel {
+    int x = -1, y = -1;
+    bool found() const { return x >= 0; }
+};
+
+// The sampled pixel nearest to (x, y) by centre distance; ties: lower row first, then lower
+// column. Walks square rings of growing radius, only each ring's border (the tie rule does
+// not depend on the walk's order).
+NearestPixel nearest_sampled(const ResolveScratch& scratch, int x, int y) {
+    NearestPixel nearest;
+    long best = std::numeric_limits<long>::max();
+    const int reach = std::max(scratch.zone_rect.width(), scratch.zone_rect.height());
+    auto consider = [&](int sx, int sy) {
+        if (!zone_sampled(scratch, sx, sy)) return;
+        const long d = static_cast<long>(sx - x) * (sx - x) + static_cast<long>(sy - y) * (sy - y);
+        if (d < best || (d == best && (sy < nearest.y || (sy == nearest.y && sx < nearest.x)))) {
+            best = d;
+            nearest = {sx, sy};
+        }
+    };
+    consider(x, y);
+    for (int radius = 1; radius <= reach; ++radius) {
+        if (static_cast<long>(radius) * radius > best) break;  // no pixel of this ring is closer
+        for (int sx = x - radius; sx <= x + radius; ++sx) {
+            consider(sx, y - radius);
+            consider(sx, y + radius);
+        }
+        for (int sy = y - radius + 1; sy <= y + radius - 1; ++sy) {
+            consider(x - radius, sy);
+            consider(x + radius, sy);
+        }
+    }
+    return nearest;
+}
+
+// The sampled corners of a pixel's lattice cell with their bilinear weights (`+` planes).
+struct Corners {
+    struct Corner {
+        int x, y;
+        double weight;
+    };
+    std::array<Corner, 4> corner{};
+    int count = 0;
+};
+
+Corners sampled_corners(const ResolveScratch& scratch, int x, int y, const LatticeCell& cell) {
+    const double fx = cell.x1 > cell.x0 ? double(x - cell.x0) / (cell.x1 - cell.x0) : 0.0;
+    const double fy = cell.y1 > cell.y0 ? double(y - cell.y0) / (cell.y1 - cell.y0) : 0.0;
+    const Corners::Corner all[4] = {{cell.x0, cell.y0, (1 - fx) * (1 - fy)},
+                                    {cell.x1, cell.y0, fx * (1 - fy)},
+                                    {cell.x0, cell.y1, (1 - fx) * fy},
+                                    {cell.x1, cell.y1, fx * fy}};
+    Corners corners;
+    for (const Corners::Corner& c : all)
+        if (c.weight > 0.0 && zone_sampled(scratch, c.x, c.y)) corners.corner[corners.count++] = c;
+    return corners;
+}
+
+// Fills pixel `to` of `dst` from the zone plane `src` by `rule` (not kNearest); `nearest` is
+// the nearest sampled pixel's offset in `src`, the fallback of a unit vector that cancels.
+void bridge_pixel(const Plane& src, const PixelRect& zone, const Corners& corners, PadRule rule,
+                  std::size_t nearest, Plane& dst, std::size_t to) {
+    auto at = [&](const Corners::Corner& c) {
+        return src.index(zone.width(), c.x - zone.x0, c.y - zone.y0);
+    };
+    if (rule == PadRule::kMaximum) {
+        std::uint32_t top = 0;
+        for (int k = 0; k < corners.count; ++k)
+            top = std::max(top, src.labels[at(corners.corner[k])]);
+        dst.labels[to] = top;
+        return;
+    }
+    // Exclusions as in the per-pixel rules: no-hit depths and null vectors do not count.
+    auto excluded = [&](std::size_t i) {
+        if (rule == PadRule::kBilinearHits) return src.values[i] <= 0.0f;
+        if (rule == PadRule::kBilinearNonNull || rule == PadRule::kBilinearUnit)
+            return is_null(&src.values[i]);
+        return false;
+    };
+    double sum[4] = {0, 0, 0, 0};
+    double wsum = 0;
+    for (int k = 0; k < corners.count; ++k) {
+        const std::size_t i = at(corners.corner[k]);
+        if (excluded(i)) continue;
+        for (int c = 0; c < dst.components; ++c)
+            sum[c] += corners.corner[k].weight * src.values[i + c];
+        wsum += corners.corner[k].weight;
+    }
+    if (wsum <= 0.0) {
+        for (int c = 0; c < dst.components; ++c)
+            dst.values[to + c] = 0.0f;
+        return;
+    }
+    for (int c = 0; c < dst.components; ++c)
+        dst.values[to + c] = static_cast<float>(sum[c] / wsum);
+    if (rule != PadRule::kBilinearUnit) return;
+    const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+    if (len >= 1e-6 * wsum) {
+        for (int c = 0; c < 3; ++c)
+            dst.values[to + c] = static_cast<float>(sum[c] / len);
+    } else {
+        copy_pixel(src, nearest, dst, to);  // they cancel (or are not numbers)
+    }
 }
 
 }  // namespace
@@ -178,76 +563,15 @@ void Resolver::resolve(const PixelGrid& grid, const SampleBlock& block, const Pi
     resolve_region(grid, block, inner, {&scratch.zone, zone.x0, zone.y0}, scratch);
     for (int y = tile.y0; y < tile.y1; ++y) {
         for (int x = tile.x0; x < tile.x1; ++x) {
-            const std::size_t zi = static_cast<std::size_t>(y - zone.y0) * zw + (x - zone.x0);
-            if (!scratch.sampled[zi]) {
+            if (!zone_sampled(scratch, x, y)) {
                 pad_pixel(scratch, x, y, grid.cell[grid.index(x, y)], out);
                 continue;
             }
             for (std::size_t p = 0; p < out.planes().size(); ++p) {
                 const Plane& src = scratch.zone.planes()[p];
                 Plane& dst = out.planes()[p];
-                const std::size_t si = src.index(zw, x - zone.x0, y - zone.y0);
-                const std::size_t di = dst.index(out.width(), x, y);
-                for (int c = 0; c < dst.components; ++c) {
-                    if (dst.integer)
-                        dst.u[di + c] = src.u[si + c];
-                    else
-                        dst.f[di + c] = src.f[si + c];
-                }
-            }
-        }
-    }
-}
-
-template <class Comps, class Get>
-void Resolver::splat(const PixelGrid& grid, const SampleBlock& block, const PixelRect& region,
-                     Comps, Get get, ResolveScratch& scratch) const {
-    constexpr int comps = Comps::value;
-    constexpr int stride = comps + 2;
-    const int h = filter_.halo();
-    const int rw = region.width();
-    const PixelRect src{
-        std::max(grid.rect.x0, region.x0 - h), std::max(grid.rect.y0, region.y0 - h),
-        std::min(grid.rect.x1, region.x1 + h), std::min(grid.rect.y1, region.y1 + h)};
-    std::vector<float>& wx = scratch.filter_wx;
-    std::vector<float>& wy = scratch.filter_wy;
-    wx.resize(static_cast<std::size_t>(2 * h + 1));
-    wy.resize(static_cast<std::size_t>(2 * h + 1));
-    double* __restrict acc = scratch.filter_sums.data();
-    for (int qy = src.y0; qy < src.y1; ++qy) {
-        const int py0 = std::max(region.y0, qy - h), py1 = std::min(region.y1, qy + h + 1);
-        for (int qx = src.x0; qx < src.x1; ++qx) {
-            const int px0 = std::max(region.x0, qx - h), px1 = std::min(region.x1, qx + h + 1);
-            const std::size_t qi = grid.index(qx, qy);
-            const std::uint32_t b = grid.begin[qi], e = b + grid.count[qi];
-            for (std::uint32_t i = b; i < e; ++i) {
-                for (int py = py0; py < py1; ++py)
-                    wy[static_cast<std::size_t>(py - py0)] =
-                        filter_.weight_1d_y(block.y(i) - (static_cast<float>(py) + 0.5f));
-                for (int px = px0; px < px1; ++px)
-                    wx[static_cast<std::size_t>(px - px0)] =
-                        filter_.weight_1d_x(block.x(i) - (static_cast<float>(px) + 0.5f));
-                double v[comps];
-                const float* sv = get(i);
-                for (int c = 0; c < comps; ++c)
-                    v[c] = sv[c];
-                for (int py = py0; py < py1; ++py) {
-                    const float wyv = wy[static_cast<std::size_t>(py - py0)];
-                    if (wyv == 0.0f) continue;
-                    double* __restrict row = acc + (static_cast<std::size_t>(py - region.y0) *
-                                                        static_cast<std::size_t>(rw) +
-                                                    static_cast<std::size_t>(px0 - region.x0)) *
-                                                       stride;
-                    for (int px = px0; px < px1; ++px, row += stride) {
-                        const float w = wx[static_cast<std::size_t>(px - px0)] * wyv;
-                        if (w == 0.0f) continue;
-                        const double dw = w;
-                        for (int c = 0; c < comps; ++c)
-                            row[c] += dw * v[c];
-                        row[comps] += dw;
-                        row[comps + 1] += std::fabs(dw);
-                    }
-                }
+                copy_pixel(src, src.index(zw, x - zone.x0, y - zone.y0), dst,
+                           dst.index(out.width(), x, y));
             }
         }
     }
@@ -256,298 +580,48 @@ void Resolver::splat(const PixelGrid& grid, const SampleBlock& block, const Pixe
 void Resolver::resolve_region(const PixelGrid& grid, const SampleBlock& block,
                               const PixelRect& region, const Target& target,
                               ResolveScratch& scratch) const {
-    FrameBufferSet& set = *target.set;
-    const int rw = region.width();
-    auto region_index = [&](int x, int y) {
-        return static_cast<std::size_t>(y - region.y0) * static_cast<std::size_t>(rw) +
-               static_cast<std::size_t>(x - region.x0);
-    };
-    // The majority object of every pixel, once, for coverage and the coupled `-` buffers.
     const bool coverage = plan_.planned(BufferId::kCoverage);
+    const RegionPass pass{grid,    block,   region,  *target.set, target.origin_x, target.origin_y,
+                          filter_, scratch, coverage};
+    // The majority object of every pixel, once, for coverage and the coupled `-` buffers.
     if (coverage) {
-        scratch.majority.assign(static_cast<std::size_t>(rw) * region.height(), {});
+        scratch.majority.assign(static_cast<std::size_t>(region.width()) * region.height(), {});
         for (int y = region.y0; y < region.y1; ++y)
             for (int x = region.x0; x < region.x1; ++x) {
-                const std::size_t gi = grid.index(x, y);
-                if (grid.count[gi] == 0) continue;
-                const Majority m =
-                    find_majority(block, grid.begin[gi], grid.count[gi], scratch.labels);
-                scratch.majority[region_index(x, y)] = {m.label, m.coverage};
+                const std::size_t pixel = grid.index(x, y);
+                if (grid.count[pixel] == 0) continue;
+                const Majority major =
+                    find_majority(block, grid.begin[pixel], grid.count[pixel], scratch.labels);
+                scratch.majority[pass.region_index(x, y)] = {major.label, major.coverage};
             }
     }
-    using u32 = std::uint32_t;
-    // Visits every sampled pixel of the region:
-    // fn(x, y, first sample, sample count, plane offset, majority label or 0).
-    auto each = [&](const Plane& plane, auto&& fn) {
-        const std::size_t comps = static_cast<std::size_t>(plane.components);
-        for (int y = region.y0; y < region.y1; ++y) {
-            const std::size_t g0 = grid.index(region.x0, y);
-            const std::uint32_t* count = &grid.count[g0];
-            const std::uint32_t* begin = &grid.begin[g0];
-            const ResolveScratch::PixelMajority* major =
-                coverage ? &scratch.majority[region_index(region.x0, y)] : nullptr;
-            std::size_t o =
-                plane.index(set.width(), region.x0 - target.origin_x, y - target.origin_y);
-            for (int x = region.x0, k = 0; x < region.x1; ++x, ++k, o += comps) {
-                if (count[k] == 0) continue;
-                fn(x, y, begin[k], count[k], o, major ? major[k].label : 0u);
-            }
+    for (Plane& plane : target.set->planes()) {
+        if (is_user_buffer(plane.buffer) &&
+            plan_.user[user_index(plane.buffer)].content == UserContent::kSamples) {
+            sample_count(pass, plane);
+            continue;
         }
-    };
-    // Filtered average of `comps` floats per sample read by `get`.
-    // The filtered average of the `comps` floats per sample that `get` reads, into `plane`
-    // for every sampled pixel of the region. Each sample is splatted into the pixels whose
-    // support holds it, visiting source pixels in raster order and their samples in order:
-    // every pixel then sums its contributions in the same order as a per-pixel gather would,
-    // so the result does not depend on how the image is cut into tiles. A weight sum near zero
-    // (negative lobes cancelling, or no sample inside the support) falls back to the pixel's
-    // own plain average.
-    auto filter_plane = [&](Plane& plane, int comps, auto get) {
-        const int stride = comps + 2;  // components, weight sum, sum of |weight|
-        const std::size_t n = static_cast<std::size_t>(rw) * region.height();
-        std::vector<double>& acc = scratch.filter_sums;
-        if (!filter_.is_pixel_box()) {
-            acc.assign(n * static_cast<std::size_t>(stride), 0.0);
-            switch (comps) {
-                case 1:
-                    splat(grid, block, region, std::integral_constant<int, 1>{}, get, scratch);
-                    break;
-                case 2:
-                    splat(grid, block, region, std::integral_constant<int, 2>{}, get, scratch);
-                    break;
-                case 3:
-                    splat(grid, block, region, std::integral_constant<int, 3>{}, get, scratch);
-                    break;
-                default:
-                    splat(grid, block, region, std::integral_constant<int, 4>{}, get, scratch);
-                    break;
-            }
-        }
-        each(plane, [&](int x, int y, u32 begin, u32 count, std::size_t o, u32) {
-            float* result = &plane.f[o];
-            if (!filter_.is_pixel_box()) {
-                const double* a = &acc[region_index(x, y) * static_cast<std::size_t>(stride)];
-                const double wsum = a[comps];
-                if (wsum > 1e-4 * a[comps + 1] && wsum > 0.0) {
-                    for (int c = 0; c < comps; ++c)
-                        result[c] = static_cast<float>(a[c] / wsum);
-                    return;
-                }
-            }
-            if (count == 1) {  // the sample is the pixel
-                const float* v = get(begin);
-                std::copy(v, v + comps, result);
-                return;
-            }
-            double sum[4] = {0, 0, 0, 0};
-            for (u32 i = begin; i < begin + count; ++i) {
-                const float* v = get(i);
-                for (int c = 0; c < comps; ++c)
-                    sum[c] += v[c];
-            }
-            for (int c = 0; c < comps; ++c)
-                result[c] = static_cast<float>(sum[c] / count);
-        });
-    };
-
-    for (Plane& plane : set.planes()) {
-        const bool plus = plane.mode == Interp::kInterpolate;
-        switch (plane.buffer) {
-            case BufferId::kRgba:
-                if (plus) {
-                    filter_plane(plane, 4, [&](u32 i) { return block.rgba(i); });
-                } else {
-                    each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32) {
-                        const float* v = block.rgba(b + n - 1);
-                        std::copy(v, v + 4, &plane.f[o]);
-                    });
-                }
-                break;
-            case BufferId::kZ:
-                each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32 major) {
-                    plane.f[o] =
-                        plus ? average_depth(block, b, n) : lowest_depth(block, b, n, major);
-                });
-                break;
-            case BufferId::kN:
-                each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32 major) {
-                    if (plus)
-                        average_normal(block, b, n, &plane.f[o]);
-                    else
-                        last_normal(block, b, n, major, &plane.f[o]);
-                });
-                break;
-            case BufferId::kM:
-                each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32 major) {
-                    if (plus)
-                        average_motion(block, b, n, &plane.f[o]);
-                    else
-                        last_motion(block, b, n, major, &plane.f[o]);
-                });
-                break;
-            case BufferId::kTag:
-                each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32 major) {
-                    u32 r = 0;
-                    if (plus)
-                        for (u32 i = b; i < b + n; ++i)
-                            r = std::max(r, block.tag(i));
-                    else
-                        r = major != 0 ? major : block.tag(b + n - 1);
-                    plane.u[o] = r;
-                });
-                break;
-            case BufferId::kCoverage:
-                each(plane, [&](int x, int y, u32, u32, std::size_t o, u32) {
-                    plane.f[o] = scratch.majority[region_index(x, y)].coverage;
-                });
-                break;
-            default: {  // user buffers fb0..fb7
-                const int ub = user_index(plane.buffer);
-                const int comps = plane.components;
-                if (plan_.user[ub].content == UserContent::kSamples) {
-                    each(plane, [&](int, int, u32, u32 n, std::size_t o, u32) {
-                        if (plane.integer) {
-                            plane.u[o] = n;
-                            return;
-                        }
-                        for (int c = 0; c < comps; ++c)
-                            plane.f[o + c] = c == 0 ? static_cast<float>(n) : 0.0f;
-                    });
-                } else if (plane.integer) {  // labels: `+` is the maximum, never an average
-                    each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32) {
-                        u32 r = 0;
-                        if (plus)
-                            for (u32 i = b; i < b + n; ++i)
-                                r = std::max(r, block.user_u(ub, i));
-                        else
-                            r = block.user_u(ub, b + n - 1);
-                        plane.u[o] = r;
-                    });
-                } else if (plus) {
-                    filter_plane(plane, comps, [&](u32 i) { return block.user(ub, i); });
-                } else {
-                    each(plane, [&](int, int, u32 b, u32 n, std::size_t o, u32) {
-                        const float* v = block.user(ub, b + n - 1);
-                        std::copy(v, v + comps, &plane.f[o]);
-                    });
-                }
-                break;
-            }
-        }
+        const CombineRule rule = combine_rule(plane.buffer, plane.mode, plane.integer);
+        kRuleSteps[static_cast<std::size_t>(rule)].resolve(pass, plane);
     }
 }
 
 void Resolver::pad_pixel(const ResolveScratch& scratch, int x, int y, const LatticeCell& cell,
                          FrameBufferSet& out) const {
+    const NearestPixel nearest = nearest_sampled(scratch, x, y);
+    if (!nearest.found()) return;  // nothing sampled nearby: the pixel stays empty
     const PixelRect& zone = scratch.zone_rect;
-    const int zw = zone.width();
-    auto sampled = [&](int sx, int sy) {
-        return zone.contains(sx, sy) &&
-               scratch.sampled[static_cast<std::size_t>(sy - zone.y0) * zw + (sx - zone.x0)] != 0;
-    };
-    // Nearest sampled pixel by centre distance; ties: lower row first, then lower column.
-    int nx = -1, ny = -1;
-    long best = std::numeric_limits<long>::max();
-    const int reach = std::max(zone.width(), zone.height());
-    auto consider = [&](int sx, int sy) {
-        if (!sampled(sx, sy)) return;
-        const long d = static_cast<long>(sx - x) * (sx - x) + static_cast<long>(sy - y) * (sy - y);
-        if (d < best || (d == best && (sy < ny || (sy == ny && sx < nx)))) {
-            best = d;
-            nx = sx;
-            ny = sy;
-        }
-    };
-    // Square rings of growing radius r, walking only each ring's border (the tie rule above
-    // does not depend on the walk's order).
-    consider(x, y);
-    for (int r = 1; r <= reach; ++r) {
-        if (static_cast<long>(r) * r > best) break;  // no pixel of this ring can be closer
-        for (int sx = x - r; sx <= x + r; ++sx) {
-            consider(sx, y - r);
-            consider(sx, y + r);
-        }
-        for (int sy = y - r + 1; sy <= y + r - 1; ++sy) {
-            consider(x - r, sy);
-            consider(x + r, sy);
-        }
-    }
-    if (nx < 0) return;  // nothing sampled nearby: the pixel stays empty
-
-    // Bilinear weights over the lattice cell's corners (used by `+` planes).
-    struct Corner {
-        int x, y;
-        double w;
-    };
-    Corner corners[4];
-    int ncorners = 0;
-    {
-        const double fx = cell.x1 > cell.x0 ? double(x - cell.x0) / (cell.x1 - cell.x0) : 0.0;
-        const double fy = cell.y1 > cell.y0 ? double(y - cell.y0) / (cell.y1 - cell.y0) : 0.0;
-        const Corner all[4] = {{cell.x0, cell.y0, (1 - fx) * (1 - fy)},
-                               {cell.x1, cell.y0, fx * (1 - fy)},
-                               {cell.x0, cell.y1, (1 - fx) * fy},
-                               {cell.x1, cell.y1, fx * fy}};
-        for (const Corner& c : all)
-            if (c.w > 0.0 && sampled(c.x, c.y)) corners[ncorners++] = c;
-    }
-
+    const Corners corners = sampled_corners(scratch, x, y, cell);
     for (std::size_t p = 0; p < out.planes().size(); ++p) {
         const Plane& src = scratch.zone.planes()[p];
         Plane& dst = out.planes()[p];
-        const std::size_t d = dst.index(out.width(), x, y);
-        const std::size_t near = src.index(zw, nx - zone.x0, ny - zone.y0);
-        auto copy_nearest = [&] {
-            for (int c = 0; c < dst.components; ++c) {
-                if (dst.integer)
-                    dst.u[d + c] = src.u[near + c];
-                else
-                    dst.f[d + c] = src.f[near + c];
-            }
-        };
-        if (dst.mode == Interp::kLast || dst.buffer == BufferId::kCoverage || ncorners == 0) {
-            copy_nearest();
-            continue;
-        }
-        auto at = [&](const Corner& c) { return src.index(zw, c.x - zone.x0, c.y - zone.y0); };
-        if (dst.integer) {  // interpolating labels means the maximum label
-            std::uint32_t m = 0;
-            for (int k = 0; k < ncorners; ++k)
-                m = std::max(m, src.u[at(corners[k])]);
-            dst.u[d] = m;
-            continue;
-        }
-        // Exclusions as in the per-pixel rules: no-hit depths and null vectors do not count.
-        auto excluded = [&](std::size_t i) {
-            if (dst.buffer == BufferId::kZ) return src.f[i] <= 0.0f;
-            if (dst.buffer == BufferId::kN || dst.buffer == BufferId::kM) return is_null(&src.f[i]);
-            return false;
-        };
-        double sum[4] = {0, 0, 0, 0};
-        double wsum = 0;
-        for (int k = 0; k < ncorners; ++k) {
-            const std::size_t i = at(corners[k]);
-            if (excluded(i)) continue;
-            for (int c = 0; c < dst.components; ++c)
-                sum[c] += corners[k].w * src.f[i + c];
-            wsum += corners[k].w;
-        }
-        if (wsum <= 0.0) {
-            for (int c = 0; c < dst.components; ++c)
-                dst.f[d + c] = 0.0f;
-            continue;
-        }
-        for (int c = 0; c < dst.components; ++c)
-            dst.f[d + c] = static_cast<float>(sum[c] / wsum);
-        if (dst.buffer == BufferId::kN) {
-            const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
-            if (len >= 1e-6 * wsum) {
-                for (int c = 0; c < 3; ++c)
-                    dst.f[d + c] = static_cast<float>(sum[c] / len);
-            } else {
-                copy_nearest();
-            }
-        }
+        const std::size_t to = dst.index(out.width(), x, y);
+        const std::size_t near = src.index(zone.width(), nearest.x - zone.x0, nearest.y - zone.y0);
+        const PadRule rule = pad_rule(dst.buffer, dst.mode, dst.integer);
+        if (rule == PadRule::kNearest || corners.count == 0)
+            copy_pixel(src, near, dst, to);
+        else
+            bridge_pixel(src, zone, corners, rule, near, dst, to);
     }
 }
 

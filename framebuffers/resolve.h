@@ -85,10 +85,6 @@ class Resolver {
         FrameBufferSet* set;
         int origin_x, origin_y;
     };
-    // Adds every sample's weighted components into scratch.filter_sums (see resolve_region).
-    template <class Comps, class Get>
-    void splat(const PixelGrid& grid, const SampleBlock& block, const PixelRect& region, Comps,
-               Get get, ResolveScratch& scratch) const;
     void resolve_region(const PixelGrid& grid, const SampleBlock& block, const PixelRect& region,
                         const Target& target, ResolveScratch& scratch) const;
     void pad_pixel(const ResolveScratch& scratch, int x, int y, const LatticeCell& cell,

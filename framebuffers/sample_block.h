@@ -33,34 +33,45 @@ class SampleBlock {
     std::size_t capacity() const { return capacity_; }
 
     const SampleChannels& channels() const { return channels_; }
-    int user_components(int buffer) const { return user_components_[buffer]; }
-    bool user_integer(int buffer) const { return user_integer_[buffer]; }
+    /// Components per sample of buffer `b`'s column (0: the block has none).
+    int components(BufferId b) const { return components_[index_of(b)]; }
+    /// Whether buffer `b`'s column holds uint32 labels.
+    bool holds_labels(BufferId b) const { return labels_of_[index_of(b)]; }
+    int user_components(int buffer) const { return components(user_buffer(buffer)); }
+    bool user_integer(int buffer) const { return holds_labels(user_buffer(buffer)); }
 
     // Column access; index i is a sample.
     float& x(std::size_t i) { return x_[i]; }
     float& y(std::size_t i) { return y_[i]; }
     float x(std::size_t i) const { return x_[i]; }
     float y(std::size_t i) const { return y_[i]; }
-    float* rgba(std::size_t i) { return &rgba_[4 * i]; }
-    const float* rgba(std::size_t i) const { return &rgba_[4 * i]; }
-    float& z(std::size_t i) { return z_[i]; }
-    float z(std::size_t i) const { return z_[i]; }
-    float* n(std::size_t i) { return &n_[3 * i]; }
-    const float* n(std::size_t i) const { return &n_[3 * i]; }
-    float* m(std::size_t i) { return &m_[3 * i]; }
-    const float* m(std::size_t i) const { return &m_[3 * i]; }
-    std::uint32_t& tag(std::size_t i) { return tag_[i]; }
-    std::uint32_t tag(std::size_t i) const { return tag_[i]; }
+    /// The float components of buffer `b` for sample i.
+    float* values(BufferId b, std::size_t i) {
+        return &values_[index_of(b)][static_cast<std::size_t>(components_[index_of(b)]) * i];
+    }
+    const float* values(BufferId b, std::size_t i) const {
+        return &values_[index_of(b)][static_cast<std::size_t>(components_[index_of(b)]) * i];
+    }
+    /// The label of buffer `b` (one uint32) for sample i.
+    std::uint32_t& label(BufferId b, std::size_t i) { return labels_[index_of(b)][i]; }
+    std::uint32_t label(BufferId b, std::size_t i) const { return labels_[index_of(b)][i]; }
+
+    float* rgba(std::size_t i) { return values(BufferId::kRgba, i); }
+    const float* rgba(std::size_t i) const { return values(BufferId::kRgba, i); }
+    float& z(std::size_t i) { return *values(BufferId::kZ, i); }
+    float z(std::size_t i) const { return *values(BufferId::kZ, i); }
+    float* n(std::size_t i) { return values(BufferId::kN, i); }
+    const float* n(std::size_t i) const { return values(BufferId::kN, i); }
+    float* m(std::size_t i) { return values(BufferId::kM, i); }
+    const float* m(std::size_t i) const { return values(BufferId::kM, i); }
+    std::uint32_t& tag(std::size_t i) { return label(BufferId::kTag, i); }
+    std::uint32_t tag(std::size_t i) const { return label(BufferId::kTag, i); }
     /// User buffer `b`: float components (user_components(b) per sample).
-    float* user(int b, std::size_t i) {
-        return &user_f_[b][static_cast<std::size_t>(user_components_[b]) * i];
-    }
-    const float* user(int b, std::size_t i) const {
-        return &user_f_[b][static_cast<std::size_t>(user_components_[b]) * i];
-    }
+    float* user(int b, std::size_t i) { return values(user_buffer(b), i); }
+    const float* user(int b, std::size_t i) const { return values(user_buffer(b), i); }
     /// User buffer `b` declared with an integer type (tag): one uint32 per sample.
-    std::uint32_t& user_u(int b, std::size_t i) { return user_u_[b][i]; }
-    std::uint32_t user_u(int b, std::size_t i) const { return user_u_[b][i]; }
+    std::uint32_t& user_u(int b, std::size_t i) { return label(user_buffer(b), i); }
+    std::uint32_t user_u(int b, std::size_t i) const { return label(user_buffer(b), i); }
 
     /// Bytes reserved by all columns (memory benchmarks).
     std::size_t capacity_bytes() const;
@@ -71,12 +82,13 @@ class SampleBlock {
     SampleChannels channels_;
     std::size_t size_ = 0;
     std::size_t capacity_ = 0;
-    std::vector<float> x_, y_, rgba_, z_, n_, m_;
-    std::vector<std::uint32_t> tag_;
-    std::array<std::vector<float>, kUserBufferCount> user_f_;
-    std::array<std::vector<std::uint32_t>, kUserBufferCount> user_u_;
-    std::array<int, kUserBufferCount> user_components_{};
-    std::array<bool, kUserBufferCount> user_integer_{};
+    std::vector<float> x_, y_;
+    // One column per buffer kind with a sample column, indexed by BufferId: float components
+    // or one label per sample (buffer_kind.h).
+    std::array<std::vector<float>, kBufferCount> values_;
+    std::array<std::vector<std::uint32_t>, kBufferCount> labels_;
+    std::array<int, kBufferCount> components_{};
+    std::array<bool, kBufferCount> labels_of_{};
 };
 
 }  // namespace fbtrace::fb

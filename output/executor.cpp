@@ -7,6 +7,7 @@
 #include <exception>
 #include <system_error>
 
+#include "framebuffers/buffer_kind.h"
 #include "framebuffers/buffer_precision.h"
 #include "framebuffers/data_type.h"
 #include "output/byte_sink.h"
@@ -131,6 +132,21 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
     return true;
 }
 
+// The C ABI states its buffer kinds itself (fbtrace_shader.h stays plain C); they must be the
+// buffer-kind table's ids.
+static_assert(fb::buffer_kind(fb::BufferId::kRgba).abi_id == FB_BUFFER_RGBA);
+static_assert(fb::buffer_kind(fb::BufferId::kZ).abi_id == FB_BUFFER_Z);
+static_assert(fb::buffer_kind(fb::BufferId::kN).abi_id == FB_BUFFER_N);
+static_assert(fb::buffer_kind(fb::BufferId::kM).abi_id == FB_BUFFER_M);
+static_assert(fb::buffer_kind(fb::BufferId::kTag).abi_id == FB_BUFFER_TAG);
+static_assert(fb::buffer_kind(fb::BufferId::kCoverage).abi_id == FB_BUFFER_COVERAGE);
+constexpr bool user_abi_ids_match() {
+    for (int n = 0; n < fb::kUserBufferCount; ++n)
+        if (fb::buffer_kind(fb::user_buffer(n)).abi_id != FB_BUFFER_USER0 + n) return false;
+    return true;
+}
+static_assert(user_abi_ids_match(), "fbN must be FB_BUFFER_USER0 + N");
+
 // What a running shader's host callbacks reach.
 struct HostContext {
     Diagnostics* diags;
@@ -162,7 +178,7 @@ bool run_shader(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
     std::vector<std::string> names;  // data types of user buffers, alive during the run
     for (fb::Plane& p : buffers.planes()) {
         FbImage im{};
-        im.kind = fb::index_of(p.buffer);
+        im.kind = fb::buffer_kind(p.buffer).abi_id;
         im.interpolate = p.mode == fb::Interp::kInterpolate ? 1 : 0;
         im.component = p.integer ? FB_COMPONENT_UINT32 : FB_COMPONENT_FLOAT32;
         im.components = p.components;
@@ -170,7 +186,8 @@ bool run_shader(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
         im.height = buffers.height();
         im.pixel_stride = static_cast<ptrdiff_t>(p.components) * 4;
         im.row_stride = im.pixel_stride * buffers.width();
-        im.data = p.integer ? static_cast<void*>(p.u.data()) : static_cast<void*>(p.f.data());
+        im.data =
+            p.integer ? static_cast<void*>(p.labels.data()) : static_cast<void*>(p.values.data());
         if (fb::is_user_buffer(p.buffer)) {
             const fb::UserBufferDecl& u = settings.user[fb::user_index(p.buffer)];
             im.data_type = fb::data_type(u.type).name.data();

@@ -105,8 +105,7 @@ std::optional<std::vector<TypeItem>> parse_type_list(const std::string& text,
 fb::Interp default_mode(fb::DataTypeId type) {
     // Seed: "on by default for color frame buffers (including alpha and intensity frame
     // buffers) and off by default for depth, normal, motion vector, and label frame buffers".
-    return fb::data_type(type).buffer == fb::BufferId::kRgba ? fb::Interp::kInterpolate
-                                                             : fb::Interp::kLast;
+    return fb::buffer_kind(fb::data_type(type).buffer).default_mode;
 }
 
 }  // namespace fbtrace::output

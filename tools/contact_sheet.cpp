@@ -27,7 +27,7 @@ Ranges ranges_of(const fb::Plane& p, std::size_t pixels) {
     std::array<bool, 4> seen{};
     bool hit = false;
     for (std::size_t i = 0; i < pixels; ++i) {
-        const float* v = &p.f[i * n];
+        const float* v = &p.values[i * n];
         for (std::size_t c = 0; c < std::min<std::size_t>(n, 4); ++c) {
             if (!std::isfinite(v[c])) continue;
             r.lo[c] = seen[c] ? std::min(r.lo[c], double(v[c])) : v[c];
@@ -87,8 +87,8 @@ struct Pixel {
     /// Channel `c`, or `fallback` if the plane has fewer channels.
     double value(int c, double fallback = 0) const {
         if (c >= plane.components) return fallback;
-        return plane
-            .f[index * static_cast<std::size_t>(plane.components) + static_cast<std::size_t>(c)];
+        return plane.values[index * static_cast<std::size_t>(plane.components) +
+                            static_cast<std::size_t>(c)];
     }
 };
 
@@ -137,7 +137,7 @@ Rgb8 paint_motion(const Pixel& p) {
 }
 
 Rgb8 paint_label(const Pixel& p) {
-    return label_colour(p.plane.u[p.index]);
+    return label_colour(p.plane.labels[p.index]);
 }
 
 Rgb8 paint_bit(const Pixel& p) {
@@ -242,7 +242,7 @@ std::optional<Canvas> visualise(const fb::TypedImage& image, Visual visual, int 
     const std::size_t pixels =
         static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
     const std::size_t needed = pixels * static_cast<std::size_t>(plane->components);
-    if (pixels == 0 || (plane->integer ? plane->u.size() : plane->f.size()) != needed ||
+    if (pixels == 0 || (plane->integer ? plane->labels.size() : plane->values.size()) != needed ||
         (visual == Visual::kLabel) != plane->integer) {
         error = "cannot be drawn as its type says";
         return std::nullopt;

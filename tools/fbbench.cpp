@@ -299,9 +299,9 @@ fbtrace::fb::Plane bench_plane(int components, bool integer, int w, int h) {
     p.integer = integer;
     const std::size_t n = static_cast<std::size_t>(w) * h * components;
     if (integer)
-        p.u.resize(n);
+        p.labels.resize(n);
     else
-        p.f.resize(n);
+        p.values.resize(n);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const bool object = (x / 240 + y / 270) % 3 != 0;
@@ -309,12 +309,13 @@ fbtrace::fb::Plane bench_plane(int components, bool integer, int w, int h) {
             for (int c = 0; c < components; ++c) {
                 const std::size_t i = p.index(w, x, y) + static_cast<std::size_t>(c);
                 if (integer) {
-                    p.u[i] = object ? static_cast<std::uint32_t>(x / 240 * 7 + y / 270 + 1) : 0;
+                    p.labels[i] =
+                        object ? static_cast<std::uint32_t>(x / 240 * 7 + y / 270 + 1) : 0;
                     continue;
                 }
                 const float noise = static_cast<float>(r >> (8 * c) & 255) / 255.0f * 0.02f;
                 const float v = object ? 0.2f + 0.6f * x / w + 0.1f * c + noise : 0.0f;
-                p.f[i] = components == 4 && c == 3 ? (object ? 1.0f : 0.0f) : v;
+                p.values[i] = components == 4 && c == 3 ? (object ? 1.0f : 0.0f) : v;
             }
         }
     return p;

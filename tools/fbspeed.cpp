@@ -61,20 +61,20 @@ struct Errors {
 
 Errors compare(const fbtrace::fb::FrameBufferSet& a, const fbtrace::fb::FrameBufferSet& r) {
     Errors e;
-    const auto& ca = a.find(BufferId::kRgba, Interp::kInterpolate)->f;
-    const auto& cr = r.find(BufferId::kRgba, Interp::kInterpolate)->f;
+    const auto& ca = a.find(BufferId::kRgba, Interp::kInterpolate)->values;
+    const auto& cr = r.find(BufferId::kRgba, Interp::kInterpolate)->values;
     double s = 0;
     for (std::size_t i = 0; i < ca.size(); ++i)
         s += (ca[i] - cr[i]) * double(ca[i] - cr[i]);
     e.rgba_rmse = std::sqrt(s / ca.size());
-    const auto& za = a.find(BufferId::kZ, Interp::kLast)->f;
-    const auto& zr = r.find(BufferId::kZ, Interp::kLast)->f;
-    const auto& na = a.find(BufferId::kN, Interp::kInterpolate)->f;
-    const auto& nr = r.find(BufferId::kN, Interp::kInterpolate)->f;
-    const auto& ta = a.find(BufferId::kTag, Interp::kLast)->u;
-    const auto& tr = r.find(BufferId::kTag, Interp::kLast)->u;
-    const auto& va = a.find(BufferId::kCoverage, Interp::kLast)->f;
-    const auto& vr = r.find(BufferId::kCoverage, Interp::kLast)->f;
+    const auto& za = a.find(BufferId::kZ, Interp::kLast)->values;
+    const auto& zr = r.find(BufferId::kZ, Interp::kLast)->values;
+    const auto& na = a.find(BufferId::kN, Interp::kInterpolate)->values;
+    const auto& nr = r.find(BufferId::kN, Interp::kInterpolate)->values;
+    const auto& ta = a.find(BufferId::kTag, Interp::kLast)->labels;
+    const auto& tr = r.find(BufferId::kTag, Interp::kLast)->labels;
+    const auto& va = a.find(BufferId::kCoverage, Interp::kLast)->values;
+    const auto& vr = r.find(BufferId::kCoverage, Interp::kLast)->values;
     double zs = 0, ns = 0, vs = 0;
     std::size_t zn = 0, nn = 0, mismatches = 0;
     for (std::size_t p = 0; p < za.size(); ++p) {

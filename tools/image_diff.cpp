@@ -38,8 +38,10 @@ std::optional<PlanePair> planes_of(const fb::TypedImage& a, const fb::TypedImage
 
 /// |a − b| of value i: labels exactly, two NaNs equal, a NaN against a number infinite.
 double value_diff(const PlanePair& p, std::size_t i) {
-    if (p.a.integer) return p.a.u[i] == p.b.u[i] ? 0.0 : std::fabs(double(p.a.u[i]) - p.b.u[i]);
-    const double x = p.a.f[i], y = p.b.f[i];
+    if (p.a.integer)
+        return p.a.labels[i] == p.b.labels[i] ? 0.0
+                                              : std::fabs(double(p.a.labels[i]) - p.b.labels[i]);
+    const double x = p.a.values[i], y = p.b.values[i];
     if ((std::isnan(x) && std::isnan(y)) || x == y) return 0.0;
     const double d = std::fabs(x - y);
     return std::isnan(d) ? INFINITY : d;

@@ -44,8 +44,8 @@ struct Accumulator {
 ChannelStats float_channel(const fb::Plane& plane, std::size_t pixels, int c) {
     Accumulator a;
     for (std::size_t p = 0; p < pixels; ++p) {
-        const float v =
-            plane.f[p * static_cast<std::size_t>(plane.components) + static_cast<std::size_t>(c)];
+        const float v = plane.values[p * static_cast<std::size_t>(plane.components) +
+                                     static_cast<std::size_t>(c)];
         if (std::isnan(v))
             ++a.s.nan;
         else if (std::isinf(v))
@@ -59,7 +59,7 @@ ChannelStats float_channel(const fb::Plane& plane, std::size_t pixels, int c) {
 ChannelStats label_channel(const fb::Plane& plane, std::size_t pixels) {
     Accumulator a;
     for (std::size_t p = 0; p < pixels; ++p)
-        a.add(plane.u[p]);
+        a.add(plane.labels[p]);
     return a.done();
 }
 
@@ -70,7 +70,7 @@ Histogram luminance(const fb::Plane& plane, std::size_t pixels) {
     bool any = false;
     const auto n = static_cast<std::size_t>(plane.components);
     for (std::size_t p = 0; p < pixels; ++p) {
-        const float* c = &plane.f[p * n];
+        const float* c = &plane.values[p * n];
         y[p] = fb::luma(c[0], c[1], c[2]);
         if (!std::isfinite(y[p])) continue;
         if (!any) h.lo = h.hi = y[p];
@@ -94,10 +94,10 @@ Histogram luminance(const fb::Plane& plane, std::size_t pixels) {
 void label_counts(const fb::Plane& plane, std::size_t pixels, ImageStats& s) {
     std::unordered_map<std::uint32_t, std::size_t> counts;
     for (std::size_t p = 0; p < pixels; ++p) {
-        if (plane.u[p] == 0)
+        if (plane.labels[p] == 0)
             ++s.label_no_hit;
         else
-            ++counts[plane.u[p]];
+            ++counts[plane.labels[p]];
     }
     s.distinct_labels = counts.size();
     std::vector<LabelCount> all;
@@ -113,7 +113,7 @@ void label_counts(const fb::Plane& plane, std::size_t pixels, ImageStats& s) {
 
 void depth_counts(const fb::Plane& plane, std::size_t pixels, ImageStats& s) {
     for (std::size_t p = 0; p < pixels; ++p) {
-        const float z = plane.f[p];
+        const float z = plane.values[p];
         if (z == 0) {
             ++s.depth_no_hit;
         } else if (!(z > 0) || std::isinf(z)) {
@@ -129,7 +129,7 @@ void depth_counts(const fb::Plane& plane, std::size_t pixels, ImageStats& s) {
 
 void null_vectors(const fb::Plane& plane, std::size_t pixels, ImageStats& s) {
     for (std::size_t p = 0; p < pixels; ++p) {
-        const float* v = &plane.f[p * 3];
+        const float* v = &plane.values[p * 3];
         s.null_vectors += v[0] == 0 && v[1] == 0 && v[2] == 0;
     }
 }
@@ -152,7 +152,7 @@ std::optional<ImageStats> image_stats(const fb::TypedImage& image, std::string& 
     const KindDesc& kind = kind_of(image.type);
     const std::vector<std::string_view> names = words(kind.values);
     const std::size_t needed = s.pixels * static_cast<std::size_t>(plane->components);
-    if ((plane->integer ? plane->u.size() : plane->f.size()) != needed ||
+    if ((plane->integer ? plane->labels.size() : plane->values.size()) != needed ||
         names.size() > static_cast<std::size_t>(plane->components)) {
         error = "the image's storage does not match its size";
         return std::nullopt;
@@ -171,7 +171,7 @@ std::optional<ImageStats> image_stats(const fb::TypedImage& image, std::string& 
         null_vectors(*plane, s.pixels, s);
     if (semantic == Semantic::kBit)
         for (std::size_t p = 0; p < s.pixels; ++p)
-            s.bits_set += plane->f[p] != 0;
+            s.bits_set += plane->values[p] != 0;
     return s;
 }
 

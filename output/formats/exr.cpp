@@ -44,52 +44,11 @@ using fb::Semantic;
 constexpr const char* kPlugin = "openexr";
 constexpr std::string_view kMetaPrefix = "fbtrace/";
 
-/// What each main buffer's channels are called and what its values mean.
-struct BufferNaming {
-    BufferId buffer;
-    std::string_view prefix;
-    std::string_view convention;
-};
-
-constexpr std::array<BufferNaming, 6> kBuffers = {{
-    {BufferId::kRgba, "",
-     "linear colour; alpha associated (colour premultiplied by alpha); no hit: 0 0 0 0"},
-    {BufferId::kZ, "Z",
-     "depth: positive distance along the camera's view axis (-Z in camera space), scene units; "
-     "no hit: 0"},
-    {BufferId::kN, "N",
-     "unit normal of the frontmost surface facing the ray, world space; no hit: 0 0 0"},
-    {BufferId::kM, "motion",
-     "motion of the hit point over the whole motion interval 0..1, world space, scene units; "
-     "no hit or static: 0 0 0"},
-    {BufferId::kTag, "tag", "32-bit unsigned label of the frontmost object; no hit: 0"},
-    {BufferId::kCoverage, "coverage",
-     "fraction 0..1 of the pixel's samples on its majority object; no hit: 0"},
-}};
-
-/// What each user-buffer content holds (docs/semantics.md "User buffer contents").
-constexpr std::array<std::string_view, 12> kContents = {
-    "the material's fbN constant",
-    "the material's diffuse colour, alpha 1; no hit: 0",
-    "direct diffuse lighting; no hit: 0",
-    "direct specular lighting; no hit: 0",
-    "fraction of the light reaching the point (1 = unshadowed)",
-    "hit position, world space, scene units",
-    "interpolated texture coordinates u, v",
-    "geometric normal facing the ray, world space",
-    "placed instance number + 1; no hit: 0",
-    "triangle number + 1; no hit: 0",
-    "the sample's time in the motion interval 0..1",
-    "samples taken in the pixel",
-};
-
+/// The channel prefix of a layer: the buffer-kind table's, or a user buffer's content name.
 std::string prefix_of(BufferId buffer, fb::UserContent content) {
-    if (fb::is_user_buffer(buffer))
-        return content == fb::UserContent::kMaterial ? std::string(fb::buffer_name(buffer))
-                                                     : std::string(fb::name_of(content));
-    for (const BufferNaming& b : kBuffers)
-        if (b.buffer == buffer) return std::string(b.prefix);
-    return std::string(fb::buffer_name(buffer));
+    if (fb::is_user_buffer(buffer) && content != fb::UserContent::kMaterial)
+        return std::string(fb::name_of(content));
+    return std::string(fb::buffer_kind(buffer).exr_layer);
 }
 
 /// Channel suffixes of a type: colour R G B (A) (rgbe's bytes too), vectors X Y Z, main alpha
@@ -164,14 +123,10 @@ void put_value(const fb::TypedImage& im, int x, int y, int c, std::uint8_t* out)
 }
 
 std::string_view convention(const Layer& l) {
-    if (fb::is_user_buffer(l.buffer)) return kContents[static_cast<std::size_t>(l.content)];
-    const Semantic sem = fb::data_type(l.image->type).semantic;
-    if (l.buffer == BufferId::kRgba && sem == Semantic::kAlpha) return "alpha 0..1; no hit: 0";
-    if (l.buffer == BufferId::kRgba && sem == Semantic::kRgbe)
-        return "Radiance RGBE bytes as R G B A (v/255): mantissas R G B, exponent A; no alpha";
-    for (const BufferNaming& b : kBuffers)
-        if (b.buffer == l.buffer) return b.convention;
-    return {};
+    if (fb::is_user_buffer(l.buffer)) return fb::content_meaning(l.content);
+    if (l.buffer == BufferId::kRgba)
+        return fb::rgba_convention(fb::data_type(l.image->type).semantic);
+    return fb::buffer_kind(l.buffer).exr_convention;
 }
 
 std::string metadata(const Layer& l) {
@@ -355,7 +310,7 @@ bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options
 bool write_exr(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
     Layer layer;
     layer.buffer = fb::data_type(image.type).buffer;
-    layer.mode = layer.buffer == BufferId::kRgba ? fb::Interp::kInterpolate : fb::Interp::kLast;
+    layer.mode = fb::buffer_kind(layer.buffer).default_mode;
     layer.image = &image;
     return write_exr_layers(std::span<const Layer>(&layer, 1), options, sink);
 }

@@ -18,7 +18,7 @@ Plane plane(BufferId b, int components, Precision p, std::vector<float> values) 
     out.buffer = b;
     out.components = components;
     out.precision = p;
-    out.f.assign(values.begin(), values.end());
+    out.values.assign(values.begin(), values.end());
     return out;
 }
 
@@ -43,16 +43,16 @@ TEST(BufferPrecision, EightBitsClampAndQuantizeOnce) {
                     {2.0f, 0.5f, -1.0f, 1.0f, 0.3f, 0.2f, 0.1f, 0.25f, nan, 0.0f, 0.0f, 0.0f});
     const UserBufferDecls user{};
     hold_precision(p, 3, 1, user, ConvertOptions{});
-    EXPECT_EQ(p.f[0], 1.0f);             // clamped
-    EXPECT_EQ(p.f[1], 128.0f / 255.0f);  // 127.5 rounds up
-    EXPECT_EQ(p.f[2], 0.0f);
+    EXPECT_EQ(p.values[0], 1.0f);             // clamped
+    EXPECT_EQ(p.values[1], 128.0f / 255.0f);  // 127.5 rounds up
+    EXPECT_EQ(p.values[2], 0.0f);
     // colorclip rgb: alpha is raised to max(R, G, B) = 0.3
-    EXPECT_EQ(p.f[7], std::round(0.3f * 255.0f) / 255.0f);
-    EXPECT_EQ(p.f[8], 0.0f);  // NaN never survives an integer buffer
+    EXPECT_EQ(p.values[7], std::round(0.3f * 255.0f) / 255.0f);
+    EXPECT_EQ(p.values[8], 0.0f);  // NaN never survives an integer buffer
     // Holding again changes nothing: the values are those of the buffer.
-    const std::vector<float> once(p.f.begin(), p.f.end());
+    const std::vector<float> once(p.values.begin(), p.values.end());
     hold_precision(p, 3, 1, user, ConvertOptions{});
-    EXPECT_EQ(std::vector<float>(p.f.begin(), p.f.end()), once);
+    EXPECT_EQ(std::vector<float>(p.values.begin(), p.values.end()), once);
 }
 
 TEST(BufferPrecision, DesaturateAndGammaAreTheFilesNotTheBuffers) {
@@ -62,27 +62,27 @@ TEST(BufferPrecision, DesaturateAndGammaAreTheFilesNotTheBuffers) {
     o.dither = true;
     Plane p = plane(BufferId::kRgba, 4, Precision::k16, {2.0f, 1.0f, 0.5f, 1.0f});
     hold_precision(p, 1, 1, UserBufferDecls{}, o);
-    EXPECT_EQ(p.f[0], 1.0f);
-    EXPECT_EQ(p.f[1], 32768.0f / 65535.0f);  // 0.5 after the hue-keeping scale
-    EXPECT_EQ(p.f[2], 16384.0f / 65535.0f);
+    EXPECT_EQ(p.values[0], 1.0f);
+    EXPECT_EQ(p.values[1], 32768.0f / 65535.0f);  // 0.5 after the hue-keeping scale
+    EXPECT_EQ(p.values[2], 16384.0f / 65535.0f);
 }
 
 TEST(BufferPrecision, HalfBuffersRoundToHalfAndKeepHighValues) {
     Plane p = plane(BufferId::kRgba, 4, Precision::kHalf, {3.14159f, 1e-3f, 100.0f, 1.0f});
     hold_precision(p, 1, 1, UserBufferDecls{}, ConvertOptions{});
-    EXPECT_EQ(p.f[0], half_to_float(float_to_half(3.14159f)));
-    EXPECT_EQ(p.f[2], 100.0f);
-    EXPECT_NE(p.f[0], 3.14159f);
+    EXPECT_EQ(p.values[0], half_to_float(float_to_half(3.14159f)));
+    EXPECT_EQ(p.values[2], 100.0f);
+    EXPECT_NE(p.values[0], 3.14159f);
 }
 
 TEST(BufferPrecision, FloatPlanesAreLeftAsTheyAre) {
     Plane p = plane(BufferId::kRgba, 4, Precision::kFloat, {2.5f, -1.0f, 0.3f, 1.0f});
     hold_precision(p, 1, 1, UserBufferDecls{}, ConvertOptions{});
-    EXPECT_EQ(p.f[0], 2.5f);
-    EXPECT_EQ(p.f[1], -1.0f);
+    EXPECT_EQ(p.values[0], 2.5f);
+    EXPECT_EQ(p.values[1], -1.0f);
     Plane z = plane(BufferId::kZ, 1, Precision::k8, {12.345f});  // depth is always float
     hold_precision(z, 1, 1, UserBufferDecls{}, ConvertOptions{});
-    EXPECT_EQ(z.f[0], 12.345f);
+    EXPECT_EQ(z.values[0], 12.345f);
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ Plane float_plane(BufferId b, int components, const std::vector<float>& values) 
     Plane p;
     p.buffer = b;
     p.components = components;
-    p.f.assign(values.begin(), values.end());
+    p.values.assign(values.begin(), values.end());
     return p;
 }
 
@@ -430,7 +430,7 @@ TEST(Convert, LabelsStayIntegers) {
     p.buffer = BufferId::kTag;
     p.components = 1;
     p.integer = true;
-    p.u = {(1u << 24) + 1u, 4294967295u, 0u, 16777217u};
+    p.labels = {(1u << 24) + 1u, 4294967295u, 0u, 16777217u};
     const TypedImage im = must_convert(p, 2, 2, T::kTag);
     EXPECT_EQ(im.uint_at(0, 0, 0), 16777217u);
     EXPECT_EQ(im.uint_at(1, 0, 0), 4294967295u);
@@ -439,7 +439,7 @@ TEST(Convert, LabelsStayIntegers) {
     const std::optional<Plane> back = to_plane(im, error);
     ASSERT_TRUE(back) << error;
     EXPECT_TRUE(back->integer);
-    EXPECT_EQ(back->u, p.u);
+    EXPECT_EQ(back->labels, p.labels);
     // A label plane converts to nothing but tag, and tag needs a label plane.
     EXPECT_FALSE(convert(p, 2, 2, T::kZ, {}, error));
     EXPECT_NE(error.find("integer plane of buffer tag"), std::string::npos) << error;
@@ -555,7 +555,7 @@ TEST(ToPlane, ValuesAndShapes) {
     std::optional<Plane> p = to_plane(rgb, error);
     ASSERT_TRUE(p);
     EXPECT_EQ(p->components, 4);
-    EXPECT_EQ(std::vector<float>(p->f.begin(), p->f.end()),
+    EXPECT_EQ(std::vector<float>(p->values.begin(), p->values.end()),
               (std::vector<float>{1.0f, 32768.0f / 65535.0f, 0.0f, 1.0f}));
     EXPECT_EQ(p->mode, Interp::kInterpolate);
     TypedImage e;
@@ -564,8 +564,8 @@ TEST(ToPlane, ValuesAndShapes) {
         e.set_uint(0, 0, c, std::vector<std::uint32_t>{128, 64, 0, 129}[c]);
     p = to_plane(e, error);
     ASSERT_TRUE(p);
-    EXPECT_FLOAT_EQ(p->f[0], 128.5f / 128.0f);
-    EXPECT_EQ(p->f[3], 1.0f);
+    EXPECT_FLOAT_EQ(p->values[0], 128.5f / 128.0f);
+    EXPECT_EQ(p->values[3], 1.0f);
     TypedImage z;
     z.allocate(T::kZ, 2, 1);
     z.bytes.pop_back();

@@ -70,8 +70,8 @@ struct OnePixel {
         ResolveScratch scratch;
         resolver.resolve(grid, block, {0, 0, 1, 1}, 0, out, scratch);
     }
-    const float* f(BufferId b, Interp m) const { return out.find(b, m)->f.data(); }
-    std::uint32_t u(BufferId b, Interp m) const { return out.find(b, m)->u[0]; }
+    const float* f(BufferId b, Interp m) const { return out.find(b, m)->values.data(); }
+    std::uint32_t u(BufferId b, Interp m) const { return out.find(b, m)->labels[0]; }
 };
 
 constexpr Interp kMinus = Interp::kLast;
@@ -226,15 +226,15 @@ TEST(Resolve, PaddingCopiesNearestAndBridges) {
     resolver.resolve(grid, block, {0, 0, 5, 1}, 4, out, scratch);
     const Plane* rgba_minus = out.find(BufferId::kRgba, kMinus);
     const Plane* rgba_plus = out.find(BufferId::kRgba, kPlus);
-    EXPECT_FLOAT_EQ(rgba_minus->f[4 * 1], 0.0f);  // nearest is x = 0
-    EXPECT_FLOAT_EQ(rgba_minus->f[4 * 3], 1.0f);  // nearest is x = 4
-    EXPECT_FLOAT_EQ(rgba_minus->f[4 * 2], 0.0f);  // tie: lower column
-    EXPECT_FLOAT_EQ(rgba_plus->f[4 * 1], 0.25f);
-    EXPECT_FLOAT_EQ(rgba_plus->f[4 * 3], 0.75f);
+    EXPECT_FLOAT_EQ(rgba_minus->values[4 * 1], 0.0f);  // nearest is x = 0
+    EXPECT_FLOAT_EQ(rgba_minus->values[4 * 3], 1.0f);  // nearest is x = 4
+    EXPECT_FLOAT_EQ(rgba_minus->values[4 * 2], 0.0f);  // tie: lower column
+    EXPECT_FLOAT_EQ(rgba_plus->values[4 * 1], 0.25f);
+    EXPECT_FLOAT_EQ(rgba_plus->values[4 * 3], 0.75f);
     const Plane* z_plus = out.find(BufferId::kZ, kPlus);
-    EXPECT_FLOAT_EQ(z_plus->f[3], 2.0f);  // the no-hit corner is excluded
-    EXPECT_EQ(out.find(BufferId::kTag, kPlus)->u[2], 3u);
-    EXPECT_EQ(out.find(BufferId::kTag, kMinus)->u[3], 0u);
+    EXPECT_FLOAT_EQ(z_plus->values[3], 2.0f);  // the no-hit corner is excluded
+    EXPECT_EQ(out.find(BufferId::kTag, kPlus)->labels[2], 3u);
+    EXPECT_EQ(out.find(BufferId::kTag, kMinus)->labels[3], 0u);
 }
 
 TEST(PixelFilter, BoxCountsBorderSamplesOnce) {
@@ -402,11 +402,11 @@ TEST(ResolveRules, EveryRuleOfTheTable) {
         const Plane* plane = p.out.find(rule.buffer, rule.mode);
         ASSERT_NE(plane, nullptr) << rule.name;
         if (plane->integer) {
-            EXPECT_EQ(plane->u[0], rule.label) << rule.name;
+            EXPECT_EQ(plane->labels[0], rule.label) << rule.name;
         } else {
             ASSERT_EQ(static_cast<std::size_t>(plane->components), rule.expect.size()) << rule.name;
             for (std::size_t c = 0; c < rule.expect.size(); ++c)
-                EXPECT_FLOAT_EQ(plane->f[c], rule.expect[c]) << rule.name << " [" << c << "]";
+                EXPECT_FLOAT_EQ(plane->values[c], rule.expect[c]) << rule.name << " [" << c << "]";
         }
     }
 }
@@ -442,11 +442,11 @@ TEST(ResolveRules, UserBuffers) {
     FrameBufferSet out(plan, 1, 1);
     ResolveScratch scratch;
     Resolver(plan).resolve(grid, block, {0, 0, 1, 1}, 0, out, scratch);
-    EXPECT_FLOAT_EQ(out.find(user_buffer(0), kPlus)->f[0], 3.0f);
-    EXPECT_FLOAT_EQ(out.find(user_buffer(0), kMinus)->f[0], 6.0f);
-    EXPECT_EQ(out.find(user_buffer(1), kPlus)->u[0], 4000000000u);
-    EXPECT_EQ(out.find(user_buffer(1), kMinus)->u[0], 5u);
-    EXPECT_FLOAT_EQ(out.find(user_buffer(2), kPlus)->f[0], 3.0f);
+    EXPECT_FLOAT_EQ(out.find(user_buffer(0), kPlus)->values[0], 3.0f);
+    EXPECT_FLOAT_EQ(out.find(user_buffer(0), kMinus)->values[0], 6.0f);
+    EXPECT_EQ(out.find(user_buffer(1), kPlus)->labels[0], 4000000000u);
+    EXPECT_EQ(out.find(user_buffer(1), kMinus)->labels[0], 5u);
+    EXPECT_FLOAT_EQ(out.find(user_buffer(2), kPlus)->values[0], 3.0f);
 }
 
 // A pixel whose filter weights sum to less than zero (lanczos's negative lobes outweigh its
@@ -483,7 +483,7 @@ TEST(ResolveRules, ZeroOrNegativeFilterWeightSumFallsBack) {
     ResolveScratch scratch;
     Resolver(plan).resolve(grid, block, {2, 2, 3, 3}, 0, out, scratch);
     const Plane* p = out.find(BufferId::kRgba, kPlus);
-    EXPECT_FLOAT_EQ(p->f[p->index(5, 2, 2)], 1.0f);
+    EXPECT_FLOAT_EQ(p->values[p->index(5, 2, 2)], 1.0f);
 }
 
 TEST(ResolveRules, InfiniteColourStaysInfiniteInFloat) {

@@ -225,9 +225,9 @@ TEST(Hard, CoplanarOverlapsGiveDeterministicLabels) {
     const test::Rendered c = test::render_text(scene, two);
     ASSERT_EQ(a.code, render::ExitCode::kOk) << a.diags.format();
     for (std::size_t i = 0; i < a.buffers().planes().size(); ++i) {
-        EXPECT_EQ(a.buffers().planes()[i].u, b.buffers().planes()[i].u);
-        EXPECT_EQ(a.buffers().planes()[i].f, b.buffers().planes()[i].f);
-        EXPECT_EQ(b.buffers().planes()[i].u, c.buffers().planes()[i].u);
+        EXPECT_EQ(a.buffers().planes()[i].labels, b.buffers().planes()[i].labels);
+        EXPECT_EQ(a.buffers().planes()[i].values, b.buffers().planes()[i].values);
+        EXPECT_EQ(b.buffers().planes()[i].labels, c.buffers().planes()[i].labels);
     }
 }
 
@@ -273,8 +273,8 @@ TEST(Hard, NanAndInfFromShadingAreContainedAtConversion) {
     const test::Rendered r = test::render_text(scene);
     ASSERT_EQ(r.code, render::ExitCode::kOk) << r.diags.format();
     const fb::Plane* rgba = r.buffers().find(BufferId::kRgba, Interp::kInterpolate);
-    EXPECT_TRUE(std::isinf(rgba->f[0]));
-    EXPECT_TRUE(std::isnan(rgba->f[2]));
+    EXPECT_TRUE(std::isinf(rgba->values[0]));
+    EXPECT_TRUE(std::isnan(rgba->values[2]));
     std::string error;
     for (fb::DataTypeId t : {fb::DataTypeId::kRgba, fb::DataTypeId::kRgba16}) {
         const auto im =
@@ -293,7 +293,7 @@ TEST(Hard, VeryBrightValuesThroughEveryPrecision) {
     fb::Plane p;
     p.buffer = BufferId::kRgba;
     p.components = 4;
-    p.f = {1e5f, 0.5f, 60001.0f, 1.0f};
+    p.values = {1e5f, 0.5f, 60001.0f, 1.0f};
     std::string error;
     const fb::ConvertOptions raw{fb::ColorClip::kRaw, true, 1, false, false};
     EXPECT_EQ(fb::convert(p, 1, 1, fb::DataTypeId::kRgba, raw, error)->uint_at(0, 0, 0), 255u);
@@ -328,7 +328,7 @@ TEST(Hard, NegativeLobesOnHighContrastEdgesStayFinite) {
         ASSERT_EQ(r.code, render::ExitCode::kOk) << r.diags.format();
         const fb::Plane* rgba = r.buffers().find(BufferId::kRgba, Interp::kInterpolate);
         float lo = 0, hi = 0;
-        for (float v : rgba->f) {
+        for (float v : rgba->values) {
             ASSERT_TRUE(std::isfinite(v)) << filter;
             lo = std::min(lo, v);
             hi = std::max(hi, v);
@@ -361,8 +361,8 @@ TEST(Hard, MotionOfTenThousandPixels) {
     ASSERT_EQ(r.code, render::ExitCode::kOk) << r.diags.format();
     EXPECT_NEAR(at(r.buffers(), BufferId::kM, Interp::kLast, 16, 16, 0), 625.0f, 1e-3f);
     const fb::Plane* v = r.buffers().find(fb::user_buffer(0), Interp::kLast);
-    EXPECT_NEAR(v->f[v->index(32, 16, 16)], 10000.0f, 0.05f);
-    for (float f : r.buffers().find(BufferId::kRgba, Interp::kInterpolate)->f)
+    EXPECT_NEAR(v->values[v->index(32, 16, 16)], 10000.0f, 0.05f);
+    for (float f : r.buffers().find(BufferId::kRgba, Interp::kInterpolate)->values)
         EXPECT_TRUE(std::isfinite(f));
 }
 

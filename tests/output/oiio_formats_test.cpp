@@ -220,10 +220,10 @@ fb::Plane hdr_plane(int w, int h) {
     p.precision = fb::Precision::kFloat;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            p.f.push_back(std::pow(10.0f, -3.0f + 6.0f * x / (w - 1)));
-            p.f.push_back(0.37f + y * 0.5f);
-            p.f.push_back(std::pow(10.0f, 3.0f - 6.0f * (x + y) / (w + h)));
-            p.f.push_back(1.0f);
+            p.values.push_back(std::pow(10.0f, -3.0f + 6.0f * x / (w - 1)));
+            p.values.push_back(0.37f + y * 0.5f);
+            p.values.push_back(std::pow(10.0f, 3.0f - 6.0f * (x + y) / (w + h)));
+            p.values.push_back(1.0f);
         }
     return p;
 }
@@ -236,9 +236,9 @@ void expect_rgbe_close(const fb::TypedImage& im, const fb::Plane& p) {
             float rgb[3];
             rgbe_colour(im, x, y, rgb);
             const std::size_t i = p.index(im.width, x, y);
-            const float m = std::max({p.f[i], p.f[i + 1], p.f[i + 2]});
+            const float m = std::max({p.values[i], p.values[i + 1], p.values[i + 2]});
             for (int c = 0; c < 3; ++c)
-                ASSERT_LE(std::abs(rgb[c] - p.f[i + c]), m / 128) << x << " " << y << " " << c;
+                ASSERT_LE(std::abs(rgb[c] - p.values[i + c]), m / 128) << x << " " << y << " " << c;
         }
 }
 
@@ -286,9 +286,9 @@ TEST(Independent, RadianceHdrThroughPfstools) {
     for (int row = 0; row < h; ++row)
         for (int x = 0; x < w; ++x) {
             const std::size_t i = plane.index(w, x, h - 1 - row);
-            const float m = std::max({plane.f[i], plane.f[i + 1], plane.f[i + 2]});
+            const float m = std::max({plane.values[i], plane.values[i + 1], plane.values[i + 2]});
             for (int c = 0; c < 3; ++c)
-                ASSERT_LE(std::abs(pfs->at(x, row, c) - plane.f[i + c]), m / 128 * 1.01)
+                ASSERT_LE(std::abs(pfs->at(x, row, c) - plane.values[i + c]), m / 128 * 1.01)
                     << x << " " << row << " " << c;
         }
 }

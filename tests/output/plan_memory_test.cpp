@@ -49,20 +49,20 @@ TEST(PlanMemory, PlanesStartAtZeroAndCopyTheirValues) {
             fb::FrameBufferSet set(plan_for({{"z", "zt"}, {"tag", "tt"}}), side, side);
             for (fb::Plane& p : set.planes()) {
                 if (p.integer) {
-                    EXPECT_TRUE(std::all_of(p.u.begin(), p.u.end(), [](auto v) { return v == 0; }));
-                    std::fill(p.u.begin(), p.u.end(), 0xdeadbeefu);
+                    EXPECT_TRUE(std::all_of(p.labels.begin(), p.labels.end(), [](auto v) { return v == 0; }));
+                    std::fill(p.labels.begin(), p.labels.end(), 0xdeadbeefu);
                 } else {
-                    EXPECT_TRUE(std::all_of(p.f.begin(), p.f.end(), [](float v) {
+                    EXPECT_TRUE(std::all_of(p.values.begin(), p.values.end(), [](float v) {
                         return std::bit_cast<std::uint32_t>(v) == 0;
                     }));
-                    std::fill(p.f.begin(), p.f.end(), -1.5f);
+                    std::fill(p.values.begin(), p.values.end(), -1.5f);
                 }
             }
             const fb::FrameBufferSet copy = set;
             for (const fb::Plane& p : copy.planes())
-                EXPECT_TRUE(p.integer ? std::all_of(p.u.begin(), p.u.end(),
+                EXPECT_TRUE(p.integer ? std::all_of(p.labels.begin(), p.labels.end(),
                                                     [](auto v) { return v == 0xdeadbeefu; })
-                                      : std::all_of(p.f.begin(), p.f.end(),
+                                      : std::all_of(p.values.begin(), p.values.end(),
                                                     [](float v) { return v == -1.5f; }));
         }
     // A value-constructed plane stores its value.

@@ -84,7 +84,7 @@ void write_all(const test::TempDir& dir, const fb::ConvertOptions& convert) {
     fb::Plane* rgba = buffers.find(fb::BufferId::kRgba, fb::Interp::kInterpolate);
     ASSERT_NE(rgba, nullptr);
     const std::vector<float> v = hdr_values();
-    std::copy(v.begin(), v.end(), rgba->f.data());
+    std::copy(v.begin(), v.end(), rgba->values.data());
     ExecuteSettings settings;
     settings.outdir = dir.path();
     settings.convert = convert;
@@ -98,7 +98,7 @@ fb::TypedImage expected_rgbe(const fb::ConvertOptions& convert) {
     fb::Plane p;
     p.components = 4;
     const std::vector<float> v = hdr_values();
-    p.f.assign(v.begin(), v.end());
+    p.values.assign(v.begin(), v.end());
     std::string error;
     std::optional<fb::TypedImage> im = fb::convert(p, kWidth, kHeight, T::kRgbe, convert, error);
     EXPECT_TRUE(im) << error;

@@ -114,7 +114,7 @@ TEST(CameraMotion, MotionVectorsShaderGivesTheRasterDisplacement) {
     };
     auto fb0 = [](const fb::FrameBufferSet& set, int x, int y, int c) {
         const fb::Plane* p = set.find(fb::user_buffer(0), Interp::kLast);
-        return p->f[p->index(set.width(), x, y) + static_cast<std::size_t>(c)];
+        return p->values[p->index(set.width(), x, y) + static_cast<std::size_t>(c)];
     };
 
     // Sideways by 0.5 at depth 2: film 0.25, 8 pixels to the left, everywhere.
@@ -206,7 +206,7 @@ TEST(CameraMotion, RaysAtTimeOneLeaveTheCameraAtTheEnd) {
         Rendered start = render_text(
             scene(options, camera_with(outputs, "", lens), world, "\"half_i\" \"card_i\""));
         ASSERT_EQ(start.code, ExitCode::kOk);
-        EXPECT_NE(start.buffers().planes()[0].f, pm[0].f);
+        EXPECT_NE(start.buffers().planes()[0].values, pm[0].values);
     }
 }
 

@@ -82,7 +82,7 @@ TEST(CoverageConvergence, SlantedEdgeErrorFallsAtLeastAsOneOverSqrtSpp) {
             for (int i = 0; i < kSize; ++i) {
                 const double exact = covered_area(i, j, x0, y0, x1, y1);
                 if (exact <= 1e-9 || exact >= 1 - 1e-9) continue;  // the edge's pixels only
-                sum += std::fabs(cov->f[static_cast<std::size_t>(j * kSize + i)] - exact);
+                sum += std::fabs(cov->values[static_cast<std::size_t>(j * kSize + i)] - exact);
                 ++edge_pixels;
             }
         ASSERT_GT(edge_pixels, 30);

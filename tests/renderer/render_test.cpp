@@ -304,8 +304,8 @@ TEST(Render, ThreadCountDoesNotChangeTheBuffers) {
     const auto& pb = b.buffers().planes();
     ASSERT_EQ(pa.size(), pb.size());
     for (std::size_t i = 0; i < pa.size(); ++i) {
-        EXPECT_EQ(pa[i].f, pb[i].f);
-        EXPECT_EQ(pa[i].u, pb[i].u);
+        EXPECT_EQ(pa[i].values, pb[i].values);
+        EXPECT_EQ(pa[i].labels, pb[i].labels);
     }
 }
 
@@ -436,7 +436,7 @@ TEST(Sampler, SamplelockKeepsPositionsFromFrameToFrame) {
         Rendered r = render_text(scene);
         EXPECT_EQ(r.code, ExitCode::kOk) << r.diags.format();
         EXPECT_EQ(r.report.frames.size(), 2u);
-        return r.buffers(0).planes()[0].f == r.buffers(1).planes()[0].f;
+        return r.buffers(0).planes()[0].values == r.buffers(1).planes()[0].values;
     };
     EXPECT_TRUE(frames("on"));
     EXPECT_FALSE(frames("off"));
@@ -593,25 +593,25 @@ TEST(UserBuffers, EveryContentHoldsWhatItNames) {
     const int x = 2, y = 5;
     const std::size_t i = static_cast<std::size_t>(y * 8 + x);
     const fb::Plane* material = user(0, Interp::kInterpolate);
-    EXPECT_FLOAT_EQ(material->f[4 * i + 1], 0.5f);
-    EXPECT_FLOAT_EQ(material->f[4 * i + 2], 0.75f);
+    EXPECT_FLOAT_EQ(material->values[4 * i + 1], 0.5f);
+    EXPECT_FLOAT_EQ(material->values[4 * i + 2], 0.75f);
     // P: the last of the 2x2 samples sits at raster (x + 0.75, y + 0.75), depth 2.
     const fb::Plane* p = user(1, Interp::kLast);
-    EXPECT_NEAR(p->f[3 * i + 0], 2 * ((x + 0.75) / 8 - 0.5), 1e-5);
-    EXPECT_NEAR(p->f[3 * i + 1], 2 * ((y + 0.75) / 8 - 0.5), 1e-5);
-    EXPECT_NEAR(p->f[3 * i + 2], -2.0, 1e-5);
+    EXPECT_NEAR(p->values[3 * i + 0], 2 * ((x + 0.75) / 8 - 0.5), 1e-5);
+    EXPECT_NEAR(p->values[3 * i + 1], 2 * ((y + 0.75) / 8 - 0.5), 1e-5);
+    EXPECT_NEAR(p->values[3 * i + 2], -2.0, 1e-5);
     const fb::Plane* ng = user(2, Interp::kLast);
-    EXPECT_EQ(ng->f[3 * i + 2], 1.0f);
-    EXPECT_EQ(user(3, Interp::kLast)->u[i], 1u);  // the first placed object
-    const std::uint32_t prim = user(4, Interp::kLast)->u[i];
+    EXPECT_EQ(ng->values[3 * i + 2], 1.0f);
+    EXPECT_EQ(user(3, Interp::kLast)->labels[i], 1u);  // the first placed object
+    const std::uint32_t prim = user(4, Interp::kLast)->labels[i];
     EXPECT_TRUE(prim == 1u || prim == 2u) << prim;               // the quad's two triangles, + 1
-    EXPECT_FLOAT_EQ(user(5, Interp::kInterpolate)->f[i], 4.0f);  // samples 1 1: 4 per pixel
+    EXPECT_FLOAT_EQ(user(5, Interp::kInterpolate)->values[i], 4.0f);  // samples 1 1: 4 per pixel
     const fb::Plane* albedo = user(6, Interp::kInterpolate);
-    EXPECT_FLOAT_EQ(albedo->f[4 * i + 0], 0.1f);
-    EXPECT_FLOAT_EQ(albedo->f[4 * i + 2], 0.3f);
+    EXPECT_FLOAT_EQ(albedo->values[4 * i + 0], 0.1f);
+    EXPECT_FLOAT_EQ(albedo->values[4 * i + 2], 0.3f);
     const fb::Plane* uv = user(7, Interp::kLast);
-    EXPECT_FLOAT_EQ(uv->f[2 * i + 0], 0.25f);
-    EXPECT_FLOAT_EQ(uv->f[2 * i + 1], 0.75f);
+    EXPECT_FLOAT_EQ(uv->values[2 * i + 0], 0.25f);
+    EXPECT_FLOAT_EQ(uv->values[2 * i + 1], 0.75f);
 }
 
 TEST(UserBuffers, LightingContentsAndTime) {
@@ -641,7 +641,7 @@ TEST(UserBuffers, LightingContentsAndTime) {
     const auto& b = r.buffers();
     auto at_user = [&](int n, int x, int y, int c) {
         const fb::Plane* p = b.find(fb::user_buffer(n), Interp::kLast);
-        return p->f[p->index(16, x, y) + static_cast<std::size_t>(c)];
+        return p->values[p->index(16, x, y) + static_cast<std::size_t>(c)];
     };
     // Lit pixel (1, 1): the light comes straight down the view axis (cos = 1).
     EXPECT_NEAR(at_user(0, 1, 1, 0), 0.5f, 1e-6f);

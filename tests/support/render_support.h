@@ -61,14 +61,14 @@ inline std::string square(const std::string& name, double z, double s,
 inline float at(const fb::FrameBufferSet& set, fb::BufferId b, fb::Interp m, int x, int y,
                 int c = 0) {
     const fb::Plane* p = set.find(b, m);
-    return p->f[p->index(set.width(), x, y) + static_cast<std::size_t>(c)];
+    return p->values[p->index(set.width(), x, y) + static_cast<std::size_t>(c)];
 }
 
 /// The label at pixel (x, y) of integer plane (b, m).
 inline std::uint32_t label_at(const fb::FrameBufferSet& set, fb::BufferId b, fb::Interp m, int x,
                               int y) {
     const fb::Plane* p = set.find(b, m);
-    return p->u[p->index(set.width(), x, y)];
+    return p->labels[p->index(set.width(), x, y)];
 }
 
 /// Every plane of `a` equals the one of `b`, bit for bit (`what` names the case on failure).
@@ -76,8 +76,8 @@ inline void expect_same_planes(const fb::FrameBufferSet& a, const fb::FrameBuffe
                                const std::string& what = "") {
     ASSERT_EQ(a.planes().size(), b.planes().size()) << what;
     for (std::size_t i = 0; i < a.planes().size(); ++i) {
-        EXPECT_EQ(a.planes()[i].f, b.planes()[i].f) << what << " plane " << i;
-        EXPECT_EQ(a.planes()[i].u, b.planes()[i].u) << what << " plane " << i;
+        EXPECT_EQ(a.planes()[i].values, b.planes()[i].values) << what << " plane " << i;
+        EXPECT_EQ(a.planes()[i].labels, b.planes()[i].labels) << what << " plane " << i;
     }
 }
 
