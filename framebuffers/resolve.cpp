@@ -57,20 +57,21 @@ Majority find_majority(const SampleBlock& block, std::uint32_t begin, std::uint3
 }
 
 // SPEC.md §1 rules over the samples [first, first + count) of one pixel, reading the column
-// of buffer `column`. `major` is the majority label when coverage is planned (0: none); the
-// `-` rules are coupled to it.
-float lowest_depth(const SampleBlock& block, BufferId column, std::uint32_t first,
-                   std::uint32_t count, std::uint32_t major) {
+// of buffer `column` and writing the pixel's components to `result`. `major` is the majority
+// label when coverage is planned (0: none); the `-` rules are coupled to it, the `+` rules
+// ignore it.
+void lowest_depth(const SampleBlock& block, BufferId column, std::uint32_t first,
+                  std::uint32_t count, std::uint32_t major, float* result) {
     float best = std::numeric_limits<float>::infinity();
     for (std::uint32_t i = first; i < first + count; ++i) {
         const float depth = *block.values(column, i);
         if (depth > 0.0f && (major == 0 || block.tag(i) == major)) best = std::min(best, depth);
     }
-    return best == std::numeric_limits<float>::infinity() ? 0.0f : best;
+    result[0] = best == std::numeric_limits<float>::infinity() ? 0.0f : best;
 }
 
-float average_depth(const SampleBlock& block, BufferId column, std::uint32_t first,
-                    std::uint32_t count) {
+void average_depth(const SampleBlock& block, BufferId column, std::uint32_t first,
+                   std::uint32_t count, std::uint32_t, float* result) {
     double sum = 0;
     std::uint32_t hits = 0;
     for (std::uint32_t i = first; i < first + count; ++i) {
@@ -80,7 +81,7 @@ float average_depth(const SampleBlock& block, BufferId column, std::uint32_t fir
             ++hits;
         }
     }
-    return hits ? static_cast<float>(sum / hits) : 0.0f;
+    result[0] = hits ? static_cast<float>(sum / hits) : 0.0f;
 }
 
 void last_normal(const SampleBlock& block, BufferId column, std::uint32_t first,
@@ -98,7 +99,7 @@ void last_normal(const SampleBlock& block, BufferId column, std::uint32_t first,
 // The average of the non-null normals, renormalised; a lone normal keeps its bits; if they
 // cancel (length below 1e-6 per normal) the last non-null normal (ours).
 void average_normal(const SampleBlock& block, BufferId column, std::uint32_t first,
-                    std::uint32_t count, float* result) {
+                    std::uint32_t count, std::uint32_t, float* result) {
     double sum[3] = {0, 0, 0};
     std::uint32_t non_null = 0;
     const float* last_any = nullptr;
@@ -132,7 +133,7 @@ void last_motion(const SampleBlock& block, BufferId column, std::uint32_t first,
 }
 
 void average_motion(const SampleBlock& block, BufferId column, std::uint32_t first,
-                    std::uint32_t count, float* result) {
+                    std::uint32_t count, std::uint32_t, float* result) {
     double sum[3] = {0, 0, 0};
     std::uint32_t non_null = 0;
     for (std::uint32_t i = first; i < first + count; ++i) {
@@ -303,39 +304,13 @@ void last_sample(const RegionPass& pass, Plane& plane) {
     });
 }
 
-void depth_average(const RegionPass& pass, Plane& plane) {
-    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32) {
-        plane.values[offset] = average_depth(pass.block, plane.buffer, first, count);
-    });
-}
+using PixelRule = void (*)(const SampleBlock&, BufferId, u32, u32, u32, float*);
 
-void depth_lowest(const RegionPass& pass, Plane& plane) {
+// A per-pixel rule over the plane's own column, for every sampled pixel of the region.
+template <PixelRule Rule>
+void each_pixel(const RegionPass& pass, Plane& plane) {
     pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32 major) {
-        plane.values[offset] = lowest_depth(pass.block, plane.buffer, first, count, major);
-    });
-}
-
-void normal_average(const RegionPass& pass, Plane& plane) {
-    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32) {
-        average_normal(pass.block, plane.buffer, first, count, &plane.values[offset]);
-    });
-}
-
-void normal_last(const RegionPass& pass, Plane& plane) {
-    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32 major) {
-        last_normal(pass.block, plane.buffer, first, count, major, &plane.values[offset]);
-    });
-}
-
-void motion_average(const RegionPass& pass, Plane& plane) {
-    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32) {
-        average_motion(pass.block, plane.buffer, first, count, &plane.values[offset]);
-    });
-}
-
-void motion_last(const RegionPass& pass, Plane& plane) {
-    pass.each(plane, [&](int, int, u32 first, u32 count, std::size_t offset, u32 major) {
-        last_motion(pass.block, plane.buffer, first, count, major, &plane.values[offset]);
+        Rule(pass.block, plane.buffer, first, count, major, &plane.values[offset]);
     });
 }
 
@@ -381,12 +356,12 @@ struct RuleStep {
 constexpr std::array<RuleStep, 11> kRuleSteps = {{
     {CombineRule::kFilteredAverage, filtered_average},
     {CombineRule::kLastSample, last_sample},
-    {CombineRule::kAverageDepth, depth_average},
-    {CombineRule::kLowestDepth, depth_lowest},
-    {CombineRule::kAverageNormal, normal_average},
-    {CombineRule::kLastNormal, normal_last},
-    {CombineRule::kAverageMotion, motion_average},
-    {CombineRule::kLastMotion, motion_last},
+    {CombineRule::kAverageDepth, each_pixel<average_depth>},
+    {CombineRule::kLowestDepth, each_pixel<lowest_depth>},
+    {CombineRule::kAverageNormal, each_pixel<average_normal>},
+    {CombineRule::kLastNormal, each_pixel<last_normal>},
+    {CombineRule::kAverageMotion, each_pixel<average_motion>},
+    {CombineRule::kLastMotion, each_pixel<last_motion>},
     {CombineRule::kMaximumLabel, label_maximum},
     {CombineRule::kMajorityLabel, label_majority},
     {CombineRule::kMajorityCoverage, majority_coverage},
