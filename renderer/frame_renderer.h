@@ -1,6 +1,6 @@
-// FrameRenderer: the tile loop. Each tile samples its pixels and borders (coarse lattice,
-// contrast-driven refinement), traces them in packets and resolves its pixels, so a tile's
-// bytes depend only on deterministic samples — never on threads or tile order.
+// FrameRenderer: the tile loop. Each tile has the sampler choose its pixels' and borders'
+// samples, the tracer fill them in packets and the resolver turn them into pixels, so a
+// tile's bytes depend only on deterministic samples — never on threads or tile order.
 #pragma once
 
 #include <array>
@@ -13,20 +13,9 @@
 #include "framebuffers/resolve.h"
 #include "renderer/camera_model.h"
 #include "renderer/ray_tracer.h"
-#include "renderer/sample_pattern.h"
+#include "renderer/sampler.h"
 
 namespace fbtrace::render {
-
-/// The sampler of SPEC.md §4 for one frame.
-struct SamplerSettings {
-    int min_level = -2;
-    int max_level = 0;
-    std::array<float, 4> contrast = {0.1f, 0.1f, 0.1f, 0.1f};
-    bool refine_on_labels = false;  // labels planned: refine where they differ
-    PatternParams pattern;
-    fb::PixelRect window;  // the sampled part of the image
-    int tile_size = 32;
-};
 
 /// What a frame cost.
 struct FrameStats {
@@ -53,7 +42,7 @@ class FrameRenderer {
     /// Per-pixel count of final samples (tests): the same sampling, without shading output.
     std::vector<std::uint32_t> sample_counts() const;
 
-    const SamplerSettings& settings() const { return settings_; }
+    const SamplerSettings& settings() const { return sampler_.settings(); }
 
   private:
     struct Tile;
@@ -63,12 +52,8 @@ class FrameRenderer {
     const RayTracer& tracer_;
     const CameraModel& camera_;
     const fb::Plan& plan_;
-    SamplerSettings settings_;
     fb::Resolver resolver_;
-    int pad_ = 0;  // how far an unsampled pixel may be from its sampled neighbours
-    // Lattice coordinates of coarse level min + i (SPEC.md: spacing 2^|level|, the last row
-    // and column always sampled).
-    std::vector<std::vector<int>> xs_, ys_;
+    Sampler sampler_;  // after resolver_: it is given the filter's halo
 };
 
 }  // namespace fbtrace::render

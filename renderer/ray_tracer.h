@@ -10,15 +10,10 @@
 #include "framebuffers/plan.h"
 #include "framebuffers/sample_block.h"
 #include "renderer/camera_model.h"
+#include "renderer/sampler.h"
 #include "renderer/world.h"
 
 namespace fbtrace::render {
-
-/// One camera sample to trace: where, when, and the block slot its record goes to.
-struct SampleRequest {
-    float x, y, time;
-    std::uint32_t slot;
-};
 
 /// Rays traced, for the benchmark's rays per second.
 struct TraceCounters {

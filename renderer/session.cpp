@@ -84,14 +84,8 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
     s.contrast = options.contrast.value_or(opt.contrast);
     s.refine_on_labels =
         f.plan.planned(fb::BufferId::kTag) || f.plan.planned(fb::BufferId::kCoverage);
-    s.pattern.jitter = opt.jitter;
-    if (opt.motion && opt.shutter_close > opt.shutter_delay) {
-        s.pattern.shutter_open = opt.shutter_delay;
-        s.pattern.shutter_close = opt.shutter_close;
-    } else {
-        s.pattern.shutter_open = s.pattern.shutter_close = opt.motion ? opt.shutter_delay : 0.0f;
-    }
-    s.pattern.frame_seed = opt.samplelock ? 0u : static_cast<std::uint32_t>(cam.frame);
+    s.pattern = pattern_for(
+        {opt.jitter, opt.motion, opt.shutter_delay, opt.shutter_close, opt.samplelock, cam.frame});
     s.window = scaled_window(cam, f.width, f.height);
     world->camera.width = f.width;
     world->camera.height = f.height;

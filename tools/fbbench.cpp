@@ -25,7 +25,7 @@
 #include "framebuffers/convert.h"
 #include "framebuffers/resolve.h"
 #include "output/formats/format.h"
-#include "renderer/sample_pattern.h"
+#include "renderer/sampler.h"
 #include "renderer/session.h"
 #include "tools/mesh_gen.h"
 

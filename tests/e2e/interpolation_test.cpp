@@ -24,7 +24,7 @@
 #include "renderer/camera_model.h"
 #include "renderer/mi/parser.h"
 #include "renderer/ray_tracer.h"
-#include "renderer/sample_pattern.h"
+#include "renderer/sampler.h"
 #include "renderer/session.h"
 #include "renderer/world.h"
 #include "tests/support/test_support.h"
