@@ -119,20 +119,16 @@ if(E2E_TESTS)
                      fbtrace_example_not_a_shader)
 endif()
 
-# The hand-written legacy readers on malformed files under AddressSanitizer and UBSan: an
-# out-of-bounds read or undefined operation aborts the test. Only the format sources and what
-# they use are compiled in (no registry, no OpenImageIO), so the build stays small.
-set(FB_LEGACY_FORMATS rla softimage_pic alias_pix sgi maya_iff quantel)
+# The hand-written readers on malformed files under AddressSanitizer and UBSan: an
+# out-of-bounds read or undefined operation aborts the test. The registry and every format
+# source are compiled in, sanitized (the test walks the registry for its subjects); the rest of
+# the frame-buffer library comes unsanitized.
+file(GLOB FB_ASAN_FORMAT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/output/formats/*.cpp)
 set(FB_ASAN_SOURCES
-    ${PROJECT_SOURCE_DIR}/framebuffers/data_type.cpp
-    ${PROJECT_SOURCE_DIR}/framebuffers/half.cpp
-    ${PROJECT_SOURCE_DIR}/framebuffers/typed_image.cpp
     ${PROJECT_SOURCE_DIR}/output/byte_sink.cpp
+    ${FB_ASAN_FORMAT_SOURCES}
     ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/output/legacy_malformed_test.cpp)
-foreach(f ${FB_LEGACY_FORMATS})
-    list(APPEND FB_ASAN_SOURCES ${PROJECT_SOURCE_DIR}/output/formats/${f}.cpp)
-endforeach()
 add_executable(fbtrace_formats_asan_tests ${FB_ASAN_SOURCES})
 target_include_directories(fbtrace_formats_asan_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fbtrace_formats_asan_tests PRIVATE
@@ -141,7 +137,7 @@ target_compile_options(fbtrace_formats_asan_tests PRIVATE
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g)
 target_link_options(fbtrace_formats_asan_tests PRIVATE -fsanitize=address,undefined)
 target_link_libraries(fbtrace_formats_asan_tests PRIVATE GTest::gtest GTest::gtest_main
-                      fbtrace_warnings)
+                      fbtrace_framebuffers fbtrace_base OpenImageIO::OpenImageIO fbtrace_warnings)
 set_target_properties(fbtrace_formats_asan_tests PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES LABELS format

@@ -48,12 +48,7 @@ bool keeps(Precision from, Precision to) {
 }  // namespace
 
 const output::FormatDesc* format_for_path(const std::filesystem::path& path) {
-    std::string ext = path.extension().string();
-    if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
-    for (const output::FormatDesc& f : output::formats())
-        for (std::string_view e : f.extensions)
-            if (e == ext) return &f;
-    return nullptr;
+    return output::find_format_by_extension(path.string());
 }
 
 namespace {

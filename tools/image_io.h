@@ -37,7 +37,7 @@ std::optional<LoadedFile> load_file(const std::filesystem::path& path, std::stri
 /// returns nullopt with `error` = "path: …".
 std::optional<LoadedImage> load_image(const std::filesystem::path& path, std::string& error);
 
-/// The format named by `path`'s extension, or nullptr.
+/// The format named by `path`'s extension (case-insensitive: the registry's look-up), or nullptr.
 const output::FormatDesc* format_for_path(const std::filesystem::path& path);
 
 /// Writes `image` to `path` in `format` (a temporary file renamed into place). False with

@@ -25,10 +25,7 @@ namespace {
 constexpr std::size_t kHeaderSize = 10;
 constexpr std::size_t kMaxCount = 255;
 
-}  // namespace
-
 bool write_alias_pix(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    if (image.type != fb::DataTypeId::kRgb) return refuse_type("alias", image.type, "rgb", sink);
     if (!check_write_size(image, "alias", kAliasMaxDimension, kAliasMaxDimension,
                           "Alias PIX images hold 1 to 65535 pixels in each direction", sink))
         return false;
@@ -58,6 +55,8 @@ bool write_alias_pix(const fb::TypedImage& image, const WriteOptions&, ByteSink&
     }
     return sink.ok();
 }
+
+}  // namespace
 
 std::optional<fb::TypedImage> read_alias_pix(std::span<const std::uint8_t> bytes,
                                              const std::string& path, std::string& error) {
@@ -106,6 +105,22 @@ bool sniff_alias_pix(std::span<const std::uint8_t> head) {
     // No magic number: ask for a sane header and a first run that fits the first scanline.
     return width > 0 && height > 0 && (bits == 24 || bits == 8) && head[10] > 0 &&
            head[10] <= width;
+}
+
+const FormatDesc& alias_pix_format() {
+    static const FormatDesc kRow = {
+        .keyword = "alias",
+        .extensions = {"pix", "als"},
+        .types = {fb::DataTypeId::kRgb},
+        .compression = "RLE",
+        .line_order = LineOrder::kTopDown,
+        .description = "Alias color",
+        .max_dimension = kAliasMaxDimension,
+        .encode = write_alias_pix,
+        .read = read_alias_pix,
+        .sniff = sniff_alias_pix,
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

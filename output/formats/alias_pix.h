@@ -13,8 +13,8 @@ namespace fbtrace::output {
 /// The largest width or height an Alias PIX header holds (an unsigned short).
 inline constexpr int kAliasMaxDimension = 65535;
 
-/// Writes rgb as 24-bit Alias PIX.
-bool write_alias_pix(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry row: rgb as 24-bit Alias PIX.
+const FormatDesc& alias_pix_format();
 /// Reads 24-bit (rgb) and 8-bit (grey, returned as rgb) Alias PIX.
 std::optional<fb::TypedImage> read_alias_pix(std::span<const std::uint8_t> bytes,
                                              const std::string& path, std::string& error);

@@ -28,8 +28,11 @@
 //                                       24-bit: B, G, R per pixel, rows padded to 4 bytes.
 #include "output/formats/bmp.h"
 
+#include "output/formats/oiio_formats.h"
+
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <vector>
 
@@ -223,14 +226,9 @@ std::optional<FileLayout> bmp_layout(std::span<const std::uint8_t> bytes) {
                       std::string(kCompressions[compression])};
 }
 
+namespace {
+
 bool write_bmp(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
-    if (image.type != fb::DataTypeId::kRgb) {
-        std::string e = "BMP writes 8-bit RGB only, not \"";
-        e += fb::data_type(image.type).name;
-        e += '"';
-        sink.fail(e);
-        return false;
-    }
     if (image.width < 1 || image.height < 1) {
         sink.fail("cannot write an empty image as \"bmp\"");
         return false;
@@ -247,6 +245,28 @@ bool write_bmp(const fb::TypedImage& image, const WriteOptions& options, ByteSin
         few = palette.add(packed(&image.bytes[3 * i]));
     const std::uint32_t ppm = pixels_per_metre(options);
     return few ? write_rle8(image, palette, ppm, sink) : write_rgb24(image, ppm, sink);
+}
+
+}  // namespace
+
+const FormatDesc& bmp_format() {
+    static const FormatDesc kRow = {
+        .keyword = "bmp",
+        .extensions = {"bmp"},
+        .types = {fb::DataTypeId::kRgb},
+        .compression = "RLE",
+        .line_order = LineOrder::kBottomUp,
+        .description = "MS Windows color: RLE8 and a palette if <= 256 colors, else 24-bit",
+        .max_dimension = INT_MAX,
+        .encode = write_bmp,
+        .read = read_oiio_image<OiioFormat::kBmp>,
+        .sniff = sniff_oiio_image<OiioFormat::kBmp>,
+        .fits = bmp_fits,
+        .layout = bmp_layout,
+        .takes_dpi = true,
+        .library_reads = true,
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

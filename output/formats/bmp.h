@@ -10,8 +10,9 @@ bool bmp_fits(int width, int height, fb::DataTypeId type, std::string& why);
 /// The registry's LayoutFn: the sign of the height (negative: top to bottom) and the
 /// compression field.
 std::optional<FileLayout> bmp_layout(std::span<const std::uint8_t> bytes);
-/// Writes an rgb image: BI_RLE8 with a palette if it has at most 256 distinct colours (the
-/// only run-length coding BMP has for such images), else uncompressed 24-bit BI_RGB.
-bool write_bmp(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry row: an rgb image as BI_RLE8 with a palette if it has at most 256 distinct
+/// colours (the only run-length coding BMP has for such images), else uncompressed 24-bit
+/// BI_RGB; OpenImageIO reads the files.
+const FormatDesc& bmp_format();
 
 }  // namespace fbtrace::output

@@ -5,8 +5,9 @@
 
 namespace fbtrace::output {
 
-/// Always fails: no description of the CATIA PICTURE layout was found (docs/formats-legacy.md).
-bool write_catia_picture(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry row, whose writer always fails: no description of the CATIA PICTURE layout
+/// was found (docs/formats-legacy.md).
+const FormatDesc& catia_picture_format();
 /// Always false with the same reason, so validation refuses `picture` before rendering.
 bool catia_picture_fits(int width, int height, fb::DataTypeId type, std::string& why);
 

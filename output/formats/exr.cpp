@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cstring>
 #include <map>
 
@@ -288,6 +289,8 @@ std::vector<std::string> exr_channel_names(BufferId buffer, DataTypeId type,
     return names;
 }
 
+namespace {
+
 bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink) {
     if (layers.empty() || !layers.front().image) {
         sink.fail("internal error: no layer to write");
@@ -359,6 +362,8 @@ bool write_exr(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     layer.image = &image;
     return write_exr_layers(std::span<const Layer>(&layer, 1), options, sink);
 }
+
+}  // namespace
 
 std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_t> bytes,
                                                      const std::string& path, std::string& error) {
@@ -453,6 +458,35 @@ std::optional<FileLayout> exr_layout(std::span<const std::uint8_t> bytes) {
 bool sniff_exr(std::span<const std::uint8_t> head) {
     return head.size() >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 &&
            head[3] == 0x01;
+}
+
+const FormatDesc& exr_format() {
+    static const FormatDesc kRow = {
+        .keyword = "exr",
+        .extensions = {"exr"},
+        .types = {DataTypeId::kRgbaH, DataTypeId::kRgbaFp, DataTypeId::kRgba, DataTypeId::kRgba16,
+                  DataTypeId::kRgbH, DataTypeId::kRgbFp, DataTypeId::kRgb, DataTypeId::kRgb16,
+                  DataTypeId::kRgbe, DataTypeId::kA, DataTypeId::kA16, DataTypeId::kAFp,
+                  DataTypeId::kZ, DataTypeId::kN, DataTypeId::kM, DataTypeId::kTag,
+                  DataTypeId::kCoverage},
+        .compression = "ZIP",
+        .line_order = LineOrder::kTopDown,
+        .description = "OpenEXR, several buffers a file (beyond the seed)",
+        .max_dimension = INT_MAX,
+        .encode = write_exr,
+        .read = read_exr,
+        .sniff = sniff_exr,
+        .multi_type = true,
+        .alpha = AlphaStore::kAssociated,
+        .compress_modes = exr_compress_modes(),
+        .encode_layers = write_exr_layers,
+        .channel_names = exr_channel_names,
+        .read_layers = read_exr_layers,
+        .layout = exr_layout,
+        .library_bytes = true,
+        .library_reads = true,
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

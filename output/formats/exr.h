@@ -21,10 +21,9 @@ const std::vector<std::string_view>& exr_compress_modes();
 std::vector<std::string> exr_channel_names(fb::BufferId buffer, fb::DataTypeId type,
                                            fb::UserContent content);
 
-/// Writes every layer into one scanline OpenEXR file (the registry's WriteLayersFn).
-bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink);
-/// Writes one image as the only layer, named after its type's main buffer.
-bool write_exr(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry row: every layer into one scanline OpenEXR file (one image alone is the only
+/// layer, named after its type's main buffer).
+const FormatDesc& exr_format();
 
 /// One layer of an OpenEXR file as read back.
 using ExrLayer = ImageLayer;

@@ -1,6 +1,7 @@
 // The format registry: one table names every file format fbtrace writes (DESIGN.md).
 #pragma once
 
+#include <climits>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -98,22 +99,29 @@ using LayoutFn = std::optional<FileLayout> (*)(std::span<const std::uint8_t> byt
 /// width × height image of `type` cannot be stored.
 using FitsFn = bool (*)(int width, int height, fb::DataTypeId type, std::string& why);
 
-/// One registry row.
+/// How far a lossy format's files may differ from what was written (0 and 0: lossless).
+struct LossyTolerance {
+    int max_difference = 0;      // largest difference of one 8-bit component (jpg: 3)
+    double mean_difference = 0;  // mean difference over the image (Quantel's 4:2:2 chroma: 2)
+};
+
+/// One registry row: everything about a format, stated once. Each format's source file
+/// defines its rows (`const FormatDesc& sgi_format()`); formats.def lists them in order.
 struct FormatDesc {
     std::string_view keyword;  // exactly as mental ray spells it
     std::vector<std::string_view> extensions;
     std::vector<fb::DataTypeId> types;  // accepted types, the default first
     std::string_view compression;       // as in the seed's table: "RLE", "--", "JPEG", ...
-    LineOrder line_order;               // the rows' order in the files fbtrace writes
+    LineOrder line_order = LineOrder::kUnstated;  // the rows' order in the files fbtrace writes
     std::string_view description;
-    int max_dimension;  // largest width or height the header can hold
-    WriteFn write;
-    ReadFn read;              // nullptr if fbtrace cannot read the format
-    SniffFn sniff;            // nullptr if the format cannot be recognised by content
-    bool multi_type = false;  // one file holds several types of a type list (then write_layers)
+    int max_dimension = INT_MAX;  // largest width or height the header can hold
+    WriteFn encode = nullptr;     // the writer; callers go through write(), which checks first
+    ReadFn read = nullptr;        // nullptr if fbtrace cannot read the format
+    SniffFn sniff = nullptr;      // the content signature; nullptr if the files have none
+    bool multi_type = false;      // one file holds several types of a type list (then write_layers)
     AlphaStore alpha = AlphaStore::kOption;
     std::vector<std::string_view> compress_modes = {};  // accepted `compress` keywords
-    WriteLayersFn write_layers = nullptr;               // multi_type formats
+    WriteLayersFn encode_layers = nullptr;              // multi_type formats: see write_layers()
     ChannelNamesFn channel_names = nullptr;             // multi_type formats
     FitsFn fits = nullptr;                              // nullptr: max_dimension only
     bool takes_quality = false;                         // `quality` means something (jpg)
@@ -121,17 +129,34 @@ struct FormatDesc {
     LayoutFn layout = nullptr;   // formats whose files may state another layout than ours
     bool library_bytes = false;  // OpenImageIO writes the bytes: they may change with its version
     std::pair<int, int> frame_size = {0, 0};  // the only size a format holds (Quantel), or 0 x 0
-    bool lasting = true;  // false: the writer runs on a memory sink and no file is kept (null)
+    bool lasting = true;  // false: writes nothing, the writer runs on a memory sink (null)
     // multi_type formats whose file holds one item of `types` and, beside it, at most one item
     // of each of these (iff: the colour and a ZBUF depth); empty: any items (exr).
     std::vector<fb::DataTypeId> beside_types = {};
-    bool takes_dpi = false;  // the files store a resolution (`dpi`): tif, tifu, png, jpg, bmp
+    bool takes_dpi = false;      // the files store a resolution (`dpi`): tif, tifu, png, jpg, bmp
+    bool library_reads = false;  // OpenImageIO decodes the files: the reader is not ours
+    LossyTolerance lossy = {};   // how far read-back pixels may differ from the written ones
+    // The format of the file of the same name that must lie beside one of ours for the reader
+    // (Zpic: its size comes from the "pic" beside it); empty if none.
+    std::string_view sidecar = {};
+
+    /// Refuses an image of a type the row does not accept ("format "kw" cannot hold type "t"
+    /// (accepted: ...)"), else runs the format's writer. Every write goes through here.
+    bool write(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) const;
+    /// The same for the items of one multi_type file: each of `types` or of `beside_types`.
+    bool write_layers(std::span<const Layer> layers, const WriteOptions& options,
+                      ByteSink& sink) const;
 };
 
 /// Every registered format, in the order of the seed's table.
 std::span<const FormatDesc> formats();
 /// The row for a keyword (case-sensitive, as mental ray), or nullptr.
 const FormatDesc* find_format(std::string_view keyword);
+/// The row whose extensions include `path`'s (case-insensitive: "a.RLA" is rla), or nullptr.
+const FormatDesc* find_format_by_extension(const std::string& path);
+/// Every type but the seed's synonyms (s, s_16, s_fp), in the data-type table's order: the
+/// types of formats that take any (map, null; accepts() takes the synonyms too).
+std::vector<fb::DataTypeId> every_type();
 /// The default type of a format (the first accepted one).
 fb::DataTypeId default_type(const FormatDesc& f);
 /// True if `f` accepts `t` as a file's item (s, s_16, s_fp wherever a, a_16, a_fp are).

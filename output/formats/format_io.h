@@ -114,10 +114,10 @@ inline bool check_read_size(const ByteReader& in, std::size_t offset, std::int64
     const std::optional<std::size_t> pixels =
         checked_mul(static_cast<std::size_t>(width), static_cast<std::size_t>(height));
     const std::optional<std::size_t> bytes =
-        pixels ? checked_mul(*pixels,
-                                 static_cast<std::size_t>(d.components) *
-                                     static_cast<std::size_t>(fb::component_bytes(d.component)))
-               : pixels;
+        pixels
+            ? checked_mul(*pixels, static_cast<std::size_t>(d.components) *
+                                       static_cast<std::size_t>(fb::component_bytes(d.component)))
+            : pixels;
     if (!bytes || *bytes > kMaxDecodedBytes) {
         return in.fail(
             offset, cat("image of ", width, " x ", height, " pixels of type ", in_quotes(d.name),
@@ -137,25 +137,17 @@ inline bool check_write_size(const fb::TypedImage& image, std::string_view keywo
                       in_quotes(keyword), ": ", limit));
         return false;
     }
-    const std::optional<std::size_t> values = checked_image_size(
-        image.width, image.height, static_cast<std::size_t>(image.components()));
+    const std::optional<std::size_t> values =
+        checked_image_size(image.width, image.height, static_cast<std::size_t>(image.components()));
     const std::optional<std::size_t> bytes =
-        values ? checked_mul(*values,
-                                 static_cast<std::size_t>(fb::component_bytes(image.component())))
-               : values;
+        values
+            ? checked_mul(*values, static_cast<std::size_t>(fb::component_bytes(image.component())))
+            : values;
     if (!bytes || *bytes != image.bytes.size()) {
         sink.fail("internal error: the image's pixel buffer does not match its size");
         return false;
     }
     return true;
-}
-
-/// Fails `sink` with "format "kw" cannot hold type "t" (accepted: ...)" and returns false.
-inline bool refuse_type(std::string_view keyword, fb::DataTypeId type, std::string_view accepted,
-                        ByteSink& sink) {
-    sink.fail(cat("format ", in_quotes(keyword), " cannot hold type ",
-                  in_quotes(fb::data_type(type).name), " (accepted: ", accepted, ")"));
-    return false;
 }
 
 /// Scales an integer of `bits` bits (1 to 16) to 8 or 16 bits (`out_bits`), rounding to

@@ -44,6 +44,7 @@
 #include "framebuffers/base/checked.h"
 #include "framebuffers/convert.h"
 #include "framebuffers/half.h"
+#include "output/formats/format_io.h"
 
 namespace fbtrace::output {
 namespace {
@@ -174,34 +175,32 @@ std::uint64_t load64(std::span<const std::uint8_t> b, std::size_t at, bool swapp
 
 std::optional<MapHeader> parse(std::span<const std::uint8_t> b, const std::string& path,
                                std::string& error) {
-    const auto fail = [&](std::size_t offset, const std::string& what) {
-        error = path + ": offset " + std::to_string(offset) + ": " + what;
-        return std::nullopt;
-    };
+    const ByteReader in(b, path, error);
     if (b.size() < kHeaderSize) {
         std::string e = "file truncated: " + std::to_string(b.size());
         e += " bytes, a map header has 48";
-        return fail(b.size(), e);
+        return in.fail(b.size(), e);
     }
     MapHeader h;
     const std::uint32_t magic = load32(b, 0, false);
-    if (magic != kMagic && magic != __builtin_bswap32(kMagic)) return fail(0, "not a map file");
+    if (magic != kMagic && magic != __builtin_bswap32(kMagic)) return in.fail(0, "not a map file");
     h.swapped = magic != kMagic;
     const std::uint32_t version = load32(b, 4, h.swapped);
-    if (version != kVersion) return fail(4, "unknown map version " + std::to_string(version));
+    if (version != kVersion) return in.fail(4, "unknown map version " + std::to_string(version));
     char name[kTypeField + 1] = {};
     std::memcpy(name, b.data() + 24, kTypeField);
     const std::optional<fb::DataTypeId> type = fb::find_data_type(name);
-    if (!type) return fail(24, "unknown data type \"" + std::string(name) + "\"");
+    if (!type) return in.fail(24, "unknown data type \"" + std::string(name) + "\"");
     h.type = fb::canonical_type(*type);  // "s_16" (older files) is a_16
     const fb::DataTypeDesc& d = fb::data_type(h.type);
     if (load32(b, 16, h.swapped) != static_cast<std::uint32_t>(d.components))
-        return fail(16, "component count does not match type \"" + std::string(name) + "\"");
+        return in.fail(16, "component count does not match type \"" + std::string(name) + "\"");
     if (load32(b, 20, h.swapped) != static_cast<std::uint32_t>(fb::component_bytes(d.component)))
-        return fail(20, "component size does not match type \"" + std::string(name) + "\"");
+        return in.fail(20, "component size does not match type \"" + std::string(name) + "\"");
     const std::uint32_t levels = load32(b, 40, h.swapped);
-    if (levels < 1 || levels > 64) return fail(40, "bad level count " + std::to_string(levels));
-    if (b.size() < kHeaderSize + kEntrySize * levels) return fail(b.size(), "directory truncated");
+    if (levels < 1 || levels > 64) return in.fail(40, "bad level count " + std::to_string(levels));
+    if (b.size() < kHeaderSize + kEntrySize * levels)
+        return in.fail(b.size(), "directory truncated");
     const std::size_t pixel_bytes =
         static_cast<std::size_t>(d.components) * fb::component_bytes(d.component);
     for (std::uint32_t k = 0; k < levels; ++k) {
@@ -211,22 +210,22 @@ std::optional<MapHeader> parse(std::span<const std::uint8_t> b, const std::strin
         const std::uint64_t offset = load64(b, at + 8, h.swapped);
         const std::uint64_t size = load64(b, at + 16, h.swapped);
         if (w == 0 || ht == 0 || w > 0x7fffffffu || ht > 0x7fffffffu)
-            return fail(at, "bad level size");
+            return in.fail(at, "bad level size");
         const std::optional<std::size_t> need =
             checked_image_size(static_cast<int>(w), static_cast<int>(ht), pixel_bytes);
-        if (!need || size != *need) return fail(at + 16, "level size does not match its pixels");
+        if (!need || size != *need) return in.fail(at + 16, "level size does not match its pixels");
         if (offset > b.size() || size > b.size() - offset) {
             std::string e = "file truncated: level " + std::to_string(k);
             e += " ends at " + std::to_string(offset + size);
             e += ", the file has " + std::to_string(b.size()) + " bytes";
-            return fail(at + 8, e);
+            return in.fail(at + 8, e);
         }
         h.levels.push_back({static_cast<int>(w), static_cast<int>(ht),
                             static_cast<std::size_t>(offset), static_cast<std::size_t>(size)});
     }
     if (static_cast<std::uint32_t>(h.levels[0].width) != load32(b, 8, h.swapped) ||
         static_cast<std::uint32_t>(h.levels[0].height) != load32(b, 12, h.swapped))
-        return fail(8, "image size does not match level 0");
+        return in.fail(8, "image size does not match level 0");
     return h;
 }
 
@@ -271,8 +270,6 @@ class MappedFile {
     void* data_ = nullptr;
     std::size_t size_ = 0;
 };
-
-}  // namespace
 
 bool write_map(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
     if (image.width < 1 || image.height < 1) {
@@ -323,6 +320,8 @@ bool write_map(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     return sink.ok();
 }
 
+}  // namespace
+
 std::optional<int> map_levels(std::span<const std::uint8_t> bytes, const std::string& path,
                               std::string& error) {
     const std::optional<MapHeader> h = parse(bytes, path, error);
@@ -334,11 +333,9 @@ std::optional<fb::TypedImage> read_map_level(std::span<const std::uint8_t> bytes
                                              const std::string& path, std::string& error) {
     const std::optional<MapHeader> h = parse(bytes, path, error);
     if (!h) return std::nullopt;
-    if (level < 0 || static_cast<std::size_t>(level) >= h->levels.size()) {
-        error = path + ": offset 40: no level " + std::to_string(level) + " (the file has " +
-                std::to_string(h->levels.size()) + ")";
-        return std::nullopt;
-    }
+    if (level < 0 || static_cast<std::size_t>(level) >= h->levels.size())
+        return ByteReader(bytes, path, error)
+            .fail(40, cat("no level ", level, " (the file has ", h->levels.size(), ")"));
     const MapHeader::Level& l = h->levels[static_cast<std::size_t>(level)];
     fb::TypedImage im;
     im.allocate(h->type, l.width, l.height);
@@ -379,6 +376,22 @@ bool sniff_map(std::span<const std::uint8_t> head) {
     std::uint32_t v;
     std::memcpy(&v, head.data(), 4);
     return v == kMagic || v == __builtin_bswap32(kMagic);
+}
+
+const FormatDesc& map_format() {
+    static const FormatDesc kRow = {
+        .keyword = "map",
+        .extensions = {"map"},
+        .types = every_type(),
+        .compression = "--",
+        .line_order = LineOrder::kBottomUp,
+        .description = "mental images memory map (host byte order, optional pyramid)",
+        .max_dimension = kMapMaxDimension,
+        .encode = write_map,
+        .read = read_map,
+        .sniff = sniff_map,
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

@@ -15,9 +15,9 @@ namespace fbtrace::output {
 /// The largest width or height a map directory holds (fields are 32-bit; we keep to int).
 inline constexpr int kMapMaxDimension = 0x7fffffff;
 
-/// Writes `image` (any type) as a map file; with `options.pyramid` also every pyramid level
+/// The registry row: any type as a map file; with `options.pyramid` also every pyramid level
 /// down to 1 × 1.
-bool write_map(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+const FormatDesc& map_format();
 /// Reads level `level` (0 = the full image) of a map file of either byte order.
 std::optional<fb::TypedImage> read_map_level(std::span<const std::uint8_t> bytes, int level,
                                              const std::string& path, std::string& error);

@@ -240,11 +240,6 @@ bool is_id(const ByteReader& in, std::size_t at, const char* id) {
     return std::memcmp(in.span(at, 4).data(), id, 4) == 0;
 }
 
-bool is_colour(DataTypeId t) {
-    return t == DataTypeId::kRgb || t == DataTypeId::kRgba || t == DataTypeId::kRgb16 ||
-           t == DataTypeId::kRgba16 || t == DataTypeId::kRgbe;
-}
-
 /// The ZBUF value of a depth: 1/depth (−1/z of the eye-space z), 0 for no hit (depth 0) and
 /// for anything that is not a positive finite depth.
 float stored_depth(float depth) {
@@ -258,8 +253,6 @@ float read_depth(float stored) {
 
 /// The whole file: the colour and, if `depth`, its ZBUF chunks (checked by the caller).
 bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSink& sink) {
-    if (!is_colour(image.type))
-        return refuse_type("iff", image.type, "rgb, rgba, rgb_16, rgba_16, rgbe", sink);
     if (!check_write_size(image, "iff", kIffMaxDimension, kIffMaxDimension,
                           "Maya IFF tiles address 1 to 65535 pixels in each direction", sink))
         return false;
@@ -330,8 +323,6 @@ bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSin
     return sink.ok();
 }
 
-}  // namespace
-
 bool write_maya_iff(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
     return write_iff(image, nullptr, sink);
 }
@@ -354,25 +345,51 @@ bool write_maya_iff_layers(std::span<const Layer> layers, const WriteOptions&, B
     return write_iff(*colour, depth, sink);
 }
 
+}  // namespace
+
 std::vector<std::string> maya_iff_channel_names(fb::BufferId, DataTypeId type, fb::UserContent) {
     if (fb::data_type(type).semantic == fb::Semantic::kDepth) return {"Z"};
     if (fb::data_type(type).components == 4) return {"R", "G", "B", "A"};
     return {"R", "G", "B"};
 }
 
-std::optional<std::vector<ImageLayer>> read_maya_iff_layers(std::span<const std::uint8_t> bytes,
-                                                            const std::string& path,
-                                                            std::string& error) {
-    const ByteReader in(bytes, path, error);
-    if (!in.has(0, 12)) return in.truncated(0, 12, "the FOR4 CIMG form");
-    if (!is_id(in, 0, "FOR4") || !is_id(in, 8, "CIMG"))
-        return in.fail(0, "not a Maya IFF image: it does not start with FOR4 … CIMG");
-    const std::size_t form_size = in.u32_be(4);
-    if (!in.has(8, form_size)) return in.truncated(8, form_size, "the CIMG form");
-    // First the chunks: the header and where each tile's data is, checked; pixels come after.
+namespace {
+
+/// Where a file's header and tiles are, found by walking its chunks; the pixels come after.
+struct ChunkIndex {
     std::optional<Header> header;
     std::vector<TileChunk> tiles, ztiles;
-    std::size_t area = 0, zarea = 0;
+    std::size_t area = 0, zarea = 0;  // pixels the colour and the depth tiles cover
+};
+
+/// Checks and indexes the RGBA (`rgba`) or ZBUF chunk at `at` of `size` bytes.
+bool index_tile(const ByteReader& in, std::size_t at, std::size_t size, bool rgba,
+                ChunkIndex& index) {
+    const std::size_t data = at + 8;
+    const Header& header = *index.header;
+    const char* what = rgba ? "tile" : "depth tile";
+    if (size < 8) return in.fail(at + 4, cat(what, " chunk of ", size, " bytes"));
+    const Tile t{in.u16_be(data), in.u16_be(data + 2), in.u16_be(data + 4), in.u16_be(data + 6)};
+    const std::size_t number = rgba ? index.tiles.size() : index.ztiles.size();
+    if (t.x1 > t.x2 || t.y1 > t.y2 || t.x2 >= header.width || t.y2 >= header.height)
+        return in.fail(data,
+                       cat(what, " ", number, " (", t.x1, ", ", t.y1, ") to (", t.x2, ", ", t.y2,
+                           ") lies outside the ", header.width, " x ", header.height, " image"));
+    const Layout& l = rgba ? header.layout : kDepthLayout;
+    const std::size_t values = t.pixels() * static_cast<std::size_t>(l.planes());
+    const bool compressed = header.rle && size - 8 < values;
+    // Two bytes of run-length code at most 128 values.
+    if (compressed && values > 64 * (size - 8))
+        return in.fail(data, cat(what, " ", number, " claims ", values, " values, its ", size - 8,
+                                 " bytes of run-length data code at most ", 64 * (size - 8)));
+    (rgba ? index.tiles : index.ztiles).push_back({t, data + 8, data + size, compressed});
+    (rgba ? index.area : index.zarea) += t.pixels();
+    return true;
+}
+
+/// Walks the chunks of the CIMG form of `form_size` bytes and of the TBMP form inside it.
+std::optional<ChunkIndex> index_chunks(const ByteReader& in, std::size_t form_size) {
+    ChunkIndex index;
     // Chunks of the form, and of the TBMP form inside it: [at, end) and the TBMP's end.
     std::size_t at = 12, end = 8 + form_size, tbmp_end = 0;
     while (at < end) {
@@ -387,81 +404,97 @@ std::optional<std::vector<ImageLayer>> read_maya_iff_layers(std::span<const std:
         const std::size_t next = data + ((size + 3) & ~std::size_t{3});
         const bool rgba = is_id(in, at, "RGBA"), zbuf = is_id(in, at, "ZBUF");
         if (is_id(in, at, "TBHD")) {
-            header = read_tbhd(in, data, size);
-            if (!header) return std::nullopt;
-            if (!check_read_size(in, data, header->width, header->height, type_of(header->layout)))
+            index.header = read_tbhd(in, data, size);
+            const Header* h = index.header ? &*index.header : nullptr;
+            if (!h || !check_read_size(in, data, h->width, h->height, type_of(h->layout)))
                 return std::nullopt;
         } else if (is_id(in, at, "FOR4") && size >= 4 && is_id(in, data, "TBMP")) {
-            if (!header) return in.fail(at, "tiles (FOR4 TBMP) before the TBHD header");
+            if (!index.header) return in.fail(at, "tiles (FOR4 TBMP) before the TBHD header");
             tbmp_end = data + size;
             at = data + 4;
             continue;
-        } else if (tbmp_end != 0 && (rgba || (zbuf && header->depth))) {
-            const char* what = rgba ? "tile" : "depth tile";
-            if (size < 8) return in.fail(at + 4, cat(what, " chunk of ", size, " bytes"));
-            const Tile t{in.u16_be(data), in.u16_be(data + 2), in.u16_be(data + 4),
-                         in.u16_be(data + 6)};
-            const std::size_t index = rgba ? tiles.size() : ztiles.size();
-            if (t.x1 > t.x2 || t.y1 > t.y2 || t.x2 >= header->width || t.y2 >= header->height)
-                return in.fail(data, cat(what, " ", index, " (", t.x1, ", ", t.y1, ") to (", t.x2,
-                                         ", ", t.y2, ") lies outside the ", header->width, " x ",
-                                         header->height, " image"));
-            const Layout& l = rgba ? header->layout : kDepthLayout;
-            const std::size_t values = t.pixels() * static_cast<std::size_t>(l.planes());
-            const bool compressed = header->rle && size - 8 < values;
-            // Two bytes of run-length code at most 128 values.
-            if (compressed && values > 64 * (size - 8))
-                return in.fail(data,
-                               cat(what, " ", index, " claims ", values, " values, its ", size - 8,
-                                   " bytes of run-length data code at most ", 64 * (size - 8)));
-            (rgba ? tiles : ztiles).push_back({t, data + 8, data + size, compressed});
-            (rgba ? area : zarea) += t.pixels();
+        } else if (tbmp_end != 0 && (rgba || (zbuf && index.header->depth))) {
+            if (!index_tile(in, at, size, rgba, index)) return std::nullopt;
         }
         // Padding may be missing after the last chunk.
         at = std::min(next, tbmp_end != 0 ? tbmp_end : end);
     }
-    if (!header) return in.fail(12, "no TBHD header in the CIMG form");
-    if (tiles.size() != header->tiles)
-        return in.fail(in.size(), cat("the header announces ", header->tiles,
-                                      " tiles, the file holds ", tiles.size()));
-    if (header->depth && ztiles.size() != header->tiles)
-        return in.fail(in.size(), cat("the header announces ", header->tiles,
-                                      " tiles with depth (flag 4), the file holds ", ztiles.size(),
-                                      " ZBUF chunks"));
+    return index;
+}
+
+/// The header's tile count and image size against the tiles found.
+bool check_coverage(const ByteReader& in, const ChunkIndex& index) {
+    if (!index.header) return in.fail(12, "no TBHD header in the CIMG form");
+    const Header& header = *index.header;
+    if (index.tiles.size() != header.tiles)
+        return in.fail(in.size(), cat("the header announces ", header.tiles,
+                                      " tiles, the file holds ", index.tiles.size()));
+    if (header.depth && index.ztiles.size() != header.tiles)
+        return in.fail(in.size(), cat("the header announces ", header.tiles,
+                                      " tiles with depth (flag 4), the file holds ",
+                                      index.ztiles.size(), " ZBUF chunks"));
     const std::size_t pixels =
-        static_cast<std::size_t>(header->width) * static_cast<std::size_t>(header->height);
-    if (area < pixels || (header->depth && zarea < pixels))
-        return in.fail(in.size(),
-                       cat("the ", area < pixels ? "tiles" : "depth tiles", " cover at most ",
-                           area < pixels ? area : zarea, " of the image's ", pixels, " pixels"));
+        static_cast<std::size_t>(header.width) * static_cast<std::size_t>(header.height);
+    const bool short_colour = index.area < pixels;
+    if (short_colour || (header.depth && index.zarea < pixels))
+        return in.fail(in.size(), cat("the ", short_colour ? "tiles" : "depth tiles",
+                                      " cover at most ", short_colour ? index.area : index.zarea,
+                                      " of the image's ", pixels, " pixels"));
+    return true;
+}
+
+/// Decodes `chunks` of `layout` into `image` (allocated); `what` names them in errors.
+bool decode_tiles(const ByteReader& in, const std::vector<TileChunk>& chunks, const Layout& layout,
+                  const char* what, fb::TypedImage& image) {
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+        const TileChunk& c = chunks[i];
+        if (!decode_tile(in, c.data, c.end, layout, c.compressed, c.tile, what, static_cast<int>(i),
+                         image))
+            return false;
+    }
+    return true;
+}
+
+/// The colour layer and, where the header has flag 4, the depth, from checked chunks.
+std::optional<std::vector<ImageLayer>> decode_layers(const ByteReader& in,
+                                                     const ChunkIndex& index) {
+    const Header& header = *index.header;
     std::vector<ImageLayer> layers(1);
     ImageLayer& colour = layers.front();
-    colour.image.allocate(type_of(header->layout), header->width, header->height);
-    colour.label = header->layout.channels == 4 ? "RGBA" : "RGB";
+    colour.image.allocate(type_of(header.layout), header.width, header.height);
+    colour.label = header.layout.channels == 4 ? "RGBA" : "RGB";
     colour.channels = maya_iff_channel_names(fb::BufferId::kRgba, colour.image.type, {});
-    for (std::size_t i = 0; i < tiles.size(); ++i) {
-        const TileChunk& c = tiles[i];
-        if (!decode_tile(in, c.data, c.end, header->layout, c.compressed, c.tile, "tile",
-                         static_cast<int>(i), colour.image))
-            return std::nullopt;
-    }
-    if (!header->depth) return layers;
+    if (!decode_tiles(in, index.tiles, header.layout, "tile", colour.image)) return std::nullopt;
+    if (!header.depth) return layers;
     ImageLayer depth;
     depth.label = "Z";
     depth.channels = {"Z"};
-    depth.image.allocate(DataTypeId::kZ, header->width, header->height);
-    for (std::size_t i = 0; i < ztiles.size(); ++i) {
-        const TileChunk& c = ztiles[i];
-        if (!decode_tile(in, c.data, c.end, kDepthLayout, c.compressed, c.tile, "depth tile",
-                         static_cast<int>(i), depth.image))
-            return std::nullopt;
-    }
-    for (int y = 0; y < header->height; ++y)
-        for (int x = 0; x < header->width; ++x)
+    depth.image.allocate(DataTypeId::kZ, header.width, header.height);
+    if (!decode_tiles(in, index.ztiles, kDepthLayout, "depth tile", depth.image))
+        return std::nullopt;
+    for (int y = 0; y < header.height; ++y)
+        for (int x = 0; x < header.width; ++x)
             depth.image.set_float(x, y, 0,
                                   read_depth(std::bit_cast<float>(depth.image.uint_at(x, y, 0))));
     layers.push_back(std::move(depth));
     return layers;
+}
+
+}  // namespace
+
+std::optional<std::vector<ImageLayer>> read_maya_iff_layers(std::span<const std::uint8_t> bytes,
+                                                            const std::string& path,
+                                                            std::string& error) {
+    const ByteReader in(bytes, path, error);
+    if (!in.has(0, 12)) return in.truncated(0, 12, "the FOR4 CIMG form");
+    if (!is_id(in, 0, "FOR4") || !is_id(in, 8, "CIMG"))
+        return in.fail(0, "not a Maya IFF image: it does not start with FOR4 … CIMG");
+    const std::size_t form_size = in.u32_be(4);
+    if (!in.has(8, form_size)) return in.truncated(8, form_size, "the CIMG form");
+    // First the chunks: the header and where each tile's data is, checked; pixels come after.
+    const std::optional<ChunkIndex> index = index_chunks(in, form_size);
+    if (!index || !check_coverage(in, *index)) return std::nullopt;
+    return decode_layers(in, *index);
 }
 
 std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
@@ -474,6 +507,29 @@ std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
 bool sniff_maya_iff(std::span<const std::uint8_t> head) {
     return head.size() >= 12 && std::memcmp(head.data(), "FOR4", 4) == 0 &&
            std::memcmp(head.data() + 8, "CIMG", 4) == 0;
+}
+
+// Several types: the colour and, beside it, its depth as a ZBUF chunk ("+rgba,z").
+const FormatDesc& maya_iff_format() {
+    static const FormatDesc kRow = {
+        .keyword = "iff",
+        .extensions = {"iff"},
+        .types = {DataTypeId::kRgb, DataTypeId::kRgba, DataTypeId::kRgb16, DataTypeId::kRgba16,
+                  DataTypeId::kRgbe},
+        .compression = "RLE",
+        .line_order = LineOrder::kBottomUp,
+        .description = "Alias|Wavefront Maya 8-bit or 16-bit RGB or RGBA image, depth beside",
+        .max_dimension = kIffMaxDimension,
+        .encode = write_maya_iff,
+        .read = read_maya_iff,
+        .sniff = sniff_maya_iff,
+        .multi_type = true,
+        .encode_layers = write_maya_iff_layers,
+        .channel_names = maya_iff_channel_names,
+        .read_layers = read_maya_iff_layers,
+        .beside_types = {DataTypeId::kZ},
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

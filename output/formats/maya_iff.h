@@ -14,13 +14,10 @@ namespace fbtrace::output {
 /// The largest width or height tile coordinates hold (unsigned shorts).
 inline constexpr int kIffMaxDimension = 65535;
 
-/// Writes rgb, rgba, rgb_16, rgba_16 or rgbe (its bytes as rgba) as tiled, run-length coded
-/// Maya IFF.
-bool write_maya_iff(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
-/// Writes one colour layer (a type write_maya_iff takes) and at most one z layer, stored as
-/// ZBUF chunks of 1/depth (0: no hit) beside the colour tiles.
-bool write_maya_iff_layers(std::span<const Layer> layers, const WriteOptions& options,
-                           ByteSink& sink);
+/// The registry row: rgb, rgba, rgb_16, rgba_16 or rgbe (its bytes as rgba) as tiled,
+/// run-length coded Maya IFF; as layers, one colour item and at most one z, stored as ZBUF
+/// chunks of 1/depth (0: no hit) beside the colour tiles.
+const FormatDesc& maya_iff_format();
 /// Channel names of an item: "R" "G" "B" ("A") for colour, "Z" for depth.
 std::vector<std::string> maya_iff_channel_names(fb::BufferId buffer, fb::DataTypeId type,
                                                 fb::UserContent content);

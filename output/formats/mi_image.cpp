@@ -25,6 +25,7 @@
 #include <utility>
 
 #include "framebuffers/base/checked.h"
+#include "output/formats/format_io.h"
 #include "output/message.h"
 
 namespace fbtrace::output {
@@ -33,6 +34,9 @@ namespace {
 using fb::DataTypeId;
 
 constexpr std::size_t kHeaderSize = 8;
+
+/// One mental images format keyword, in kKeywords' order.
+enum class MiFormat : std::uint8_t { kCt, kSt, kVt, kWt, kZt, kNt, kMt, kTt, kBit, kHt };
 
 enum class Direction : std::uint8_t { kBoth, kWriteOnly, kReadOnly };
 
@@ -93,8 +97,8 @@ std::optional<std::size_t> row_bytes(DataTypeId t, int width) {
     const fb::DataTypeDesc& d = fb::data_type(t);
     if (d.component == fb::ComponentType::kBit) return (static_cast<std::size_t>(width) + 7) / 8;
     return checked_image_size(width, 1,
-                                  static_cast<std::size_t>(d.components) *
-                                      static_cast<std::size_t>(fb::component_bytes(d.component)));
+                              static_cast<std::size_t>(d.components) *
+                                  static_cast<std::size_t>(fb::component_bytes(d.component)));
 }
 
 std::uint16_t be16(std::span<const std::uint8_t> b, std::size_t at) {
@@ -165,15 +169,12 @@ void decode_row(std::span<const std::uint8_t> row, int y, fb::TypedImage& image)
                        fb::component_bytes(image.component()));
 }
 
-}  // namespace
-
 bool write_mi(MiFormat f, const fb::TypedImage& image, ByteSink& sink) {
+    // The registry's check let only the row's types through: each has a magic number.
     const MiMagic* m = magic_for_write(f, image.type);
     if (!m) {
-        std::string e = "mental images format " + keyword(f);
-        e += " cannot hold type ";
-        e += in_quotes(fb::data_type(image.type).name);
-        sink.fail(e);
+        sink.fail("internal error: no mental images magic number for type " +
+                  in_quotes(fb::data_type(image.type).name));
         return false;
     }
     if (image.width < 1 || image.height < 1 || image.width > kMiMaxDimension ||
@@ -184,8 +185,8 @@ bool write_mi(MiFormat f, const fb::TypedImage& image, ByteSink& sink) {
         sink.fail(e);
         return false;
     }
-    const std::optional<std::size_t> values = checked_image_size(
-        image.width, image.height, static_cast<std::size_t>(image.components()));
+    const std::optional<std::size_t> values =
+        checked_image_size(image.width, image.height, static_cast<std::size_t>(image.components()));
     if (!values || *values * static_cast<std::size_t>(fb::component_bytes(image.component())) !=
                        image.bytes.size()) {
         sink.fail("internal error: the image's pixel buffer does not match its size");
@@ -208,55 +209,151 @@ bool write_mi(MiFormat f, const fb::TypedImage& image, ByteSink& sink) {
 
 std::optional<fb::TypedImage> read_mi(MiFormat f, std::span<const std::uint8_t> bytes,
                                       const std::string& path, std::string& error) {
-    const auto fail = [&](std::size_t offset, const std::string& what) {
-        error = path + ": offset " + std::to_string(offset) + ": " + what;
-        return std::nullopt;
-    };
-    if (bytes.size() < kHeaderSize) {
-        std::string e = "file truncated: " + std::to_string(bytes.size());
+    const ByteReader in(bytes, path, error);
+    if (in.size() < kHeaderSize) {
+        std::string e = "file truncated: " + std::to_string(in.size());
         e += " bytes, a mental images header has 8";
-        return fail(bytes.size(), e);
+        return in.fail(in.size(), e);
     }
-    const MiMagic* m = magic_for_read(f, bytes[0]);
+    const MiMagic* m = magic_for_read(f, in.u8(0));
     if (!m) {
         for (const MiMagic& other : kMagics)
-            if (other.magic == bytes[0] && other.direction != Direction::kWriteOnly) {
-                std::string e = "mental images magic " + std::to_string(bytes[0]);
+            if (other.magic == in.u8(0) && other.direction != Direction::kWriteOnly) {
+                std::string e = "mental images magic " + std::to_string(in.u8(0));
                 e += " is a " + keyword(other.format) + " file, not " + keyword(f);
-                return fail(0, e);
+                return in.fail(0, e);
             }
-        return fail(0, "unknown mental images magic " + std::to_string(bytes[0]));
+        return in.fail(0, "unknown mental images magic " + std::to_string(in.u8(0)));
     }
     for (std::size_t at : {std::size_t{1}, std::size_t{6}, std::size_t{7}})
-        if (bytes[at] != 0)
-            return fail(at, "expected 0 in the header, found " + std::to_string(bytes[at]));
-    const int width = be16(bytes, 2);
-    const int height = be16(bytes, 4);
-    if (width == 0) return fail(2, "zero width");
-    if (height == 0) return fail(4, "zero height");
+        if (in.u8(at) != 0)
+            return in.fail(at, "expected 0 in the header, found " + std::to_string(in.u8(at)));
+    const int width = in.u16_be(2);
+    const int height = in.u16_be(4);
+    if (width == 0) return in.fail(2, "zero width");
+    if (height == 0) return in.fail(4, "zero height");
     const std::size_t row = *row_bytes(m->type, width);
     const std::optional<std::size_t> data = checked_mul(row, static_cast<std::size_t>(height));
     const std::optional<std::size_t> need = data ? checked_add(*data, kHeaderSize) : data;
-    if (!need) return fail(2, "image size overflows");
-    if (bytes.size() < *need) {
+    if (!need) return in.fail(2, "image size overflows");
+    if (in.size() < *need) {
         std::string e = "file truncated: " + std::to_string(width) + " x " + std::to_string(height);
         e += " pixels of type ";
         e += in_quotes(fb::data_type(m->type).name);
         e += " need " + std::to_string(*need) + " bytes, the file has ";
-        e += std::to_string(bytes.size());
-        return fail(bytes.size(), e);
+        e += std::to_string(in.size());
+        return in.fail(in.size(), e);
     }
     // Bytes after the pixels are ignored (SPEC.md is silent; the header says what is image).
     fb::TypedImage image;
     image.allocate(m->type, width, height);
     for (int y = 0; y < height; ++y)
-        decode_row(bytes.subspan(kHeaderSize + static_cast<std::size_t>(y) * row, row), y, image);
+        decode_row(in.span(kHeaderSize + static_cast<std::size_t>(y) * row, row), y, image);
     return image;
 }
 
 bool sniff_mi(MiFormat f, std::span<const std::uint8_t> head) {
     return head.size() >= kHeaderSize && magic_for_read(f, head[0]) && head[1] == 0 &&
            head[6] == 0 && head[7] == 0 && be16(head, 2) != 0 && be16(head, 4) != 0;
+}
+
+template <MiFormat F>
+bool write_mi_image(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
+    return write_mi(F, image, sink);
+}
+
+template <MiFormat F>
+std::optional<fb::TypedImage> read_mi_image(std::span<const std::uint8_t> bytes,
+                                            const std::string& path, std::string& error) {
+    return read_mi(F, bytes, path, error);
+}
+
+template <MiFormat F>
+bool sniff_mi_image(std::span<const std::uint8_t> head) {
+    return sniff_mi(F, head);
+}
+
+/// A mental images row: every one is uncompressed, bottom to top, 65535 pixels a side at most.
+template <MiFormat F>
+FormatDesc mi_row(std::vector<DataTypeId> types, std::string_view description) {
+    return {
+        .keyword = kKeywords[static_cast<std::size_t>(F)],
+        .extensions = {kKeywords[static_cast<std::size_t>(F)]},
+        .types = std::move(types),
+        .compression = "--",
+        .line_order = LineOrder::kBottomUp,
+        .description = description,
+        .max_dimension = kMiMaxDimension,
+        .encode = write_mi_image<F>,
+        .read = read_mi_image<F>,
+        .sniff = sniff_mi_image<F>,
+    };
+}
+
+}  // namespace
+
+// The seed's descriptions, with the magic numbers in parentheses.
+const FormatDesc& ct_format() {
+    static const FormatDesc kRow = mi_row<MiFormat::kCt>(
+        {DataTypeId::kRgba, DataTypeId::kRgba16, DataTypeId::kRgbaFp, DataTypeId::kRgbe},
+        "mental images 8-bit, 16-bit or floating-point color (3, 6, 11)");
+    return kRow;
+}
+
+const FormatDesc& st_format() {
+    static const FormatDesc kRow = mi_row<MiFormat::kSt>(
+        {DataTypeId::kA, DataTypeId::kA16, DataTypeId::kAFp, DataTypeId::kCoverage},
+        "mental images 8-bit, 16-bit or floating-point alpha, coverage (4, 7, 15)");
+    return kRow;
+}
+
+const FormatDesc& vt_format() {
+    static const FormatDesc kRow =
+        mi_row<MiFormat::kVt>({DataTypeId::kVta}, "mental images alpha basis vectors (5)");
+    return kRow;
+}
+
+const FormatDesc& wt_format() {
+    static const FormatDesc kRow =
+        mi_row<MiFormat::kWt>({DataTypeId::kVts}, "mental images intensity basis vectors (16)");
+    return kRow;
+}
+
+const FormatDesc& zt_format() {
+    static const FormatDesc kRow =
+        mi_row<MiFormat::kZt>({DataTypeId::kZ}, "mental images depth map (8)");
+    return kRow;
+}
+
+const FormatDesc& nt_format() {
+    static const FormatDesc kRow =
+        mi_row<MiFormat::kNt>({DataTypeId::kN}, "mental images normal-vector map (9)");
+    return kRow;
+}
+
+const FormatDesc& mt_format() {
+    static const FormatDesc kRow =
+        mi_row<MiFormat::kMt>({DataTypeId::kM}, "mental images motion-vector map (12)");
+    return kRow;
+}
+
+// The seed calls tt a "normal-vector map", a slip: it holds labels.
+const FormatDesc& tt_format() {
+    static const FormatDesc kRow =
+        mi_row<MiFormat::kTt>({DataTypeId::kTag}, "mental images label map (10)");
+    return kRow;
+}
+
+const FormatDesc& bit_format() {
+    static const FormatDesc kRow =
+        mi_row<MiFormat::kBit>({DataTypeId::kBit}, "mental images mask bitmap (13)");
+    return kRow;
+}
+
+const FormatDesc& ht_format() {
+    static const FormatDesc kRow = mi_row<MiFormat::kHt>(
+        {DataTypeId::kRgbe}, "mental images high dynamic range color, RGBE (14)");
+    return kRow;
 }
 
 }  // namespace fbtrace::output

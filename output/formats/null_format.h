@@ -5,7 +5,8 @@
 
 namespace fbtrace::output {
 
-/// Abandons `sink` (a file sink's temporary file is removed, no file is created); succeeds.
-bool write_null(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry row: its writer abandons the sink (a file sink's temporary file is removed, no
+/// file is created) and succeeds.
+const FormatDesc& null_format();
 
 }  // namespace fbtrace::output

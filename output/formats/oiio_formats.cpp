@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <string_view>
@@ -205,8 +206,6 @@ fb::TypedImage rgbe_of(const std::vector<std::uint8_t>& raw, int width, int heig
     return out;
 }
 
-}  // namespace
-
 bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& options,
                 ByteSink& sink) {
     const OiioDesc& d = desc(f);
@@ -237,6 +236,25 @@ bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& o
     return oiio::write_memory(
         d.plugin, spec, [&](OIIO::ImageOutput& out) { return oiio::write_rows(out, image); }, sink);
 }
+
+template <OiioFormat F>
+bool write_oiio_image(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
+    return write_oiio(F, image, options, sink);
+}
+
+/// The fields every format OpenImageIO writes and reads shares, added to `row`.
+template <OiioFormat F>
+FormatDesc oiio_row(FormatDesc row) {
+    row.max_dimension = row.max_dimension == 0 ? INT_MAX : row.max_dimension;
+    row.encode = write_oiio_image<F>;
+    row.read = read_oiio_image<F>;
+    row.sniff = sniff_oiio_image<F>;
+    row.library_bytes = true;
+    row.library_reads = true;
+    return row;
+}
+
+}  // namespace
 
 std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8_t> bytes,
                                         const std::string& path, std::string& error) {
@@ -291,6 +309,97 @@ bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head) {
             std::memcmp(head.data(), s.data(), s.size()) == 0)
             return true;
     return false;
+}
+
+const FormatDesc& jpg_format() {
+    static const FormatDesc kRow = oiio_row<OiioFormat::kJpg>({
+        .keyword = "jpg",
+        .extensions = {"jpg", "jpeg"},
+        .types = {DataTypeId::kRgb},
+        .compression = "JPEG",
+        .line_order = LineOrder::kTopDown,
+        .description = "JFIF picture (quality 1-100, default 90)",
+        .max_dimension = kJpegMaxDimension,
+        .takes_quality = true,
+        .takes_dpi = true,
+        .lossy = {.max_difference = 3},
+    });
+    return kRow;
+}
+
+const FormatDesc& tif_format() {
+    static const FormatDesc kRow = oiio_row<OiioFormat::kTif>({
+        .keyword = "tif",
+        .extensions = {"tif", "tiff"},
+        .types = {DataTypeId::kRgba, DataTypeId::kRgba16, DataTypeId::kRgb, DataTypeId::kRgb16,
+                  DataTypeId::kRgbe},
+        .compression = "RLE",
+        .line_order = LineOrder::kTopDown,
+        .description = "8-bit or 16-bit RGBA or RGB TIFF, PackBits",
+        .layout = tiff_layout,
+        .takes_dpi = true,
+    });
+    return kRow;
+}
+
+// One TIFF reader for both tif and tifu.
+const FormatDesc& tifu_format() {
+    static const FormatDesc kRow = [] {
+        FormatDesc row = oiio_row<OiioFormat::kTifu>({
+            .keyword = "tifu",
+            .extensions = {},
+            .types = {DataTypeId::kRgba, DataTypeId::kRgba16, DataTypeId::kRgbaFp, DataTypeId::kRgb,
+                      DataTypeId::kRgb16, DataTypeId::kRgbFp, DataTypeId::kRgbe},
+            .compression = "--",
+            .line_order = LineOrder::kTopDown,
+            .description = "8-bit, 16-bit or floating-point RGBA or RGB TIFF, uncompressed",
+            .layout = tiff_layout,
+            .takes_dpi = true,
+        });
+        row.read = read_oiio_image<OiioFormat::kTif>;
+        row.sniff = sniff_oiio_image<OiioFormat::kTif>;
+        return row;
+    }();
+    return kRow;
+}
+
+const FormatDesc& hdr_format() {
+    static const FormatDesc kRow = oiio_row<OiioFormat::kHdr>({
+        .keyword = "hdr",
+        .extensions = {"hdr", "rgbe"},
+        .types = {DataTypeId::kRgbe},
+        .compression = "RLE",
+        .line_order = LineOrder::kTopDown,
+        .description = "Radiance high dynamic range color",
+    });
+    return kRow;
+}
+
+const FormatDesc& ppm_format() {
+    static const FormatDesc kRow = oiio_row<OiioFormat::kPpm>({
+        .keyword = "ppm",
+        .extensions = {"ppm", "pnm"},
+        .types = {DataTypeId::kRgb},
+        .compression = "--",
+        .line_order = LineOrder::kTopDown,
+        .description = "Portable pixmap, 8-bit P6 binary",
+    });
+    return kRow;
+}
+
+const FormatDesc& png_format() {
+    static const FormatDesc kRow = oiio_row<OiioFormat::kPng>({
+        .keyword = "png",
+        .extensions = {"png"},
+        .types = {DataTypeId::kRgb, DataTypeId::kRgba, DataTypeId::kRgb16, DataTypeId::kRgba16,
+                  DataTypeId::kRgbe},
+        .compression = "Deflate",
+        .line_order = LineOrder::kTopDown,
+        .description = "PNG, 8-bit or 16-bit RGB or RGBA (beyond the seed)",
+        .alpha = AlphaStore::kUnassociated,
+        .takes_dpi = true,
+    });
+    return kRow;
 }
 
 }  // namespace fbtrace::output

@@ -17,9 +17,6 @@ enum class OiioFormat : std::uint8_t { kJpg, kTif, kTifu, kHdr, kPpm, kPng, kTga
 /// The largest width or height libjpeg accepts (JPEG_MAX_DIMENSION).
 inline constexpr int kJpegMaxDimension = 65500;
 
-/// Writes `image` as `f` (not for kTga, kBmp: those are hand-written).
-bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& options,
-                ByteSink& sink);
 /// Reads a whole file of format `f`: 8-bit, 16-bit, half or float RGB or RGBA as stored (grey
 /// becomes RGB); hdr gives rgbe.
 std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8_t> bytes,
@@ -32,11 +29,14 @@ bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head);
 /// headers.
 std::optional<FileLayout> tiff_layout(std::span<const std::uint8_t> bytes);
 
-/// write_oiio for the registry's WriteFn.
-template <OiioFormat F>
-bool write_oiio_image(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
-    return write_oiio(F, image, options, sink);
-}
+/// The registry rows of the formats OpenImageIO writes and reads.
+const FormatDesc& jpg_format();
+const FormatDesc& tif_format();
+const FormatDesc& tifu_format();
+const FormatDesc& hdr_format();
+const FormatDesc& ppm_format();
+const FormatDesc& png_format();
+
 /// read_oiio for the registry's ReadFn.
 template <OiioFormat F>
 std::optional<fb::TypedImage> read_oiio_image(std::span<const std::uint8_t> bytes,

@@ -42,7 +42,6 @@ std::string size_problem(int width, int frame_height, int w, int h, std::string_
 
 bool write_frame(const fb::TypedImage& image, int height, std::string_view keyword,
                  std::string_view standard, ByteSink& sink) {
-    if (image.type != fb::DataTypeId::kRgb) return refuse_type(keyword, image.type, "rgb", sink);
     const std::string problem =
         size_problem(kQuantelWidth, height, image.width, image.height, keyword, standard);
     if (!problem.empty()) {
@@ -76,8 +75,6 @@ bool write_frame(const fb::TypedImage& image, int height, std::string_view keywo
     return sink.ok();
 }
 
-}  // namespace
-
 bool write_qntpal(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
     return write_frame(image, kQuantelPalHeight, "qntpal", "a PAL", sink);
 }
@@ -85,6 +82,8 @@ bool write_qntpal(const fb::TypedImage& image, const WriteOptions&, ByteSink& si
 bool write_qntntsc(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
     return write_frame(image, kQuantelNtscHeight, "qntntsc", "an NTSC", sink);
 }
+
+}  // namespace
 
 std::optional<fb::TypedImage> read_quantel(std::span<const std::uint8_t> bytes,
                                            const std::string& path, std::string& error) {
@@ -137,6 +136,46 @@ bool qntpal_fits(int width, int height, fb::DataTypeId, std::string& why) {
 bool qntntsc_fits(int width, int height, fb::DataTypeId, std::string& why) {
     why = size_problem(kQuantelWidth, kQuantelNtscHeight, width, height, "qntntsc", "an NTSC");
     return why.empty();
+}
+
+// Headerless frames of one size; the reader tells PAL and NTSC apart by the file size. The
+// 4:2:2 chroma keeps a smooth image's mean within 2 levels.
+const FormatDesc& qntpal_format() {
+    static const FormatDesc kRow = {
+        .keyword = "qntpal",
+        .extensions = {"qntpal", "yuv"},
+        .types = {fb::DataTypeId::kRgb},
+        .compression = "YUV",
+        .line_order = LineOrder::kTopDown,
+        .description = "Abekas/Quantel, PAL (720x576)",
+        .max_dimension = kQuantelWidth,
+        .encode = write_qntpal,
+        .read = read_quantel,
+        .sniff = sniff_quantel,
+        .fits = qntpal_fits,
+        .frame_size = {kQuantelWidth, kQuantelPalHeight},
+        .lossy = {.mean_difference = 2.0},
+    };
+    return kRow;
+}
+
+const FormatDesc& qntntsc_format() {
+    static const FormatDesc kRow = {
+        .keyword = "qntntsc",
+        .extensions = {"qntntsc"},
+        .types = {fb::DataTypeId::kRgb},
+        .compression = "YUV",
+        .line_order = LineOrder::kTopDown,
+        .description = "Abekas/Quantel, NTSC (720x486)",
+        .max_dimension = kQuantelWidth,
+        .encode = write_qntntsc,
+        .read = read_quantel,
+        .sniff = sniff_quantel,
+        .fits = qntntsc_fits,
+        .frame_size = {kQuantelWidth, kQuantelNtscHeight},
+        .lossy = {.mean_difference = 2.0},
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

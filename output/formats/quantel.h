@@ -16,10 +16,10 @@ inline constexpr int kQuantelWidth = 720;
 inline constexpr int kQuantelPalHeight = 576;
 inline constexpr int kQuantelNtscHeight = 486;
 
-/// Writes a 720 x 576 rgb image as a PAL frame; refuses any other size.
-bool write_qntpal(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
-/// Writes a 720 x 486 rgb image as an NTSC frame; refuses any other size.
-bool write_qntntsc(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry rows: a 720 x 576 rgb image as a PAL frame, a 720 x 486 one as an NTSC frame;
+/// any other size is refused.
+const FormatDesc& qntpal_format();
+const FormatDesc& qntntsc_format();
 /// Reads a PAL or an NTSC frame (told apart by the file's size) as rgb.
 std::optional<fb::TypedImage> read_quantel(std::span<const std::uint8_t> bytes,
                                            const std::string& path, std::string& error);

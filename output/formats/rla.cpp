@@ -261,16 +261,8 @@ std::optional<Channels> channels(const ByteReader& in, bool rla, bool matte) {
     return ch;
 }
 
-}  // namespace
-
+// rgbe: its four bytes as 8-bit colour and matte.
 bool write_rla(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    const DataTypeId t = image.type;
-    // rgbe: its four bytes as 8-bit colour and matte.
-    if (t != DataTypeId::kRgba && t != DataTypeId::kRgba16 && t != DataTypeId::kRgbaFp &&
-        t != DataTypeId::kRgb && t != DataTypeId::kRgb16 && t != DataTypeId::kRgbFp &&
-        t != DataTypeId::kRgbe)
-        return refuse_type("rla", image.type, "rgba, rgba_16, rgba_fp, rgb, rgb_16, rgb_fp, rgbe",
-                           sink);
     Header h = common_header(image);
     const int bits = 8 * fb::component_bytes(image.component());
     const int storage = image.component() == fb::ComponentType::kFloat ? kFloatType : 0;
@@ -284,10 +276,10 @@ bool write_rla(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
 }
 
 bool write_rlb(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    if (image.type != DataTypeId::kRgba && image.type != DataTypeId::kRgbe)
-        return refuse_type("rlb", image.type, "rgba, rgbe", sink);
     return write_family(image, common_header(image), "rlb", sink);
 }
+
+}  // namespace
 
 std::optional<fb::TypedImage> read_rla(std::span<const std::uint8_t> bytes, const std::string& path,
                                        std::string& error) {
@@ -369,6 +361,39 @@ bool sniff_rlb(std::span<const std::uint8_t> head) {
     for (std::size_t at = 28; at < 140; ++at)
         if (head[at] != 0 && (head[at] < 32 || head[at] > 126)) return false;
     return true;
+}
+
+const FormatDesc& rla_format() {
+    static const FormatDesc kRow = {
+        .keyword = "rla",
+        .extensions = {"rla"},
+        .types = {DataTypeId::kRgba, DataTypeId::kRgba16, DataTypeId::kRgbaFp, DataTypeId::kRgb,
+                  DataTypeId::kRgb16, DataTypeId::kRgbFp, DataTypeId::kRgbe},
+        .compression = "RLE",
+        .line_order = LineOrder::kBottomUp,
+        .description = "8-bit, 16-bit or floating-point Utah/Wavefront color, type A",
+        .max_dimension = kRlaMaxDimension,
+        .encode = write_rla,
+        .read = read_rla,
+        .sniff = sniff_rla,
+    };
+    return kRow;
+}
+
+const FormatDesc& rlb_format() {
+    static const FormatDesc kRow = {
+        .keyword = "rlb",
+        .extensions = {"rlb"},
+        .types = {DataTypeId::kRgba, DataTypeId::kRgbe},
+        .compression = "RLE",
+        .line_order = LineOrder::kBottomUp,
+        .description = "Utah/Wavefront color, type B",
+        .max_dimension = kRlaMaxDimension,
+        .encode = write_rlb,
+        .read = read_rla,
+        .sniff = sniff_rlb,
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

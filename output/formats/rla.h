@@ -14,10 +14,9 @@ namespace fbtrace::output {
 /// The largest width or height an RLA or RLB window holds (signed 16-bit coordinates).
 inline constexpr int kRlaMaxDimension = 32767;
 
-/// Writes rgba or rgba_16 as RLA (revision 0xFFFE).
-bool write_rla(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
-/// Writes rgba as RLB.
-bool write_rlb(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry rows: RLA (revision 0xFFFE) and RLB.
+const FormatDesc& rla_format();
+const FormatDesc& rlb_format();
 /// Reads RLA and RLB: 1 or 3 colour channels and an optional matte, 1 to 16 bits or float.
 std::optional<fb::TypedImage> read_rla(std::span<const std::uint8_t> bytes, const std::string& path,
                                        std::string& error);

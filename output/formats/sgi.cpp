@@ -122,14 +122,8 @@ bool decode_row(const ByteReader& in, std::size_t start, std::size_t length, int
     return true;
 }
 
-}  // namespace
-
+// rgbe: its four bytes as an 8-bit RGBA image (the seed's own example of RGBE transport).
 bool write_sgi(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    const DataTypeId t = image.type;
-    // rgbe: its four bytes as an 8-bit RGBA image (the seed's own example of RGBE transport).
-    if (t != DataTypeId::kRgba && t != DataTypeId::kRgb && t != DataTypeId::kRgba16 &&
-        t != DataTypeId::kRgb16 && t != DataTypeId::kRgbe)
-        return refuse_type("rgb", t, "rgba, rgb, rgba_16, rgb_16, rgbe", sink);
     if (!check_write_size(image, "rgb", kSgiMaxDimension, kSgiMaxDimension,
                           "SGI images hold 1 to 65535 pixels in each direction", sink))
         return false;
@@ -178,6 +172,8 @@ bool write_sgi(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
     sink.put_bytes(data);
     return sink.ok();
 }
+
+}  // namespace
 
 std::optional<fb::TypedImage> read_sgi(std::span<const std::uint8_t> bytes, const std::string& path,
                                        std::string& error) {
@@ -252,6 +248,23 @@ bool sniff_sgi(std::span<const std::uint8_t> head) {
     const int dimension = head[4] << 8 | head[5];
     return (head[0] << 8 | head[1]) == kMagic && head[2] <= 1 && (head[3] == 1 || head[3] == 2) &&
            dimension >= 1 && dimension <= 3;
+}
+
+const FormatDesc& sgi_format() {
+    static const FormatDesc kRow = {
+        .keyword = "rgb",
+        .extensions = {"rgb", "rgba", "sgi", "bw"},
+        .types = {DataTypeId::kRgba, DataTypeId::kRgb, DataTypeId::kRgba16, DataTypeId::kRgb16,
+                  DataTypeId::kRgbe},
+        .compression = "RLE",
+        .line_order = LineOrder::kBottomUp,
+        .description = "Silicon Graphics 8-bit or 16-bit RGBA or RGB color",
+        .max_dimension = kSgiMaxDimension,
+        .encode = write_sgi,
+        .read = read_sgi,
+        .sniff = sniff_sgi,
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

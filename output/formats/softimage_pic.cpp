@@ -203,15 +203,10 @@ bool companion_size(const std::filesystem::path& pic, int& width, int& height, s
     return true;
 }
 
-}  // namespace
-
 bool write_pic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
     // rgbe: its four bytes as 8-bit RGB and alpha.
-    const bool alpha = image.type == DataTypeId::kRgba || image.type == DataTypeId::kRgba16 ||
-                       image.type == DataTypeId::kRgbe;
-    const bool wide = image.type == DataTypeId::kRgba16 || image.type == DataTypeId::kRgb16;
-    if (!alpha && image.type != DataTypeId::kRgb && image.type != DataTypeId::kRgb16)
-        return refuse_type("pic", image.type, "rgba, rgba_16, rgb, rgb_16, rgbe", sink);
+    const bool alpha = image.components() == 4;
+    const bool wide = fb::component_bytes(image.component()) == 2;
     if (!check_write_size(image, "pic", kPicMaxDimension, kPicMaxDimension,
                           "Softimage pictures hold 1 to 65535 pixels in each direction", sink))
         return false;
@@ -238,6 +233,22 @@ bool write_pic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
     }
     return sink.ok();
 }
+
+bool write_zpic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
+    if (!check_write_size(image, "Zpic", kPicMaxDimension, kPicMaxDimension,
+                          "a Zpic matches a Softimage picture of 1 to 65535 pixels in each "
+                          "direction",
+                          sink))
+        return false;
+    for (int y = image.height - 1; y >= 0 && sink.ok(); --y)
+        for (int x = 0; x < image.width; ++x) {
+            const float depth = image.float_at(x, y, 0);
+            sink.put_f32_be(depth == 0.0f ? kZpicNoHit : -depth);
+        }
+    return sink.ok();
+}
+
+}  // namespace
 
 std::optional<fb::TypedImage> read_pic(std::span<const std::uint8_t> bytes, const std::string& path,
                                        std::string& error) {
@@ -287,21 +298,6 @@ bool sniff_pic(std::span<const std::uint8_t> head) {
            head[3] == 0x34 && std::memcmp(head.data() + 88, "PICT", 4) == 0;
 }
 
-bool write_zpic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink) {
-    if (image.type != DataTypeId::kZ) return refuse_type("Zpic", image.type, "z", sink);
-    if (!check_write_size(image, "Zpic", kPicMaxDimension, kPicMaxDimension,
-                          "a Zpic matches a Softimage picture of 1 to 65535 pixels in each "
-                          "direction",
-                          sink))
-        return false;
-    for (int y = image.height - 1; y >= 0 && sink.ok(); --y)
-        for (int x = 0; x < image.width; ++x) {
-            const float depth = image.float_at(x, y, 0);
-            sink.put_f32_be(depth == 0.0f ? kZpicNoHit : -depth);
-        }
-    return sink.ok();
-}
-
 std::optional<fb::TypedImage> read_zpic(std::span<const std::uint8_t> bytes,
                                         const std::string& path, std::string& error) {
     const ByteReader in(bytes, path, error);
@@ -332,6 +328,41 @@ std::optional<fb::TypedImage> read_zpic(std::span<const std::uint8_t> bytes,
 
 bool sniff_zpic(std::span<const std::uint8_t>) {
     return false;
+}
+
+const FormatDesc& pic_format() {
+    static const FormatDesc kRow = {
+        .keyword = "pic",
+        .extensions = {"pic"},
+        .types = {DataTypeId::kRgba, DataTypeId::kRgba16, DataTypeId::kRgb, DataTypeId::kRgb16,
+                  DataTypeId::kRgbe},
+        .compression = "RLE",
+        .line_order = LineOrder::kTopDown,
+        .description = "8-bit or 16-bit Softimage color",
+        .max_dimension = kPicMaxDimension,
+        .encode = write_pic,
+        .read = read_pic,
+        .sniff = sniff_pic,
+    };
+    return kRow;
+}
+
+// Headerless: read with the size of the .pic of the same name beside it.
+const FormatDesc& zpic_format() {
+    static const FormatDesc kRow = {
+        .keyword = "Zpic",
+        .extensions = {"zpic"},
+        .types = {DataTypeId::kZ},
+        .compression = "--",
+        .line_order = LineOrder::kTopDown,
+        .description = "Softimage depth map (read with the .pic beside it)",
+        .max_dimension = kPicMaxDimension,
+        .encode = write_zpic,
+        .read = read_zpic,
+        .sniff = sniff_zpic,
+        .sidecar = "pic",
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

@@ -16,16 +16,17 @@ inline constexpr int kPicMaxDimension = 65535;
 /// The Zpic value of a pixel without a hit (SPEC.md §5).
 inline constexpr float kZpicNoHit = -100000.0f;
 
-/// Writes rgba as Softimage PICTURE: an RGB and an A packet, both mixed run-length.
-bool write_pic(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry row: rgba (rgb) as Softimage PICTURE, an RGB (and an A) packet, mixed
+/// run-length.
+const FormatDesc& pic_format();
 /// Reads Softimage PICTURE with 8-bit uncompressed, pure or mixed run-length packets.
 std::optional<fb::TypedImage> read_pic(std::span<const std::uint8_t> bytes, const std::string& path,
                                        std::string& error);
 /// True if `head` starts with a Softimage PICTURE header.
 bool sniff_pic(std::span<const std::uint8_t> head);
 
-/// Writes z as Zpic: −depth per pixel, kZpicNoHit where depth is 0, top row first.
-bool write_zpic(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry row: z as Zpic, −depth per pixel, kZpicNoHit where depth is 0, top row first.
+const FormatDesc& zpic_format();
 /// Reads a Zpic whose width and height come from the `.pic` of the same name beside `path`;
 /// returns z (depth = −value, 0 where the value is kZpicNoHit).
 std::optional<fb::TypedImage> read_zpic(std::span<const std::uint8_t> bytes,

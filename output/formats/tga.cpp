@@ -28,6 +28,8 @@
 //                                             "TRUEVISION-XFILE", ".", 0
 #include "output/formats/tga.h"
 
+#include "output/formats/oiio_formats.h"
+
 #include <array>
 #include <cstring>
 #include <vector>
@@ -81,15 +83,9 @@ std::optional<FileLayout> tga_layout(std::span<const std::uint8_t> bytes) {
     return std::nullopt;
 }
 
+namespace {
+
 bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
-    if (image.type != fb::DataTypeId::kRgba && image.type != fb::DataTypeId::kRgbe &&
-        image.type != fb::DataTypeId::kRgb) {
-        std::string e = "Targa writes 8-bit RGBA or RGB only, not \"";
-        e += fb::data_type(image.type).name;
-        e += '"';
-        sink.fail(e);
-        return false;
-    }
     if (image.width < 1 || image.height < 1 || image.width > kTgaMaxDimension ||
         image.height > kTgaMaxDimension) {
         std::string e = "cannot write a " + std::to_string(image.width);
@@ -141,6 +137,28 @@ bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     static constexpr char kSignature[] = "TRUEVISION-XFILE.";
     sink.put_bytes(kSignature, sizeof kSignature);  // with its terminating 0
     return sink.ok();
+}
+
+}  // namespace
+
+// No signature: recognised by its extension.
+const FormatDesc& tga_format() {
+    static const FormatDesc kRow = {
+        .keyword = "tga",
+        .extensions = {"tga"},
+        .types = {fb::DataTypeId::kRgba, fb::DataTypeId::kRgbe, fb::DataTypeId::kRgb},
+        .compression = "--",
+        .line_order = LineOrder::kBottomUp,
+        .description = "Targa color, 32-bit (24-bit rgb) uncompressed",
+        .max_dimension = kTgaMaxDimension,
+        .encode = write_tga,
+        .read = read_oiio_image<OiioFormat::kTga>,
+        .sniff = nullptr,
+        .fits = tga_fits,
+        .layout = tga_layout,
+        .library_reads = true,
+    };
+    return kRow;
 }
 
 }  // namespace fbtrace::output

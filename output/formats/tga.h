@@ -12,7 +12,8 @@ inline constexpr int kTgaMaxDimension = 65535;
 bool tga_fits(int width, int height, fb::DataTypeId type, std::string& why);
 /// The registry's LayoutFn: the descriptor's origin bit and the image type's compression.
 std::optional<FileLayout> tga_layout(std::span<const std::uint8_t> bytes);
-/// Writes an rgba (or rgbe-in-RGBA) image as an uncompressed Targa 2.0 file.
-bool write_tga(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink);
+/// The registry row: an rgba (rgb, or rgbe-in-RGBA) image as an uncompressed Targa 2.0 file;
+/// OpenImageIO reads the files.
+const FormatDesc& tga_format();
 
 }  // namespace fbtrace::output

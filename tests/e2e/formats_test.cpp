@@ -67,19 +67,35 @@ std::optional<fb::TypedImage> read_back(const fs::path& p) {
     return im;
 }
 
+// Every lasting format of the registry that can hold the scene's 8 x 4 image (not the
+// Quantel frames, see quantel.mi, nor picture, which refuses), each with its default type
+// (no type in the statement) and a file name of its first extension; read back where a
+// reader exists, with the file its reader needs beside it (Zpic's pic).
 TEST(Formats, OneRenderWritesEveryFormat) {
     test::TempDir dir;
-    const std::vector<std::pair<std::string, std::string>> files = {
-        {"jpg", "a.jpg"}, {"tif", "a.tif"}, {"tifu", "u.tif"}, {"hdr", "a.hdr"},
-        {"ppm", "a.ppm"}, {"tga", "a.tga"}, {"bmp", "a.bmp"},  {"ct", "a.ct"},
-        {"map", "a.map"}, {"exr", "a.exr"}, {"png", "a.png"}};
+    std::vector<std::pair<const output::FormatDesc*, std::string>> files;
     std::string outputs;
-    for (const auto& [format, file] : files)
-        outputs += "  output \"" + format + "\" \"" + file + "\"\n";
+    for (const output::FormatDesc& f : output::formats()) {
+        std::string why;
+        if (!f.lasting || !output::fits_size(f, 8, 4, output::default_type(f), why)) continue;
+        const std::string stem = "w_" + std::string(f.keyword) + ".";
+        const std::string file =
+            stem + std::string(f.extensions.empty() ? f.keyword : f.extensions.front());
+        files.push_back({&f, file});
+        outputs += "  output \"" + std::string(f.keyword) + "\" \"" + file + "\"\n";
+        if (!f.sidecar.empty()) {
+            const output::FormatDesc& beside = *output::find_format(f.sidecar);
+            outputs += "  output \"" + std::string(beside.keyword) + "\" \"" + stem +
+                       std::string(beside.extensions.front()) + "\"\n";
+        }
+    }
+    EXPECT_EQ(files.size(), output::formats().size() - 4);  // null, picture, qntpal, qntntsc
     const auto r = render(dir, scene(outputs));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     for (const auto& [format, file] : files) {
         SCOPED_TRACE(file);
+        ASSERT_TRUE(fs::exists(dir / file));
+        if (!format->read) continue;
         const auto im = read_back(dir / file);
         ASSERT_TRUE(im);
         EXPECT_EQ(im->width, 8);

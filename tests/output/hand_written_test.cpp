@@ -74,8 +74,9 @@ TEST(Tga, GoldenRgbIs24BitWithoutAlphaBits) {
 
 TEST(Tga, RefusesOtherTypesAndSizes) {
     ByteSink sink;
-    EXPECT_FALSE(write_tga(test::sample_image(T::kRgba16, 2, 2), {}, sink));
-    EXPECT_EQ(sink.error(), "Targa writes 8-bit RGBA or RGB only, not \"rgba_16\"");
+    EXPECT_FALSE(tga_format().write(test::sample_image(T::kRgba16, 2, 2), {}, sink));
+    EXPECT_EQ(sink.error(),
+              "format \"tga\" cannot hold type \"rgba_16\" (accepted: rgba, rgbe, rgb)");
     std::string why;
     EXPECT_TRUE(tga_fits(65535, 16383, T::kRgba, why));
     EXPECT_FALSE(tga_fits(65535, 16385, T::kRgba, why));
@@ -259,7 +260,7 @@ TEST(Map, MemoryMappedReadAndErrors) {
     const fb::TypedImage im = test::sample_image(T::kRgbaFp, 7, 4, 3);
     ByteSink sink;
     ASSERT_TRUE(sink.open_file(dir / "a.map"));
-    ASSERT_TRUE(write_map(im, {}, sink));
+    ASSERT_TRUE(map_format().write(im, {}, sink));
     ASSERT_TRUE(sink.commit());
     std::string error;
     const auto back = read_map_file(dir / "a.map", 0, error);

@@ -3,12 +3,13 @@
 // and at random, lying run counts, offsets past the end, huge dimensions. Each read must fail with
 // "path: offset N: …" or succeed with a consistent image, never crash or read out of bounds:
 // this file also builds into fbtrace_formats_asan_tests, under AddressSanitizer and UBSan.
-// It calls the format functions directly (no registry), so that target stays small.
+// The subjects beyond the hand-picked ones come from a walk of the registry.
 #include <gtest/gtest.h>
 
 #include <functional>
 
 #include "output/formats/alias_pix.h"
+#include "output/formats/format.h"
 #include "output/formats/maya_iff.h"
 #include "output/formats/quantel.h"
 #include "output/formats/rla.h"
@@ -22,9 +23,9 @@ namespace {
 using T = fb::DataTypeId;
 using Bytes = std::vector<std::uint8_t>;
 
-Bytes written(WriteFn write, const fb::TypedImage& image) {
+Bytes written(const FormatDesc& format, const fb::TypedImage& image) {
     ByteSink sink;
-    EXPECT_TRUE(write(image, {}, sink)) << sink.error();
+    EXPECT_TRUE(format.write(image, {}, sink)) << sink.error();
     return sink.bytes();
 }
 
@@ -34,7 +35,8 @@ Bytes written_with_depth(const fb::TypedImage& colour, const fb::TypedImage& dep
         {fb::BufferId::kRgba, fb::Interp::kInterpolate, fb::UserContent::kMaterial, &colour},
         {fb::BufferId::kZ, fb::Interp::kLast, fb::UserContent::kMaterial, &depth}};
     ByteSink sink;
-    EXPECT_TRUE(write_maya_iff_layers(std::span<const Layer>(layers), {}, sink)) << sink.error();
+    EXPECT_TRUE(maya_iff_format().write_layers(std::span<const Layer>(layers), {}, sink))
+        << sink.error();
     return sink.bytes();
 }
 
@@ -84,28 +86,58 @@ class LegacyMalformed : public ::testing::Test {
     void SetUp() override {
         const std::string dir = dir_.path().string() + "/";
         subjects_ = {
-            {"rla", read_rla, written(write_rla, busy(T::kRgba, 70, 6)), dir + "a.rla"},
-            {"rla 16-bit", read_rla, written(write_rla, busy(T::kRgba16, 40, 5)), dir + "b.rla"},
-            {"rlb", read_rla, written(write_rlb, busy(T::kRgba, 50, 4)), dir + "c.rlb"},
-            {"pic", read_pic, written(write_pic, busy(T::kRgba, 300, 4)), dir + "d.pic"},
-            {"alias", read_alias_pix, written(write_alias_pix, busy(T::kRgb, 300, 4)),
+            {"rla", read_rla, written(rla_format(), busy(T::kRgba, 70, 6)), dir + "a.rla"},
+            {"rla 16-bit", read_rla, written(rla_format(), busy(T::kRgba16, 40, 5)), dir + "b.rla"},
+            {"rlb", read_rla, written(rlb_format(), busy(T::kRgba, 50, 4)), dir + "c.rlb"},
+            {"pic", read_pic, written(pic_format(), busy(T::kRgba, 300, 4)), dir + "d.pic"},
+            {"alias", read_alias_pix, written(alias_pix_format(), busy(T::kRgb, 300, 4)),
              dir + "e.pix"},
-            {"rgb", read_sgi, written(write_sgi, busy(T::kRgba, 70, 6)), dir + "f.rgb"},
-            {"rgb 16-bit", read_sgi, written(write_sgi, busy(T::kRgb16, 40, 5)), dir + "g.rgb"},
-            {"iff", read_maya_iff, written(write_maya_iff, busy(T::kRgba, 70, 66)), dir + "h.iff"},
-            {"iff 16-bit", read_maya_iff, written(write_maya_iff, busy(T::kRgb16, 20, 3)),
+            {"rgb", read_sgi, written(sgi_format(), busy(T::kRgba, 70, 6)), dir + "f.rgb"},
+            {"rgb 16-bit", read_sgi, written(sgi_format(), busy(T::kRgb16, 40, 5)), dir + "g.rgb"},
+            {"iff", read_maya_iff, written(maya_iff_format(), busy(T::kRgba, 70, 66)),
+             dir + "h.iff"},
+            {"iff 16-bit", read_maya_iff, written(maya_iff_format(), busy(T::kRgb16, 20, 3)),
              dir + "i.iff"},
             {"iff depth", read_maya_iff,
              written_with_depth(busy(T::kRgba, 70, 66), test::sample_image(T::kZ, 70, 66, 5)),
              dir + "j.iff"},
-            {"Zpic", read_zpic, written(write_zpic, test::sample_image(T::kZ, 7, 3)),
+            {"Zpic", read_zpic, written(zpic_format(), test::sample_image(T::kZ, 7, 3)),
              dir + "z.Zpic"},
-            {"qntpal", read_quantel, written(write_qntpal, busy(T::kRgb, 720, 576)), dir + "q.yuv",
-             false},
+            {"qntpal", read_quantel, written(qntpal_format(), busy(T::kRgb, 720, 576)),
+             dir + "q.yuv", false},
         };
         // The Zpic's size comes from the picture beside it.
-        const Bytes pic = written(write_pic, test::sample_image(T::kRgba, 7, 3));
+        const Bytes pic = written(pic_format(), test::sample_image(T::kRgba, 7, 3));
         test::write_text(dir + "z.pic", std::string(pic.begin(), pic.end()));
+        add_every_other_reader(dir);
+    }
+
+    /// Every other registry row whose reader is ours (not OpenImageIO's): a file of its default
+    /// type, at its fixed frame size if it has one (then every byte value is valid: no
+    /// mutation), with the file its reader needs beside it.
+    void add_every_other_reader(const std::string& dir) {
+        for (const FormatDesc& f : formats()) {
+            if (!f.read || f.library_reads || subject_named(f.keyword)) continue;
+            const auto [w, h] = f.frame_size.first ? f.frame_size : std::pair{70, 6};
+            const std::string stem = dir + "walk_" + std::string(f.keyword) + ".";
+            const std::string path =
+                stem + std::string(f.extensions.empty() ? f.keyword : f.extensions.front());
+            if (!f.sidecar.empty()) {
+                const FormatDesc& beside = *find_format(f.sidecar);
+                const Bytes b = written(beside, test::sample_image(default_type(beside), w, h));
+                test::write_text(stem + std::string(beside.extensions.front()),
+                                 std::string(b.begin(), b.end()));
+            }
+            subjects_.push_back({std::string(f.keyword), f.read,
+                                 written(f, test::sample_image(default_type(f), w, h, 21)), path,
+                                 f.frame_size.first == 0});
+        }
+    }
+
+    bool subject_named(std::string_view name) const {
+        for (const Subject& s : subjects_)
+            if (s.name == name) return true;
+        return false;
     }
 
     /// Reads `bytes` as `s`: failure must name the path and an offset; success a sane image.
@@ -127,6 +159,14 @@ class LegacyMalformed : public ::testing::Test {
     test::TempDir dir_;
     std::vector<Subject> subjects_;
 };
+
+// The walk above reaches every reader of ours: a new format is covered the day it lands.
+TEST_F(LegacyMalformed, EveryReaderOfOursIsASubject) {
+    for (const FormatDesc& f : formats())
+        if (f.read && !f.library_reads) {
+            EXPECT_TRUE(subject_named(f.keyword)) << f.keyword;
+        }
+}
 
 TEST_F(LegacyMalformed, ValidFilesRead) {
     for (const Subject& s : subjects_) {
@@ -192,7 +232,7 @@ void put32(Bytes& b, std::size_t at, std::uint32_t v) {
 
 TEST(LegacyMalformedSgi, LyingCountsOffsetsAndHugeSizes) {
     // 3 x 1 rgb: tables at 512 (starts) and 524 (lengths), red's row at 536: 0x83 1 2 3 0.
-    const Bytes valid = written(write_sgi, counting(T::kRgb, 3));
+    const Bytes valid = written(sgi_format(), counting(T::kRgb, 3));
     Bytes b = valid;
     b[536] = 0x85;
     EXPECT_EQ(error_of(read_sgi, b),
@@ -216,7 +256,7 @@ TEST(LegacyMalformedSgi, LyingCountsOffsetsAndHugeSizes) {
 
 TEST(LegacyMalformedRla, LyingCountsOffsetsAndHugeSizes) {
     // 2 x 1 rgba: the offset table at 740, the scanline at 744: red's record 0 3, 0xfe 1 2.
-    const Bytes valid = written(write_rla, counting(T::kRgba, 2));
+    const Bytes valid = written(rla_format(), counting(T::kRgba, 2));
     Bytes b = valid;
     b[746] = 0x7f;
     EXPECT_EQ(error_of(read_rla, b),
@@ -247,7 +287,7 @@ TEST(LegacyMalformedRla, LyingCountsOffsetsAndHugeSizes) {
 
 TEST(LegacyMalformedPic, LyingCountsPacketsAndHugeSizes) {
     // 4 x 1 of one colour: packets at 104, then the RGB run 0x83 r g b and the A run 0x83 a.
-    const Bytes valid = written(write_pic, filled(T::kRgba, 4, 1, 9));
+    const Bytes valid = written(pic_format(), filled(T::kRgba, 4, 1, 9));
     Bytes b = valid;
     b[112] = 0xff;  // a run of 128
     EXPECT_EQ(error_of(read_pic, b),
@@ -274,7 +314,7 @@ TEST(LegacyMalformedPic, LyingCountsPacketsAndHugeSizes) {
 }
 
 TEST(LegacyMalformedAlias, LyingCountsAndHugeSizes) {
-    const Bytes valid = written(write_alias_pix, filled(T::kRgb, 4, 2, 5));
+    const Bytes valid = written(alias_pix_format(), filled(T::kRgb, 4, 2, 5));
     Bytes b = valid;
     b[10] = 9;
     EXPECT_EQ(error_of(read_alias_pix, b),
@@ -296,7 +336,7 @@ TEST(LegacyMalformedAlias, LyingCountsAndHugeSizes) {
 TEST(LegacyMalformedIff, TilesChunksCountsAndHugeSizes) {
     // 2 x 2 rgb of one colour: FOR4 at 0, TBHD at 12 (data 20), FOR4 TBMP at 44, RGBA at 56
     // (size at 60, coordinates at 64, planes from 72: 0x83 b 0x83 g 0x83 r).
-    const Bytes valid = written(write_maya_iff, filled(T::kRgb, 2, 2, 3));
+    const Bytes valid = written(maya_iff_format(), filled(T::kRgb, 2, 2, 3));
     Bytes b = valid;
     b[69] = 5;
     b[71] = 5;

@@ -235,7 +235,8 @@ TEST(MiImage, RefusesEmptyImagesAndForeignTypes) {
     EXPECT_FALSE(find_format("ct")->write(none, {}, empty));
     ByteSink wrong;
     EXPECT_FALSE(find_format("ct")->write(test::sample_image(T::kA, 1, 1), {}, wrong));
-    EXPECT_EQ(wrong.error(), "mental images format \"ct\" cannot hold type \"a\"");
+    EXPECT_EQ(wrong.error(),
+              "format \"ct\" cannot hold type \"a\" (accepted: rgba, rgba_16, rgba_fp, rgbe)");
 }
 
 TEST(Null, LeavesNoFile) {

@@ -411,7 +411,7 @@ TEST(Exr, TypeListWritesNamedChannelsWithConventionsAndExactLabels) {
     ByteSink sink;
     const std::string p = (dir / "all.exr").string();
     ASSERT_TRUE(sink.open_file(p));
-    ASSERT_TRUE(write_exr_layers(layers, o, sink)) << sink.error();
+    ASSERT_TRUE(exr_format().write_layers(layers, o, sink)) << sink.error();
     ASSERT_TRUE(sink.commit());
 
     // OpenEXR's own exrheader: channel names and pixel types, compression, metadata.
@@ -501,7 +501,7 @@ TEST(Exr, EveryCompressModeKeepsLabelsExact) {
         WriteOptions o;
         o.compress = std::string(mode);
         ByteSink sink;
-        ASSERT_TRUE(write_exr(tag, o, sink)) << sink.error();
+        ASSERT_TRUE(exr_format().write(tag, o, sink)) << sink.error();
         std::string error;
         const auto back = read_exr(sink.bytes(), "t.exr", error);
         ASSERT_TRUE(back) << error;

@@ -29,12 +29,13 @@ fb::DataTypeId read_back_type(const FormatDesc& f, fb::DataTypeId written) {
 }
 
 /// Lossy formats: the largest difference per 8-bit component a smooth image may show (jpg),
-/// or the mean difference (Quantel's 4:2:2 Y'CbCr, which a gradient survives within 2 levels).
+/// or the mean difference (Quantel's 4:2:2 Y'CbCr, which a gradient survives within 2 levels),
+/// as the rows state them.
 int tolerance(const FormatDesc& f) {
-    return f.keyword == "jpg" ? 3 : 0;
+    return f.lossy.max_difference;
 }
 double mean_tolerance(const FormatDesc& f) {
-    return f.keyword == "qntpal" || f.keyword == "qntntsc" ? 2.0 : 0.0;
+    return f.lossy.mean_difference;
 }
 
 /// A smooth image for 4:2:2 chroma: gradients it keeps to within a level.
@@ -92,11 +93,11 @@ TEST(Registry, EveryRowIsWellFormed) {
         SCOPED_TRACE(std::string(f.keyword));
         EXPECT_FALSE(f.types.empty());
         EXPECT_EQ(std::set<T>(f.types.begin(), f.types.end()).size(), f.types.size());
-        EXPECT_NE(f.write, nullptr);
+        EXPECT_NE(f.encode, nullptr);
         EXPECT_FALSE(f.compression.empty());
         EXPECT_FALSE(f.description.empty());
         EXPECT_GT(f.max_dimension, 0);
-        EXPECT_EQ(f.multi_type, f.write_layers != nullptr);
+        EXPECT_EQ(f.multi_type, f.encode_layers != nullptr);
         EXPECT_EQ(f.multi_type, f.channel_names != nullptr);
         // Every format but null and picture (no published layout) has a reader; all but tga
         // (no signature) a sniffer.
@@ -182,10 +183,12 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
                 name += f.extensions.empty() ? f.keyword : f.extensions.front();
                 const std::string path = (dir / name).string();
                 test::write_text(path, std::string(bytes.begin(), bytes.end()));
-                if (f.keyword == "Zpic") {
+                if (!f.sidecar.empty()) {  // Zpic: the pic beside it
+                    const FormatDesc& beside = *find_format(f.sidecar);
                     const std::vector<std::uint8_t> pic =
-                        write_to_memory(*find_format("pic"), test::sample_image(T::kRgba, w, h));
-                    test::write_text(dir / "image.pic", std::string(pic.begin(), pic.end()));
+                        write_to_memory(beside, test::sample_image(default_type(beside), w, h));
+                    test::write_text(dir / ("image." + std::string(beside.extensions.front())),
+                                     std::string(pic.begin(), pic.end()));
                 }
                 const FormatDesc* detected = detect_format(bytes, path);
                 ASSERT_NE(detected, nullptr);
