@@ -165,6 +165,15 @@ TEST(Cli, ReadmeFormatTableMatchesTheRegistry) {
         << "README.md's format table is stale: run tools/readme-formats";
 }
 
+TEST(Cli, DocsFormatTableMatchesTheRegistry) {
+    const auto r = test::run(fbtrace_cmd("--list-formats"));
+    ASSERT_EQ(r.exit_code, 0);
+    const std::string docs = test::read_text(test::source_dir() / "docs/formats.md");
+    const std::string block = "<!-- formats:begin -->\n```\n" + r.out + "```\n<!-- formats:end -->";
+    EXPECT_NE(docs.find(block), std::string::npos)
+        << "docs/formats.md's format table is stale: run tools/readme-formats";
+}
+
 TEST(Cli, DemoWritesEveryFileItNames) {
     const auto files = output_files(demo());
     ASSERT_GE(files.size(), 10u);

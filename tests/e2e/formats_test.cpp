@@ -281,7 +281,12 @@ TEST(Formats, GoldenSceneWritesEveryFormatWithEveryTypeItAccepts) {
     int pairs = 0;
     for (const output::FormatDesc& f : output::formats()) {
         const std::string k(f.keyword);
-        if (k == "map" || k == "null" || k == "qntpal" || k == "qntntsc" || k == "picture")
+        // What the rows say: nothing lasting (null), one frame size (Quantel: quantel.mi),
+        // refused at any size (picture), any type (map: a sample of them).
+        std::string why;
+        if (!f.lasting || f.frame_size.first != 0 ||
+            !output::fits_size(f, 8, 4, output::default_type(f), why) ||
+            f.types == output::every_type())
             continue;
         std::vector<fb::DataTypeId> types = f.types;
         types.insert(types.end(), f.beside_types.begin(), f.beside_types.end());
