@@ -1,4 +1,5 @@
-// The format registry: one table names every file format fbtrace writes (DESIGN.md).
+// The format registry: every file format fbtrace writes, one row each, stated in the format's own
+// source file and listed in formats.def (DESIGN.md).
 #pragma once
 
 #include <climits>

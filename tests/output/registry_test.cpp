@@ -273,6 +273,15 @@ TEST(Registry, DetectsByContentThenExtension) {
     EXPECT_EQ(detect_format(junk, "x.unknown"), nullptr);
 }
 
+// One extension look-up for detection and the tools, case-insensitive.
+TEST(Registry, FindsFormatsByExtensionInAnyCase) {
+    EXPECT_EQ(find_format_by_extension("shots/a.RLA"), find_format("rla"));
+    EXPECT_EQ(find_format_by_extension("b.Tiff"), find_format("tif"));
+    EXPECT_EQ(find_format_by_extension("c.sgi"), find_format("rgb"));
+    EXPECT_EQ(find_format_by_extension("d.unknown"), nullptr);
+    EXPECT_EQ(find_format_by_extension("noext"), nullptr);
+}
+
 TEST(Registry, EveryFormatStatesItsLineOrder) {
     for (const FormatDesc& f : formats()) {
         SCOPED_TRACE(std::string(f.keyword));
