@@ -18,6 +18,34 @@ bool is_camera_keyword(std::string_view w) {
     return std::find(kCameraKeywords.begin(), kCameraKeywords.end(), w) != kCameraKeywords.end();
 }
 
+// The framebuffer attributes that are a string, an on/off flag, or a flag that may be unset.
+using Decl = render::FramebufferDecl;
+constexpr std::array<std::pair<std::string_view, std::string Decl::*>, 5> kFramebufferText = {{
+    {"datatype", &Decl::datatype},
+    {"filename", &Decl::filename},
+    {"filetype", &Decl::filetype},
+    {"compression", &Decl::compression},
+    {"colorprofile", &Decl::colorprofile},
+}};
+constexpr std::array<std::pair<std::string_view, bool Decl::*>, 5> kFramebufferFlags = {{
+    {"primary", &Decl::primary},
+    {"user", &Decl::user},
+    {"dod", &Decl::dod},
+    {"tiled", &Decl::tiled},
+    {"useopacity", &Decl::useopacity},
+}};
+constexpr std::array<std::pair<std::string_view, std::optional<bool> Decl::*>, 2>
+    kFramebufferOptionalFlags = {{
+        {"filtering", &Decl::filtering},
+        {"premultiplied", &Decl::premultiplied},
+    }};
+
+template <class Table>
+auto find_attribute(const Table& table, std::string_view word) {
+    return std::find_if(table.begin(), table.end(),
+                        [&](const auto& row) { return row.first == word; });
+}
+
 }  // namespace
 
 void Parser::parse_camera(bool incremental) {
@@ -32,82 +60,126 @@ void Parser::parse_camera(bool incremental) {
     }
 }
 
+// The camera keywords and their readers, one row each. Each reader takes the values after
+// its keyword and returns false when the rest of the line must be skipped.
 bool Parser::camera_keyword(render::Camera& c, const Token& kw) {
-    const std::string& k = kw.text;
-    const SourceLoc where = loc(kw);
-    auto positive = [&](double v, const char* what) {
-        if (!(v > 0))
-            diags_.error(where, std::string(what) + " must be positive, found " + format_number(v));
-        return static_cast<float>(v);
-    };
-    if (k == "output") return output_statement(c.outputs, kw);
-    if (k == "framebuffer") {
-        framebuffer_block(c, kw);
+    using Reader = bool (Parser::*)(render::Camera&, const Token&);
+    static constexpr std::array<std::pair<std::string_view, Reader>, 11> kCameraReaders = {{
+        {"output", &Parser::camera_output},
+        {"framebuffer", &Parser::camera_framebuffer},
+        {"focal", &Parser::camera_focal},
+        {"aperture", &Parser::camera_aperture},
+        {"aspect", &Parser::camera_aspect},
+        {"resolution", &Parser::camera_resolution},
+        {"offset", &Parser::camera_offset},
+        {"window", &Parser::camera_window},
+        {"clip", &Parser::camera_clip},
+        {"frame", &Parser::camera_frame},
+        {"data", &Parser::camera_data},
+    }};
+    for (const auto& [keyword, reader] : kCameraReaders)
+        if (keyword == kw.text) return (this->*reader)(c, kw);
+    skip_unsupported("camera", kw);
+    return true;
+}
+
+// `value`, reported at the keyword `at` when it is not positive.
+float Parser::positive(double value, const Token& at) {
+    if (!(value > 0))
+        diags_.error(loc(at), at.text + " must be positive, found " + format_number(value));
+    return static_cast<float>(value);
+}
+
+bool Parser::camera_output(render::Camera& c, const Token& kw) {
+    return output_statement(c.outputs, kw);
+}
+
+bool Parser::camera_framebuffer(render::Camera& c, const Token& kw) {
+    framebuffer_block(c, kw);
+    return true;
+}
+
+// `focal distance`, or `focal infinity` for an orthographic camera.
+bool Parser::camera_focal(render::Camera& c, const Token& kw) {
+    if (accept_ident("infinity")) {
+        c.orthographic = true;
         return true;
     }
-    if (k == "focal") {
-        if (accept_ident("infinity")) {
-            c.orthographic = true;
-            return true;
-        }
-        std::optional<double> f = number(k);
-        if (!f) return false;
-        c.focal = positive(*f, "focal");
-        c.orthographic = false;
-        return true;
-    }
-    if (k == "aperture" || k == "aspect") {
-        std::optional<double> v = number(k);
+    std::optional<double> focal = number(kw.text);
+    if (!focal) return false;
+    c.focal = positive(*focal, kw);
+    c.orthographic = false;
+    return true;
+}
+
+bool Parser::camera_aperture(render::Camera& c, const Token& kw) {
+    std::optional<double> aperture = number(kw.text);
+    if (!aperture) return false;
+    c.aperture = positive(*aperture, kw);
+    return true;
+}
+
+bool Parser::camera_aspect(render::Camera& c, const Token& kw) {
+    std::optional<double> aspect = number(kw.text);
+    if (!aspect) return false;
+    c.aspect = positive(*aspect, kw);
+    return true;
+}
+
+bool Parser::camera_resolution(render::Camera& c, const Token& kw) {
+    std::optional<int> width = integer(kw.text);
+    if (!width) return false;
+    std::optional<int> height = integer(kw.text);
+    if (!height) return false;
+    c.width = *width;
+    c.height = *height;
+    c.resolution_loc = loc(kw);
+    return true;
+}
+
+bool Parser::camera_offset(render::Camera& c, const Token& kw) {
+    std::array<double, 2> offset{};
+    if (!numbers(kw.text, offset)) return false;
+    c.offset_x = static_cast<float>(offset[0]);
+    c.offset_y = static_cast<float>(offset[1]);
+    return true;
+}
+
+bool Parser::camera_window(render::Camera& c, const Token& kw) {
+    for (int& bound : c.window) {
+        std::optional<int> v = integer(kw.text);
         if (!v) return false;
-        (k == "aperture" ? c.aperture : c.aspect) = positive(*v, k.c_str());
-        return true;
+        bound = *v;
     }
-    if (k == "resolution") {
-        std::optional<int> w = integer(k);
-        if (!w) return false;
-        std::optional<int> h = integer(k);
-        if (!h) return false;
-        c.width = *w;
-        c.height = *h;
-        c.resolution_loc = where;
-        return true;
-    }
-    if (k == "offset") {
-        std::array<double, 2> v{};
-        if (!numbers(k, v)) return false;
-        c.offset_x = static_cast<float>(v[0]);
-        c.offset_y = static_cast<float>(v[1]);
-        return true;
-    }
-    if (k == "window") {
-        for (int& w : c.window) {
-            std::optional<int> v = integer(k);
-            if (!v) return false;
-            w = *v;
-        }
-        c.has_window = true;
-        return true;
-    }
-    if (k == "clip") {
-        std::array<double, 2> v{};
-        if (!numbers(k, v)) return false;
-        if (!(v[0] >= 0 && v[1] > v[0]))
-            diags_.error(where, "clip needs 0 <= near < far, found " + format_number(v[0]) + " " +
-                                    format_number(v[1]));
-        c.clip_near = static_cast<float>(v[0]);
-        c.clip_far = static_cast<float>(v[1]);
-        return true;
-    }
-    if (k == "frame") {
-        std::optional<int> n = integer(k);
-        if (!n) return false;
-        c.frame = *n;
-        if (at(TokenKind::kNumber) && same_line(peek()))
-            c.frame_time = static_cast<float>(take().number);
-        return true;
-    }
-    if (k == "data" && (at(TokenKind::kString) || at_ident("null"))) {
-        take();  // user data attached to the camera: nothing to render
+    c.has_window = true;
+    return true;
+}
+
+bool Parser::camera_clip(render::Camera& c, const Token& kw) {
+    std::array<double, 2> planes{};
+    if (!numbers(kw.text, planes)) return false;
+    if (!(planes[0] >= 0 && planes[1] > planes[0]))
+        diags_.error(loc(kw), "clip needs 0 <= near < far, found " + format_number(planes[0]) +
+                                  " " + format_number(planes[1]));
+    c.clip_near = static_cast<float>(planes[0]);
+    c.clip_far = static_cast<float>(planes[1]);
+    return true;
+}
+
+// `frame number [time]`.
+bool Parser::camera_frame(render::Camera& c, const Token& kw) {
+    std::optional<int> frame = integer(kw.text);
+    if (!frame) return false;
+    c.frame = *frame;
+    if (at(TokenKind::kNumber) && same_line(peek()))
+        c.frame_time = static_cast<float>(take().number);
+    return true;
+}
+
+// `data "name"` or `data null`: user data attached to the camera, nothing to render.
+bool Parser::camera_data(render::Camera&, const Token& kw) {
+    if (at(TokenKind::kString) || at_ident("null")) {
+        take();
         return true;
     }
     skip_unsupported("camera", kw);
@@ -144,70 +216,76 @@ bool Parser::output_statement(std::vector<output::OutputStatement>& outputs, con
         expected("a format and a file name, or a shader", "output");
         return false;
     }
-    if (at(TokenKind::kEquals)) {
-        if (strings.size() > 1) {
-            diags_.error(loc(strings[1]),
-                         "an output statement naming a shader with \"=\" takes at most "
-                         "a type list before it");
-            return false;
-        }
-        take();
-        std::optional<std::string> ref;
-        if (at_ident("shader") || at_ident("incremental")) {
-            const bool incremental = accept_ident("incremental");
-            if (!at_ident("shader")) {
-                expected("\"shader\"", "incremental");
-                return false;
-            }
-            ref = named_shader(take(), incremental);  // defined here, used by this statement
-        } else {
-            ref = string("=");
-        }
-        if (!ref) return false;
-        st.kind = output::StatementKind::kShader;
-        if (!strings.empty()) {
-            st.type_text = strings[0].text;
-            st.type_loc = loc(strings[0]);
-        }
-        st.shader = *ref;
-        st.named_shader = true;
-        outputs.push_back(std::move(st));
-        return true;
-    }
-    if (at(TokenKind::kLParen)) {
-        if (strings.size() > 2) {
-            diags_.error(loc(strings[2]),
-                         "an output shader statement takes a type list and a "
-                         "shader name, found a third string");
-            return false;
-        }
-        if (strings.empty()) {
-            expected("a shader name", "output");
-            return false;
-        }
-        std::optional<std::vector<output::Param>> params = param_list();
-        if (!params) return true;
-        st.kind = output::StatementKind::kShader;
-        if (strings.size() == 2) {
-            st.type_text = strings[0].text;
-            st.type_loc = loc(strings[0]);
-        }
-        st.shader = strings.back().text;
-        st.params = std::move(*params);
-        outputs.push_back(std::move(st));
-        return true;
-    }
+    if (at(TokenKind::kEquals)) return output_named_shader(std::move(st), strings, outputs);
+    if (at(TokenKind::kLParen)) return output_shader_call(std::move(st), strings, outputs);
     if (strings.size() < 2) {
         expected("a file name", "output \"" + strings[0].text + "\"");
         return false;
     }
     st.kind = output::StatementKind::kFile;
-    if (strings.size() == 3) {
-        st.type_text = strings[0].text;
-        st.type_loc = loc(strings[0]);
-    }
+    if (strings.size() == 3) output_types(st, strings[0]);
     st.format = strings[strings.size() - 2].text;
     st.file = strings.back().text;
+    outputs.push_back(std::move(st));
+    return true;
+}
+
+// The statement's type list, as written and where.
+void Parser::output_types(output::OutputStatement& st, const Token& types) {
+    st.type_text = types.text;
+    st.type_loc = loc(types);
+}
+
+// `… ["types"] = "named"` or `… ["types"] = [incremental] shader "name" "declaration" (…)`,
+// at the `=`.
+bool Parser::output_named_shader(output::OutputStatement st, const std::vector<Token>& strings,
+                                 std::vector<output::OutputStatement>& outputs) {
+    if (strings.size() > 1) {
+        diags_.error(loc(strings[1]),
+                     "an output statement naming a shader with \"=\" takes at most "
+                     "a type list before it");
+        return false;
+    }
+    take();
+    std::optional<std::string> ref;
+    if (at_ident("shader") || at_ident("incremental")) {
+        const bool incremental = accept_ident("incremental");
+        if (!at_ident("shader")) {
+            expected("\"shader\"", "incremental");
+            return false;
+        }
+        ref = named_shader(take(), incremental);  // defined here, used by this statement
+    } else {
+        ref = string("=");
+    }
+    if (!ref) return false;
+    st.kind = output::StatementKind::kShader;
+    if (!strings.empty()) output_types(st, strings[0]);
+    st.shader = *ref;
+    st.named_shader = true;
+    outputs.push_back(std::move(st));
+    return true;
+}
+
+// `… ["types"] "shader" ( params )`, at the `(`.
+bool Parser::output_shader_call(output::OutputStatement st, const std::vector<Token>& strings,
+                                std::vector<output::OutputStatement>& outputs) {
+    if (strings.size() > 2) {
+        diags_.error(loc(strings[2]),
+                     "an output shader statement takes a type list and a "
+                     "shader name, found a third string");
+        return false;
+    }
+    if (strings.empty()) {
+        expected("a shader name", "output");
+        return false;
+    }
+    std::optional<std::vector<output::Param>> params = param_list();
+    if (!params) return true;
+    st.kind = output::StatementKind::kShader;
+    if (strings.size() == 2) output_types(st, strings[0]);
+    st.shader = strings.back().text;
+    st.params = std::move(*params);
     outputs.push_back(std::move(st));
     return true;
 }
@@ -271,88 +349,75 @@ void Parser::framebuffer_block(render::Camera& c, const Token& kw) {
         it->name = *fb_name;
         it->loc = loc(kw);
     }
-    render::FramebufferDecl& d = *it;
-    using Decl = render::FramebufferDecl;
-    static constexpr std::array<std::pair<std::string_view, std::string Decl::*>, 5> kText = {{
-        {"datatype", &Decl::datatype},
-        {"filename", &Decl::filename},
-        {"filetype", &Decl::filetype},
-        {"compression", &Decl::compression},
-        {"colorprofile", &Decl::colorprofile},
-    }};
-    static constexpr std::array<std::pair<std::string_view, bool Decl::*>, 5> kFlags = {{
-        {"primary", &Decl::primary},
-        {"user", &Decl::user},
-        {"dod", &Decl::dod},
-        {"tiled", &Decl::tiled},
-        {"useopacity", &Decl::useopacity},
-    }};
-    static constexpr std::array<std::pair<std::string_view, std::optional<bool> Decl::*>, 2>
-        kOptionalFlags = {{
-            {"filtering", &Decl::filtering},
-            {"premultiplied", &Decl::premultiplied},
-        }};
-    auto find = [](const auto& table, std::string_view word) {
-        return std::find_if(table.begin(), table.end(),
-                            [&](const auto& e) { return e.first == word; });
-    };
     while (at(TokenKind::kIdent) && !is_camera_keyword(peek().text) &&
            !starts_statement(peek().text)) {
-        const Token a = take();
-        if (auto text = find(kText, a.text); text != kText.end()) {
-            std::optional<std::string> v = string(a.text);
-            if (!v) {
-                skip_line();
-                continue;
-            }
-            d.*(text->second) = std::move(*v);
-            if (a.text == "colorprofile") colorprofile_ignored(loc(a), d.colorprofile);
-        } else if (auto on = find(kFlags, a.text); on != kFlags.end()) {
-            d.*(on->second) = flag();
-        } else if (auto opt = find(kOptionalFlags, a.text); opt != kOptionalFlags.end()) {
-            d.*(opt->second) = flag();
-        } else if (a.text == "quality" || a.text == "dpi") {
-            // mental ray writes both as numbers; some exporters quote them.
-            std::optional<double> v;
-            if (at(TokenKind::kString)) {
-                const Token q = take();
-                char* end = nullptr;
-                const double n = std::strtod(q.text.c_str(), &end);
-                if (!q.text.empty() && end == q.text.c_str() + q.text.size())
-                    v = n;
-                else
-                    diags_.error(
-                        loc(q), "expected a number after \"" + a.text + "\", found " + describe(q));
-            } else {
-                v = number(a.text);
-            }
-            if (!v) {
-                skip_line();
-                continue;
-            }
-            if (a.text == "quality") {
-                d.quality = static_cast<int>(*v);
-            } else if (*v > 0) {
-                d.dpi = *v;
-            } else {
-                diags_.error(loc(a), "dpi must be positive, found " + format_number(*v));
-            }
-        } else if (a.text == "field") {
-            std::optional<std::string> v = name("field");
-            if (!v) {
-                skip_line();
-                continue;
-            }
-            if (*v == "even" || *v == "odd")
-                d.field = *v == "even" ? output::Field::kEven : output::Field::kOdd;
-            else if (*v == "none" || v->empty())
-                d.field = output::Field::kFrame;
-            else
-                diags_.error(loc(a), "field must be \"even\" or \"odd\", found \"" + *v + "\"");
-        } else {
-            skip_unsupported("framebuffer", a);
-        }
+        if (!framebuffer_attribute(*it, take())) skip_line();
     }
+}
+
+// One attribute `a` of a framebuffer block and its value. False when the rest of the line
+// must be skipped.
+bool Parser::framebuffer_attribute(render::FramebufferDecl& decl, const Token& attribute) {
+    if (auto text = find_attribute(kFramebufferText, attribute.text);
+        text != kFramebufferText.end()) {
+        std::optional<std::string> v = string(attribute.text);
+        if (!v) return false;
+        decl.*(text->second) = std::move(*v);
+        if (attribute.text == "colorprofile")
+            colorprofile_ignored(loc(attribute), decl.colorprofile);
+    } else if (auto on = find_attribute(kFramebufferFlags, attribute.text);
+               on != kFramebufferFlags.end()) {
+        decl.*(on->second) = flag();
+    } else if (auto opt = find_attribute(kFramebufferOptionalFlags, attribute.text);
+               opt != kFramebufferOptionalFlags.end()) {
+        decl.*(opt->second) = flag();
+    } else if (attribute.text == "quality" || attribute.text == "dpi") {
+        return framebuffer_number(decl, attribute);
+    } else if (attribute.text == "field") {
+        return framebuffer_field(decl, attribute);
+    } else {
+        skip_unsupported("framebuffer", attribute);
+    }
+    return true;
+}
+
+// `quality n` or `dpi n`: mental ray writes both as numbers; some exporters quote them.
+bool Parser::framebuffer_number(render::FramebufferDecl& decl, const Token& attribute) {
+    std::optional<double> value;
+    if (at(TokenKind::kString)) {
+        const Token quoted = take();
+        char* end = nullptr;
+        const double n = std::strtod(quoted.text.c_str(), &end);
+        if (!quoted.text.empty() && end == quoted.text.c_str() + quoted.text.size())
+            value = n;
+        else
+            diags_.error(loc(quoted), "expected a number after \"" + attribute.text + "\", found " +
+                                          describe(quoted));
+    } else {
+        value = number(attribute.text);
+    }
+    if (!value) return false;
+    if (attribute.text == "quality") {
+        decl.quality = static_cast<int>(*value);
+    } else if (*value > 0) {
+        decl.dpi = *value;
+    } else {
+        diags_.error(loc(attribute), "dpi must be positive, found " + format_number(*value));
+    }
+    return true;
+}
+
+// `field "even"|"odd"|"none"|""`.
+bool Parser::framebuffer_field(render::FramebufferDecl& decl, const Token& attribute) {
+    std::optional<std::string> v = name("field");
+    if (!v) return false;
+    if (*v == "even" || *v == "odd")
+        decl.field = *v == "even" ? output::Field::kEven : output::Field::kOdd;
+    else if (*v == "none" || v->empty())
+        decl.field = output::Field::kFrame;
+    else
+        diags_.error(loc(attribute), "field must be \"even\" or \"odd\", found \"" + *v + "\"");
+    return true;
 }
 
 }  // namespace fbtrace::mi::detail

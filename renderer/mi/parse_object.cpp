@@ -8,14 +8,13 @@
 #include "renderer/triangulate.h"
 
 namespace fbtrace::mi::detail {
-namespace {
 
 // One `v` line: indices into the group's vector pool (-1 = not given).
 struct GroupVertex {
-    std::uint32_t p = 0;
-    int n = -1;
-    int t = -1;
-    int m = -1;
+    std::uint32_t position = 0;
+    int normal = -1;
+    int texture = -1;
+    int motion = -1;
 };
 
 // One component of a trilist vertex line, in the order the header names them.
@@ -24,6 +23,174 @@ struct TrilistPart {
     int size = 0;       // numbers per vertex (documented meaning of `b count`)
     int first_dim = 0;  // t: the dimension of the first texture space
 };
+
+// A trilist's header: `vertex N <components> triangle M`.
+struct TrilistHeader {
+    std::size_t vertex_count = 0;
+    std::size_t triangle_count = 0;
+    std::vector<TrilistPart> parts;
+    std::string text;  // the components and their counts as written, for messages
+    bool has_bump = false;
+};
+
+namespace {
+
+// The group's `v` lines into the mesh's positions, normals, uvs and motion. Normals are
+// kept only when every vertex has one; missing uvs and motion vectors are 0.
+void group_vertex_data(const std::string& object, const SourceLoc& at,
+                       const std::vector<glm::vec3>& pool, const std::vector<GroupVertex>& vertices,
+                       Diagnostics& diags, render::Mesh& mesh) {
+    auto count_if = [&](auto pred) {
+        return std::count_if(vertices.begin(), vertices.end(), pred);
+    };
+    const auto normals = count_if([](const GroupVertex& v) { return v.normal >= 0; });
+    const auto uvs = count_if([](const GroupVertex& v) { return v.texture >= 0; });
+    const auto motions = count_if([](const GroupVertex& v) { return v.motion >= 0; });
+    const auto total = static_cast<std::ptrdiff_t>(vertices.size());
+    if (normals > 0 && normals < total)
+        diags.warn_once("mi:mixed-normals", at,
+                        "object \"" + object +
+                            "\": some vertices have normals and some do not; normals are "
+                            "ignored");
+    if (uvs > 0 && uvs < total)
+        diags.warn_once("mi:mixed-uvs", at,
+                        "object \"" + object +
+                            "\": some vertices have texture vectors and some do not; the "
+                            "missing ones are (0, 0)");
+    const auto vector_at = [&](int k) {
+        return k >= 0 ? pool[static_cast<std::size_t>(k)] : glm::vec3(0.0f);
+    };
+    for (const GroupVertex& v : vertices) {
+        mesh.positions.push_back(pool[v.position]);
+        if (normals == total) mesh.normals.push_back(vector_at(v.normal));
+        if (uvs > 0) mesh.uvs.emplace_back(vector_at(v.texture));
+        if (motions > 0) mesh.motion.push_back(vector_at(v.motion));
+    }
+}
+
+// The numbers a component takes per vertex line: mental ray documents `b n` as n pairs of
+// vectors, Maya writes `b 2` for one pair (bump_counts_vectors).
+std::size_t part_stride(const TrilistPart& part, bool bump_counts_vectors) {
+    return static_cast<std::size_t>(part.name == "b" && bump_counts_vectors ? part.size / 2
+                                                                            : part.size);
+}
+
+std::size_t trilist_stride(const std::vector<TrilistPart>& parts, bool bump_counts_vectors) {
+    std::size_t stride = 0;
+    for (const TrilistPart& part : parts)
+        stride += part_stride(part, bump_counts_vectors);
+    return stride;
+}
+
+// Where the rendered components start in a vertex line (-1: not given); the first of each
+// kind is the one rendered.
+struct TrilistOffsets {
+    int position = -1;
+    int normal = -1;
+    int uv = -1;
+    int uv_dim = 0;
+    int motion = -1;
+};
+
+TrilistOffsets trilist_offsets(const std::vector<TrilistPart>& parts, bool bump_counts_vectors) {
+    TrilistOffsets at;
+    std::size_t offset = 0;
+    for (const TrilistPart& part : parts) {
+        const int here_at = static_cast<int>(offset);
+        if (part.name == "p" && at.position < 0) at.position = here_at;
+        if (part.name == "n" && at.normal < 0) at.normal = here_at;
+        if (part.name == "m" && at.motion < 0) at.motion = here_at;
+        if (part.name == "t" && at.uv < 0) {
+            at.uv = here_at;
+            at.uv_dim = part.first_dim;
+        }
+        offset += part_stride(part, bump_counts_vectors);
+    }
+    return at;
+}
+
+// The vertex lines into the mesh's positions, normals, motion and uvs. The number count
+// decides how `b` counts (see part_stride). False after an error.
+bool trilist_vertices(const TrilistHeader& header, const std::vector<double>& data,
+                      const SourceLoc& data_at, Diagnostics& diags, render::Mesh& mesh) {
+    const std::size_t n = header.vertex_count;
+    bool bump_counts_vectors = false;
+    std::size_t stride = trilist_stride(header.parts, false);
+    if (data.size() != n * stride) {
+        if (header.has_bump && n > 0 && data.size() == n * trilist_stride(header.parts, true)) {
+            bump_counts_vectors = true;
+            stride = trilist_stride(header.parts, true);
+        } else {
+            std::string need = std::to_string(n * stride);
+            if (header.has_bump)
+                need += " (or " + std::to_string(n * trilist_stride(header.parts, true)) +
+                        " if \"b\" counts vectors)";
+            diags.error(data_at, "the trilist's vertex data has " + std::to_string(data.size()) +
+                                     " numbers; \"vertex " + std::to_string(n) + " " + header.text +
+                                     "\" needs " + need);
+            return false;
+        }
+    }
+    const TrilistOffsets at = trilist_offsets(header.parts, bump_counts_vectors);
+    for (std::size_t v = 0; v < n; ++v) {
+        const double* line = data.data() + v * stride;
+        auto vec = [&](int at_offset) {
+            return glm::vec3(line[at_offset], line[at_offset + 1], line[at_offset + 2]);
+        };
+        mesh.positions.push_back(vec(at.position));
+        if (at.normal >= 0) mesh.normals.push_back(vec(at.normal));
+        if (at.motion >= 0) mesh.motion.push_back(vec(at.motion));
+        if (at.uv >= 0) mesh.uvs.emplace_back(line[at.uv], at.uv_dim >= 2 ? line[at.uv + 1] : 0.0);
+    }
+    return true;
+}
+
+// The triangle list into the mesh's triangles and materials: tagged trilists give each
+// triangle its material label first. False after an error.
+bool trilist_triangles(bool tagged, const TrilistHeader& header, const std::vector<double>& indices,
+                       const SourceLoc& index_at, Diagnostics& diags, render::Mesh& mesh) {
+    const std::size_t n = header.vertex_count;
+    const std::size_t per = tagged ? 4 : 3;
+    const std::size_t m = header.triangle_count;
+    if (indices.size() != m * per) {
+        diags.error(index_at, "the trilist's triangle list has " + std::to_string(indices.size()) +
+                                  " numbers; " + std::to_string(m) + " triangles need " +
+                                  std::to_string(m * per) +
+                                  (tagged ? " (material label and 3 vertices each, the "
+                                            "object is tagged)"
+                                          : " (3 vertices each)"));
+        return false;
+    }
+    for (std::size_t t = 0; t < m; ++t) {
+        const double* ix = indices.data() + t * per;
+        std::int32_t material = render::Mesh::kInstanceMaterial;
+        if (tagged) {
+            if (!(ix[0] >= 0 && ix[0] == std::floor(ix[0]) &&
+                  ix[0] <= std::numeric_limits<std::int32_t>::max())) {
+                diags.error(index_at, "triangle " + std::to_string(t) +
+                                          " of the trilist has the bad material label " +
+                                          format_number(ix[0]));
+                return false;
+            }
+            material = static_cast<std::int32_t>(ix[0]);
+            ++ix;
+        }
+        glm::uvec3 tri;
+        for (int c = 0; c < 3; ++c) {
+            if (!(ix[c] >= 0 && ix[c] == std::floor(ix[c]) && ix[c] < static_cast<double>(n))) {
+                diags.error(index_at, "triangle " + std::to_string(t) +
+                                          " of the trilist uses vertex " + format_number(ix[c]) +
+                                          ", which does not exist (the trilist has " +
+                                          std::to_string(n) + " vertices)");
+                return false;
+            }
+            tri[c] = static_cast<std::uint32_t>(ix[c]);
+        }
+        mesh.triangles.push_back(tri);
+        mesh.materials.push_back(material);
+    }
+    return true;
+}
 
 }  // namespace
 
@@ -78,9 +245,17 @@ void Parser::parse_object(bool incremental) {
 bool Parser::group(render::Object& o, const Token& kw, render::Mesh& mesh) {
     if (at(TokenKind::kString)) take();  // a group name
     if (accept_ident("merge") && at(TokenKind::kNumber)) take();
-
-    // The vector pool: every number before the first `v`, read as x y z triples.
     std::vector<glm::vec3> pool;
+    bool ok = group_pool(pool);
+    std::vector<GroupVertex> vertices;
+    if (!group_vertices(pool, vertices)) ok = false;
+    group_vertex_data(o.name, loc(kw), pool, vertices, diags_, mesh);
+    return group_polygons(o, kw, vertices.size(), mesh) && ok;
+}
+
+// The vector pool: every number before the first `v`, read as x y z triples. False when
+// the count is not a multiple of 3 (the whole triples are kept).
+bool Parser::group_pool(std::vector<glm::vec3>& pool) {
     std::vector<double> numbers;
     const SourceLoc pool_at = here();
     while (at(TokenKind::kNumber))
@@ -93,85 +268,69 @@ bool Parser::group(render::Object& o, const Token& kw, render::Mesh& mesh) {
     }
     for (std::size_t k = 0; k + 2 < numbers.size(); k += 3)
         pool.emplace_back(numbers[k], numbers[k + 1], numbers[k + 2]);
+    return ok;
+}
 
-    // A pool index, checked where it stands; -1 after an error.
-    auto pool_index = [&](std::string_view after) {
-        const SourceLoc where = here();
-        std::optional<int> v = integer(after);
-        if (!v) return -1;
-        if (*v < 0 || static_cast<std::size_t>(*v) >= pool.size()) {
-            diags_.error(where, "vector " + std::to_string(*v) + " does not exist (the group has " +
-                                    std::to_string(pool.size()) + " vectors)");
-            return -1;
-        }
-        return *v;
-    };
+// A pool index after `after`, checked where it stands; -1 after an error.
+int Parser::pool_index(std::size_t pool_size, std::string_view after) {
+    const SourceLoc where = here();
+    std::optional<int> v = integer(after);
+    if (!v) return -1;
+    if (*v < 0 || static_cast<std::size_t>(*v) >= pool_size) {
+        diags_.error(where, "vector " + std::to_string(*v) + " does not exist (the group has " +
+                                std::to_string(pool_size) + " vectors)");
+        return -1;
+    }
+    return *v;
+}
 
-    // v i [n i] [d i] [t i [j k]]* [m i]* [u i]* [b i]*
-    std::vector<GroupVertex> vertices;
+// `v i [n i] [d i] [t i [j k]]* [m i]* [u i]* [b i]*` lines. False after an error (a bad
+// line is skipped, or kept up to the bad index).
+bool Parser::group_vertices(const std::vector<glm::vec3>& pool,
+                            std::vector<GroupVertex>& vertices) {
+    bool ok = true;
     while (at_ident("v")) {
         take();
-        GroupVertex gv;
-        const int p = pool_index("v");
-        if (p < 0) {
+        GroupVertex vertex;
+        const int position = pool_index(pool.size(), "v");
+        if (position < 0) {
             ok = false;
             skip_line();
             continue;
         }
-        gv.p = static_cast<std::uint32_t>(p);
+        vertex.position = static_cast<std::uint32_t>(position);
         while (at_ident("n") || at_ident("t") || at_ident("m") || at_ident("d") || at_ident("u") ||
                at_ident("b")) {
             const Token what = take();
-            const int index = pool_index(what.text);
+            const int index = pool_index(pool.size(), what.text);
             if (index < 0) {
                 ok = false;
                 break;
             }
-            if (what.text == "n") gv.n = index;
+            if (what.text == "n") vertex.normal = index;
             // The first texture and motion vectors are the ones rendered.
-            if (what.text == "t" && gv.t < 0) gv.t = index;
-            if (what.text == "m" && gv.m < 0) gv.m = index;
+            if (what.text == "t" && vertex.texture < 0) vertex.texture = index;
+            if (what.text == "m" && vertex.motion < 0) vertex.motion = index;
             // t i j k: the bump basis vectors j and k of that texture vector.
             if (what.text == "t" && at(TokenKind::kNumber) &&
-                (pool_index("t") < 0 || pool_index("t") < 0)) {
+                (pool_index(pool.size(), "t") < 0 || pool_index(pool.size(), "t") < 0)) {
                 ok = false;
                 break;
             }
         }
-        vertices.push_back(gv);
+        vertices.push_back(vertex);
     }
+    return ok;
+}
 
-    auto count_if = [&](auto pred) {
-        return std::count_if(vertices.begin(), vertices.end(), pred);
-    };
-    const auto normals = count_if([](const GroupVertex& v) { return v.n >= 0; });
-    const auto uvs = count_if([](const GroupVertex& v) { return v.t >= 0; });
-    const auto motions = count_if([](const GroupVertex& v) { return v.m >= 0; });
-    const auto total = static_cast<std::ptrdiff_t>(vertices.size());
-    if (normals > 0 && normals < total)
-        diags_.warn_once("mi:mixed-normals", loc(kw),
-                         "object \"" + o.name +
-                             "\": some vertices have normals and some do not; normals are "
-                             "ignored");
-    if (uvs > 0 && uvs < total)
-        diags_.warn_once("mi:mixed-uvs", loc(kw),
-                         "object \"" + o.name +
-                             "\": some vertices have texture vectors and some do not; the "
-                             "missing ones are (0, 0)");
-    const auto vector_at = [&](int k) {
-        return k >= 0 ? pool[static_cast<std::size_t>(k)] : glm::vec3(0.0f);
-    };
-    for (const GroupVertex& v : vertices) {
-        mesh.positions.push_back(pool[v.p]);
-        if (normals == total) mesh.normals.push_back(vector_at(v.n));
-        if (uvs > 0) mesh.uvs.emplace_back(vector_at(v.t));
-        if (motions > 0) mesh.motion.push_back(vector_at(v.m));
-    }
-
+// The group's polygons up to `end group`. False after an error.
+bool Parser::group_polygons(render::Object& o, const Token& kw, std::size_t vertex_count,
+                            render::Mesh& mesh) {
+    bool ok = true;
     for (;;) {
         if (at_ident("c") || at_ident("cp") || at_ident("p")) {
             const Token k = take();
-            if (!polygon(o, k, vertices.size(), mesh)) ok = false;
+            if (!polygon(o, k, vertex_count, mesh)) ok = false;
         } else if (at_ident("end") && at_ident("group", 1)) {
             take();
             take();
@@ -264,102 +423,20 @@ bool Parser::trilist(render::Object& o, const Token& kw, render::Mesh& mesh) {
         skip_block("trilist", opened);
         return false;
     };
-    if (!accept_ident("vertex")) {
-        expected("\"vertex\"", "trilist");
-        return give_up();
-    }
-    std::optional<int> count = integer("vertex");
-    if (!count) return give_up();
-    if (*count < 0) {
-        diags_.error(opened, "a trilist cannot have a negative vertex count");
-        return give_up();
-    }
-    std::vector<TrilistPart> parts;
-    std::string header;
-    bool has_bump = false;
-    while (at(TokenKind::kIdent) && !at_ident("triangle")) {
-        const Token c = take();
-        TrilistPart part{c.text, 0, 0};
-        header += (header.empty() ? "" : " ") + c.text;
-        if (c.text == "p" || c.text == "n") {
-            part.size = 3;
-        } else if (c.text == "d") {
-            part.size = 6;  // dP/du, dP/dv
-        } else if (c.text == "d2") {
-            part.size = 9;
-        } else if (c.text == "b" || c.text == "m") {
-            int sets = 1;
-            if (at(TokenKind::kNumber)) {
-                std::optional<int> v = integer(c.text);
-                if (!v || *v < 1) return give_up();
-                sets = *v;
-                header += " " + std::to_string(sets);
-            }
-            part.size = (c.text == "b" ? 6 : 3) * sets;
-            has_bump = has_bump || c.text == "b";
-        } else if (c.text == "t" || c.text == "u") {
-            while (at(TokenKind::kNumber)) {
-                std::optional<int> dim = integer(c.text);
-                if (!dim || *dim < 1 || *dim > 3) {
-                    diags_.error(loc(c), "texture and user dimensions are 1 to 3");
-                    return give_up();
-                }
-                part.size += *dim;
-                if (part.first_dim == 0) part.first_dim = *dim;
-                header += " " + std::to_string(*dim);
-            }
-            if (part.size == 0) {
-                expected("a dimension", c.text);
-                return give_up();
-            }
-        } else {
-            diags_.error(loc(c), "unknown trilist vertex component \"" + c.text + "\"");
-            return give_up();
-        }
-        parts.push_back(part);
-    }
-    if (std::none_of(parts.begin(), parts.end(),
-                     [](const TrilistPart& p) { return p.name == "p"; })) {
-        diags_.error(opened, "a trilist's vertices need positions (\"p\")");
-        return give_up();
-    }
-    if (!accept_ident("triangle")) {
-        expected("\"triangle\"", "trilist vertex " + std::to_string(*count) + " " + header);
-        return give_up();
-    }
-    std::optional<int> triangles = integer("triangle");
-    if (!triangles || *triangles < 0) return give_up();
-    if (at(TokenKind::kNumber) && same_line(peek())) take();  // border count
-
+    TrilistHeader header;
+    if (!trilist_header(opened, header)) return give_up();
     if (at(TokenKind::kBinary)) {
         diags_.warn_once("mi:binary-trilist", here(),
                          "binary trilist data is not supported: object \"" + o.name +
                              "\" is left without this geometry");
-        skip_block("trilist", opened);
-        return false;
+        return give_up();
     }
-    auto read_list = [&](std::vector<double>& out, const char* what) {
-        if (!at(TokenKind::kLBracket)) {
-            expected(std::string("\"[\" opening the ") + what, "triangle");
-            return false;
-        }
-        take();
-        while (at(TokenKind::kNumber))
-            out.push_back(take().number);
-        if (!at(TokenKind::kRBracket)) {
-            diags_.error(here(), std::string("expected a number or \"]\" in the ") + what +
-                                     " of the trilist, found " + describe(peek()));
-            return false;
-        }
-        take();
-        return true;
-    };
     const SourceLoc data_at = here();
     std::vector<double> data;
-    if (!read_list(data, "vertex data")) return give_up();
+    if (!trilist_numbers(data, "vertex data")) return give_up();
     const SourceLoc index_at = here();
     std::vector<double> indices;
-    if (!read_list(indices, "triangle list")) return give_up();
+    if (!trilist_numbers(indices, "triangle list")) return give_up();
     if (!(at_ident("end") && at_ident("trilist", 1))) {
         diags_.error(here(),
                      "missing \"end trilist\" for the trilist opened at " + to_string(opened));
@@ -367,98 +444,101 @@ bool Parser::trilist(render::Object& o, const Token& kw, render::Mesh& mesh) {
     }
     take();
     take();
+    return trilist_vertices(header, data, data_at, diags_, mesh) &&
+           trilist_triangles(o.tagged, header, indices, index_at, diags_, mesh);
+}
 
-    // The stride per vertex line: mental ray documents `b n` as n pairs of vectors, Maya
-    // writes `b 2` for one pair; the number count decides between the two.
-    const auto n = static_cast<std::size_t>(*count);
-    auto stride_of = [&](bool bump_counts_vectors) {
-        std::size_t s = 0;
-        for (const TrilistPart& p : parts)
-            s += static_cast<std::size_t>(p.name == "b" && bump_counts_vectors ? p.size / 2
-                                                                               : p.size);
-        return s;
-    };
-    bool bump_counts_vectors = false;
-    std::size_t stride = stride_of(false);
-    if (data.size() != n * stride) {
-        if (has_bump && n > 0 && data.size() == n * stride_of(true)) {
-            bump_counts_vectors = true;
-            stride = stride_of(true);
-        } else {
-            std::string need = std::to_string(n * stride);
-            if (has_bump)
-                need += " (or " + std::to_string(n * stride_of(true)) + " if \"b\" counts vectors)";
-            diags_.error(data_at, "the trilist's vertex data has " + std::to_string(data.size()) +
-                                      " numbers; \"vertex " + std::to_string(n) + " " + header +
-                                      "\" needs " + need);
-            return false;
-        }
-    }
-    std::size_t offset = 0;
-    int p_at = -1, n_at = -1, t_at = -1, t_dim = 0, m_at = -1;
-    for (const TrilistPart& p : parts) {
-        const int here_at = static_cast<int>(offset);
-        if (p.name == "p" && p_at < 0) p_at = here_at;
-        if (p.name == "n" && n_at < 0) n_at = here_at;
-        if (p.name == "m" && m_at < 0) m_at = here_at;
-        if (p.name == "t" && t_at < 0) {
-            t_at = here_at;
-            t_dim = p.first_dim;
-        }
-        offset +=
-            static_cast<std::size_t>(p.name == "b" && bump_counts_vectors ? p.size / 2 : p.size);
-    }
-    for (std::size_t v = 0; v < n; ++v) {
-        const double* d = data.data() + v * stride;
-        auto vec = [&](int at_offset) {
-            return glm::vec3(d[at_offset], d[at_offset + 1], d[at_offset + 2]);
-        };
-        mesh.positions.push_back(vec(p_at));
-        if (n_at >= 0) mesh.normals.push_back(vec(n_at));
-        if (m_at >= 0) mesh.motion.push_back(vec(m_at));
-        if (t_at >= 0) mesh.uvs.emplace_back(d[t_at], t_dim >= 2 ? d[t_at + 1] : 0.0);
-    }
-
-    // Tagged trilists give each triangle its material label first.
-    const std::size_t per = o.tagged ? 4 : 3;
-    const auto m = static_cast<std::size_t>(*triangles);
-    if (indices.size() != m * per) {
-        diags_.error(index_at, "the trilist's triangle list has " + std::to_string(indices.size()) +
-                                   " numbers; " + std::to_string(m) + " triangles need " +
-                                   std::to_string(m * per) +
-                                   (o.tagged ? " (material label and 3 vertices each, the "
-                                               "object is tagged)"
-                                             : " (3 vertices each)"));
+// `vertex N <components> triangle M [border count]`. False after an error (the caller skips
+// the block).
+bool Parser::trilist_header(const SourceLoc& opened, TrilistHeader& header) {
+    if (!accept_ident("vertex")) {
+        expected("\"vertex\"", "trilist");
         return false;
     }
-    for (std::size_t t = 0; t < m; ++t) {
-        const double* ix = indices.data() + t * per;
-        std::int32_t material = render::Mesh::kInstanceMaterial;
-        if (o.tagged) {
-            if (!(ix[0] >= 0 && ix[0] == std::floor(ix[0]) &&
-                  ix[0] <= std::numeric_limits<std::int32_t>::max())) {
-                diags_.error(index_at, "triangle " + std::to_string(t) +
-                                           " of the trilist has the bad material label " +
-                                           format_number(ix[0]));
-                return false;
-            }
-            material = static_cast<std::int32_t>(ix[0]);
-            ++ix;
-        }
-        glm::uvec3 tri;
-        for (int c = 0; c < 3; ++c) {
-            if (!(ix[c] >= 0 && ix[c] == std::floor(ix[c]) && ix[c] < static_cast<double>(n))) {
-                diags_.error(index_at, "triangle " + std::to_string(t) +
-                                           " of the trilist uses vertex " + format_number(ix[c]) +
-                                           ", which does not exist (the trilist has " +
-                                           std::to_string(n) + " vertices)");
-                return false;
-            }
-            tri[c] = static_cast<std::uint32_t>(ix[c]);
-        }
-        mesh.triangles.push_back(tri);
-        mesh.materials.push_back(material);
+    std::optional<int> count = integer("vertex");
+    if (!count) return false;
+    if (*count < 0) {
+        diags_.error(opened, "a trilist cannot have a negative vertex count");
+        return false;
     }
+    header.vertex_count = static_cast<std::size_t>(*count);
+    while (at(TokenKind::kIdent) && !at_ident("triangle"))
+        if (!trilist_component(take(), header)) return false;
+    if (std::none_of(header.parts.begin(), header.parts.end(),
+                     [](const TrilistPart& p) { return p.name == "p"; })) {
+        diags_.error(opened, "a trilist's vertices need positions (\"p\")");
+        return false;
+    }
+    if (!accept_ident("triangle")) {
+        expected("\"triangle\"", "trilist vertex " + std::to_string(*count) + " " + header.text);
+        return false;
+    }
+    std::optional<int> triangles = integer("triangle");
+    if (!triangles || *triangles < 0) return false;
+    header.triangle_count = static_cast<std::size_t>(*triangles);
+    if (at(TokenKind::kNumber) && same_line(peek())) take();  // border count
+    return true;
+}
+
+// One vertex component of the header and the counts after it. False after an error.
+bool Parser::trilist_component(const Token& component, TrilistHeader& header) {
+    const std::string& name = component.text;
+    TrilistPart part{name, 0, 0};
+    header.text += (header.text.empty() ? "" : " ") + name;
+    if (name == "p" || name == "n") {
+        part.size = 3;
+    } else if (name == "d") {
+        part.size = 6;  // dP/du, dP/dv
+    } else if (name == "d2") {
+        part.size = 9;
+    } else if (name == "b" || name == "m") {
+        int sets = 1;
+        if (at(TokenKind::kNumber)) {
+            std::optional<int> v = integer(name);
+            if (!v || *v < 1) return false;
+            sets = *v;
+            header.text += " " + std::to_string(sets);
+        }
+        part.size = (name == "b" ? 6 : 3) * sets;
+        header.has_bump = header.has_bump || name == "b";
+    } else if (name == "t" || name == "u") {
+        while (at(TokenKind::kNumber)) {
+            std::optional<int> dim = integer(name);
+            if (!dim || *dim < 1 || *dim > 3) {
+                diags_.error(loc(component), "texture and user dimensions are 1 to 3");
+                return false;
+            }
+            part.size += *dim;
+            if (part.first_dim == 0) part.first_dim = *dim;
+            header.text += " " + std::to_string(*dim);
+        }
+        if (part.size == 0) {
+            expected("a dimension", name);
+            return false;
+        }
+    } else {
+        diags_.error(loc(component), "unknown trilist vertex component \"" + name + "\"");
+        return false;
+    }
+    header.parts.push_back(part);
+    return true;
+}
+
+// `[ numbers ]`: the vertex data or the triangle list (`what`) of a trilist.
+bool Parser::trilist_numbers(std::vector<double>& out, const char* what) {
+    if (!at(TokenKind::kLBracket)) {
+        expected(std::string("\"[\" opening the ") + what, "triangle");
+        return false;
+    }
+    take();
+    while (at(TokenKind::kNumber))
+        out.push_back(take().number);
+    if (!at(TokenKind::kRBracket)) {
+        diags_.error(here(), std::string("expected a number or \"]\" in the ") + what +
+                                 " of the trilist, found " + describe(peek()));
+        return false;
+    }
+    take();
     return true;
 }
 

@@ -1,5 +1,7 @@
 // The .mi options block (SCENE.md "options"; semantics and defaults from SPEC.md §4).
+#include <array>
 #include <cctype>
+#include <utility>
 
 #include "renderer/mi/parser_impl.h"
 
@@ -59,189 +61,237 @@ void Parser::parse_options(bool incremental) {
     }
 }
 
+// The options keywords and their readers, one row each. Each reader takes the values after
+// its keyword and returns false when the rest of the line must be skipped.
 bool Parser::options_keyword(render::Options& o, const Token& kw) {
+    using Reader = bool (Parser::*)(render::Options&, const Token&);
+    static constexpr std::array<std::pair<std::string_view, Reader>, 17> kOptionsKeywords = {{
+        {"samples", &Parser::option_samples},
+        {"contrast", &Parser::option_contrast},
+        {"filter", &Parser::option_filter},
+        {"jitter", &Parser::option_jitter},
+        {"samplelock", &Parser::option_flag},
+        {"shutter", &Parser::option_shutter},
+        {"motion", &Parser::option_motion},
+        {"frame", &Parser::option_frame},
+        {"dither", &Parser::option_flag},
+        {"premultiply", &Parser::option_flag},
+        {"desaturate", &Parser::option_flag},
+        {"colorclip", &Parser::option_colorclip},
+        {"gamma", &Parser::option_gamma},
+        {"output", &Parser::option_flag},
+        {"trace", &Parser::option_trace},
+        {"shadow", &Parser::option_shadow},
+        {"face", &Parser::option_face},
+    }};
+    for (const auto& [keyword, reader] : kOptionsKeywords)
+        if (keyword == kw.text) return (this->*reader)(o, kw);
+    skip_unsupported("options", kw);
+    return true;
+}
+
+// `samples max` (the minimum two below) or `samples min max`.
+bool Parser::option_samples(render::Options& o, const Token& kw) {
     const std::string& k = kw.text;
-    const SourceLoc where = loc(kw);
-    if (k == "samples") {
-        std::optional<int> a = integer(k);
-        if (!a) return false;
-        if (at(TokenKind::kNumber)) {
-            std::optional<int> b = integer(k);
-            if (!b) return false;
-            if (*a > *b) {
-                diags_.error(where, "samples: the minimum " + std::to_string(*a) +
-                                        " is greater than the maximum " + std::to_string(*b));
-                return true;
-            }
-            o.samples_min = *a;
-            o.samples_max = *b;
-        } else {
-            o.samples_min = *a - 2;
-            o.samples_max = *a;
-        }
+    std::optional<int> first = integer(k);
+    if (!first) return false;
+    if (!at(TokenKind::kNumber)) {
+        o.samples_min = *first - 2;
+        o.samples_max = *first;
         return true;
     }
-    if (k == "contrast") {
-        std::vector<double> v;
-        while (at(TokenKind::kNumber) && v.size() < 4)
-            v.push_back(take().number);
-        if (v.size() == 1) v.assign(4, v[0]);
-        if (v.size() == 3) v.push_back((v[0] + v[1] + v[2]) / 3.0);
-        if (v.size() != 4) {
-            expected("3 or 4 numbers (r g b [a])", k);
-            return false;
-        }
-        for (std::size_t c = 0; c < 4; ++c) {
-            if (v[c] < 0) {
-                diags_.error(where, "contrast must not be negative");
-                return true;
-            }
-            o.contrast[c] = static_cast<float>(v[c]);
-        }
+    std::optional<int> second = integer(k);
+    if (!second) return false;
+    if (*first > *second) {
+        diags_.error(loc(kw), "samples: the minimum " + std::to_string(*first) +
+                                  " is greater than the maximum " + std::to_string(*second));
         return true;
     }
-    if (k == "filter") {
-        accept_ident("clip");  // mental ray 3.x "clip mitchell" / "clip lanczos"
-        const SourceLoc kind_at = here();
-        std::optional<std::string> kind = word(k);
-        if (!kind) return false;
-        std::optional<fb::FilterKind> f = fb::find_filter(*kind);
-        if (!f) {
-            diags_.error(kind_at, "unknown filter \"" + *kind +
-                                      "\" (one of: box, triangle, gauss, mitchell, lanczos)");
-            return false;
+    o.samples_min = *first;
+    o.samples_max = *second;
+    return true;
+}
+
+// `contrast r g b [a]` or one number for all four; a missing alpha is the mean of r, g, b.
+bool Parser::option_contrast(render::Options& o, const Token& kw) {
+    std::vector<double> values;
+    while (at(TokenKind::kNumber) && values.size() < 4)
+        values.push_back(take().number);
+    if (values.size() == 1) values.assign(4, values[0]);
+    if (values.size() == 3) values.push_back((values[0] + values[1] + values[2]) / 3.0);
+    if (values.size() != 4) {
+        expected("3 or 4 numbers (r g b [a])", kw.text);
+        return false;
+    }
+    for (std::size_t c = 0; c < 4; ++c) {
+        if (values[c] < 0) {
+            diags_.error(loc(kw), "contrast must not be negative");
+            return true;
         }
-        o.filter.kind = *f;
-        o.filter.width = o.filter.height = fb::default_filter_width(*f);
-        if (at(TokenKind::kNumber)) {
-            o.filter.width = o.filter.height = static_cast<float>(take().number);
-            if (at(TokenKind::kNumber)) o.filter.height = static_cast<float>(take().number);
-            if (!(o.filter.width > 0 && o.filter.height > 0))
-                diags_.error(where, "filter width and height must be positive");
+        o.contrast[c] = static_cast<float>(values[c]);
+    }
+    return true;
+}
+
+// `filter [clip] kind [width [height]]`.
+bool Parser::option_filter(render::Options& o, const Token& kw) {
+    accept_ident("clip");  // mental ray 3.x "clip mitchell" / "clip lanczos"
+    const SourceLoc kind_at = here();
+    std::optional<std::string> kind = word(kw.text);
+    if (!kind) return false;
+    std::optional<fb::FilterKind> filter = fb::find_filter(*kind);
+    if (!filter) {
+        diags_.error(kind_at, "unknown filter \"" + *kind +
+                                  "\" (one of: box, triangle, gauss, mitchell, lanczos)");
+        return false;
+    }
+    o.filter.kind = *filter;
+    o.filter.width = o.filter.height = fb::default_filter_width(*filter);
+    if (at(TokenKind::kNumber)) {
+        o.filter.width = o.filter.height = static_cast<float>(take().number);
+        if (at(TokenKind::kNumber)) o.filter.height = static_cast<float>(take().number);
+        if (!(o.filter.width > 0 && o.filter.height > 0))
+            diags_.error(loc(kw), "filter width and height must be positive");
+    }
+    return true;
+}
+
+bool Parser::option_jitter(render::Options& o, const Token& kw) {
+    std::optional<double> jitter = number(kw.text);
+    if (!jitter) return false;
+    if (*jitter < 0)
+        diags_.error(loc(kw), "jitter must be 0 or more, found " + format_number(*jitter));
+    o.jitter = static_cast<float>(*jitter);
+    return true;
+}
+
+// The options that are one `on`/`off` flag, by keyword.
+bool Parser::option_flag(render::Options& o, const Token& kw) {
+    using Field = bool& (*)(render::Options&);
+    static constexpr std::array<std::pair<std::string_view, Field>, 5> kFlagOptions = {{
+        {"samplelock", [](render::Options& opt) -> bool& { return opt.samplelock; }},
+        {"dither", [](render::Options& opt) -> bool& { return opt.convert.dither; }},
+        {"premultiply", [](render::Options& opt) -> bool& { return opt.convert.premultiply; }},
+        {"desaturate", [](render::Options& opt) -> bool& { return opt.convert.desaturate; }},
+        {"output", [](render::Options& opt) -> bool& { return opt.output_shaders; }},
+    }};
+    for (const auto& [keyword, field] : kFlagOptions)
+        if (keyword == kw.text) field(o) = flag();
+    return true;
+}
+
+// `shutter close` (opening at 0) or `shutter delay close`.
+bool Parser::option_shutter(render::Options& o, const Token& kw) {
+    std::optional<double> first = number(kw.text);
+    if (!first) return false;
+    if (at(TokenKind::kNumber)) {
+        o.shutter_delay = static_cast<float>(*first);
+        o.shutter_close = static_cast<float>(take().number);
+    } else {
+        o.shutter_delay = 0.0f;
+        o.shutter_close = static_cast<float>(*first);
+    }
+    return true;
+}
+
+// `motion on|off` or `motion steps N`.
+bool Parser::option_motion(render::Options& o, const Token& kw) {
+    if (!accept_ident("steps")) {
+        o.motion = flag();
+        return true;
+    }
+    std::optional<int> steps = integer("motion steps");
+    if (!steps) return false;
+    if (*steps < 1) diags_.error(loc(kw), "motion steps must be 1 or more");
+    o.motion_steps = *steps;
+    return true;
+}
+
+// `frame buffer N "type"`; other `frame …` options are not read.
+bool Parser::option_frame(render::Options& o, const Token& kw) {
+    if (at_ident("buffer")) return frame_buffer(o, kw);
+    skip_unsupported("options", kw);
+    return true;
+}
+
+bool Parser::option_colorclip(render::Options& o, const Token& kw) {
+    static constexpr std::array<std::pair<std::string_view, fb::ColorClip>, 3> kModes = {{
+        {"rgb", fb::ColorClip::kRgb},
+        {"alpha", fb::ColorClip::kAlpha},
+        {"raw", fb::ColorClip::kRaw},
+    }};
+    std::optional<std::string> mode = word(kw.text);
+    if (!mode) return false;
+    for (const auto& [keyword, clip] : kModes) {
+        if (keyword == *mode) {
+            o.convert.colorclip = clip;
+            return true;
         }
-        return true;
     }
-    if (k == "jitter") {
-        std::optional<double> j = number(k);
-        if (!j) return false;
-        if (*j < 0) diags_.error(where, "jitter must be 0 or more, found " + format_number(*j));
-        o.jitter = static_cast<float>(*j);
-        return true;
-    }
-    if (k == "samplelock") {
-        o.samplelock = flag();
-        return true;
-    }
-    if (k == "shutter") {
-        std::optional<double> a = number(k);
-        if (!a) return false;
-        if (at(TokenKind::kNumber)) {
-            o.shutter_delay = static_cast<float>(*a);
-            o.shutter_close = static_cast<float>(take().number);
-        } else {
-            o.shutter_delay = 0.0f;
-            o.shutter_close = static_cast<float>(*a);
-        }
-        return true;
-    }
-    if (k == "motion") {
-        if (accept_ident("steps")) {
-            std::optional<int> n = integer("motion steps");
-            if (!n) return false;
-            if (*n < 1) diags_.error(where, "motion steps must be 1 or more");
-            o.motion_steps = *n;
-        } else {
-            o.motion = flag();
-        }
-        return true;
-    }
-    if (k == "frame") {
-        if (at_ident("buffer")) return frame_buffer(o, kw);
+    diags_.error(loc(kw), "colorclip must be rgb, alpha or raw, found \"" + *mode + "\"");
+    return true;
+}
+
+bool Parser::option_gamma(render::Options& o, const Token& kw) {
+    std::optional<double> gamma = number(kw.text);
+    if (!gamma) return false;
+    if (!(*gamma > 0)) diags_.error(loc(kw), "gamma must be positive");
+    o.convert.gamma = static_cast<float>(*gamma);
+    return true;
+}
+
+// `trace depth reflect [refract [sum]]`; other `trace …` options are not read.
+bool Parser::option_trace(render::Options& o, const Token& kw) {
+    if (!accept_ident("depth")) {
         skip_unsupported("options", kw);
         return true;
     }
-    if (k == "dither") {
-        o.convert.dither = flag();
-        return true;
+    std::optional<int> reflect = integer("trace depth");
+    if (!reflect) return false;
+    // Missing values: refraction as reflection, the sum as their sum (ours).
+    int refract = *reflect;
+    if (at(TokenKind::kNumber)) {
+        std::optional<int> v = integer("trace depth");
+        if (!v) return false;
+        refract = *v;
     }
-    if (k == "premultiply") {
-        o.convert.premultiply = flag();
-        return true;
+    int sum = *reflect + refract;
+    if (at(TokenKind::kNumber)) {
+        std::optional<int> v = integer("trace depth");
+        if (!v) return false;
+        sum = *v;
     }
-    if (k == "desaturate") {
-        o.convert.desaturate = flag();
-        return true;
+    if (*reflect < 0 || refract < 0 || sum < 0)
+        diags_.error(loc(kw), "trace depth must not be negative");
+    o.trace_depth = {*reflect, refract, sum};
+    return true;
+}
+
+// `shadow on|off`, or a shadow mode (sort, segments) that implies on.
+bool Parser::option_shadow(render::Options& o, const Token&) {
+    if (at(TokenKind::kIdent) && same_line(peek())) {
+        o.shadow = take().text != "off";
+    } else {
+        o.shadow = flag();
     }
-    if (k == "colorclip") {
-        std::optional<std::string> mode = word(k);
-        if (!mode) return false;
-        if (*mode == "rgb") {
-            o.convert.colorclip = fb::ColorClip::kRgb;
-        } else if (*mode == "alpha") {
-            o.convert.colorclip = fb::ColorClip::kAlpha;
-        } else if (*mode == "raw") {
-            o.convert.colorclip = fb::ColorClip::kRaw;
-        } else {
-            diags_.error(where, "colorclip must be rgb, alpha or raw, found \"" + *mode + "\"");
+    return true;
+}
+
+bool Parser::option_face(render::Options& o, const Token& kw) {
+    static constexpr std::array<std::pair<std::string_view, render::Face>, 3> kFaces = {{
+        {"front", render::Face::kFront},
+        {"back", render::Face::kBack},
+        {"both", render::Face::kBoth},
+    }};
+    std::optional<std::string> face = word(kw.text);
+    if (!face) return false;
+    for (const auto& [keyword, value] : kFaces) {
+        if (keyword == *face) {
+            o.face = value;
+            return true;
         }
-        return true;
     }
-    if (k == "gamma") {
-        std::optional<double> g = number(k);
-        if (!g) return false;
-        if (!(*g > 0)) diags_.error(where, "gamma must be positive");
-        o.convert.gamma = static_cast<float>(*g);
-        return true;
-    }
-    if (k == "output") {
-        o.output_shaders = flag();
-        return true;
-    }
-    if (k == "trace" && accept_ident("depth")) {
-        std::optional<int> r = integer("trace depth");
-        if (!r) return false;
-        // Missing values: refraction as reflection, the sum as their sum (ours).
-        int refract = *r;
-        if (at(TokenKind::kNumber)) {
-            std::optional<int> v = integer("trace depth");
-            if (!v) return false;
-            refract = *v;
-        }
-        int sum = *r + refract;
-        if (at(TokenKind::kNumber)) {
-            std::optional<int> v = integer("trace depth");
-            if (!v) return false;
-            sum = *v;
-        }
-        if (*r < 0 || refract < 0 || sum < 0)
-            diags_.error(where, "trace depth must not be negative");
-        o.trace_depth = {*r, refract, sum};
-        return true;
-    }
-    if (k == "shadow") {
-        // on, off, or a shadow mode (sort, segments) that implies on.
-        if (at(TokenKind::kIdent) && same_line(peek())) {
-            o.shadow = take().text != "off";
-        } else {
-            o.shadow = flag();
-        }
-        return true;
-    }
-    if (k == "face") {
-        std::optional<std::string> f = word(k);
-        if (!f) return false;
-        if (*f == "front") {
-            o.face = render::Face::kFront;
-        } else if (*f == "back") {
-            o.face = render::Face::kBack;
-        } else if (*f == "both") {
-            o.face = render::Face::kBoth;
-        } else {
-            diags_.error(where, "face must be front, back or both, found \"" + *f + "\"");
-        }
-        return true;
-    }
-    skip_unsupported("options", kw);
+    diags_.error(loc(kw), "face must be front, back or both, found \"" + *face + "\"");
     return true;
 }
 

@@ -21,6 +21,9 @@ namespace fbtrace::mi::detail {
 inline constexpr std::size_t kKindCount =
     static_cast<std::size_t>(render::SceneDesc::Kind::kShader) + 1;
 
+struct GroupVertex;    // parse_object.cpp
+struct TrilistHeader;  // parse_object.cpp
+
 /// A shader as a light or material gives it: `"decl" ( params )` or `= "named_shader"`.
 struct ShaderCall {
     std::string declaration;  // after resolving a named shader, its declaration
@@ -108,16 +111,51 @@ class Parser {
     // Options (parse_options.cpp).
     void parse_options(bool incremental);
     bool options_keyword(render::Options& o, const Token& kw);
+    // One reader per options keyword (the table in options_keyword names them).
+    bool option_samples(render::Options& o, const Token& kw);
+    bool option_contrast(render::Options& o, const Token& kw);
+    bool option_filter(render::Options& o, const Token& kw);
+    bool option_jitter(render::Options& o, const Token& kw);
+    bool option_flag(render::Options& o, const Token& kw);
+    bool option_shutter(render::Options& o, const Token& kw);
+    bool option_motion(render::Options& o, const Token& kw);
+    bool option_frame(render::Options& o, const Token& kw);
+    bool option_colorclip(render::Options& o, const Token& kw);
+    bool option_gamma(render::Options& o, const Token& kw);
+    bool option_trace(render::Options& o, const Token& kw);
+    bool option_shadow(render::Options& o, const Token& kw);
+    bool option_face(render::Options& o, const Token& kw);
     bool string_option(render::Options& o);
     bool frame_buffer(render::Options& o, const Token& kw);
 
     // Camera (parse_camera.cpp).
     void parse_camera(bool incremental);
     bool camera_keyword(render::Camera& c, const Token& kw);
+    float positive(double value, const Token& at);
+    // One reader per camera keyword (the table in camera_keyword names them).
+    bool camera_output(render::Camera& c, const Token& kw);
+    bool camera_framebuffer(render::Camera& c, const Token& kw);
+    bool camera_focal(render::Camera& c, const Token& kw);
+    bool camera_aperture(render::Camera& c, const Token& kw);
+    bool camera_aspect(render::Camera& c, const Token& kw);
+    bool camera_resolution(render::Camera& c, const Token& kw);
+    bool camera_offset(render::Camera& c, const Token& kw);
+    bool camera_window(render::Camera& c, const Token& kw);
+    bool camera_clip(render::Camera& c, const Token& kw);
+    bool camera_frame(render::Camera& c, const Token& kw);
+    bool camera_data(render::Camera& c, const Token& kw);
     bool output_statement(std::vector<output::OutputStatement>& outputs, const Token& kw);
+    void output_types(output::OutputStatement& st, const Token& types);
+    bool output_named_shader(output::OutputStatement st, const std::vector<Token>& strings,
+                             std::vector<output::OutputStatement>& outputs);
+    bool output_shader_call(output::OutputStatement st, const std::vector<Token>& strings,
+                            std::vector<output::OutputStatement>& outputs);
     bool output_option(output::OutputStatement& st);
     void colorprofile_ignored(const SourceLoc& at, const std::string& profile);
     void framebuffer_block(render::Camera& c, const Token& kw);
+    bool framebuffer_attribute(render::FramebufferDecl& decl, const Token& attribute);
+    bool framebuffer_number(render::FramebufferDecl& decl, const Token& attribute);
+    bool framebuffer_field(render::FramebufferDecl& decl, const Token& attribute);
 
     // Lights, materials, instances (parse_elements.cpp).
     void parse_light(bool incremental);
@@ -131,8 +169,16 @@ class Parser {
     // Objects (parse_object.cpp).
     void parse_object(bool incremental);
     bool group(render::Object& o, const Token& kw, render::Mesh& mesh);
+    bool group_pool(std::vector<glm::vec3>& pool);
+    int pool_index(std::size_t pool_size, std::string_view after);
+    bool group_vertices(const std::vector<glm::vec3>& pool, std::vector<GroupVertex>& vertices);
+    bool group_polygons(render::Object& o, const Token& kw, std::size_t vertex_count,
+                        render::Mesh& mesh);
     bool polygon(render::Object& o, const Token& kw, std::size_t vertex_count, render::Mesh& mesh);
     bool trilist(render::Object& o, const Token& kw, render::Mesh& mesh);
+    bool trilist_header(const SourceLoc& opened, TrilistHeader& header);
+    bool trilist_component(const Token& component, TrilistHeader& header);
+    bool trilist_numbers(std::vector<double>& out, const char* what);
     bool obj_file(const Token& kw, render::Mesh& mesh);
     void append_mesh(render::Object& o, render::Mesh piece, const SourceLoc& at);
     std::int32_t material_ref(const std::string& name, const SourceLoc& at, bool required);
