@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace fbtrace::render {
 namespace {
@@ -262,12 +263,20 @@ glm::dvec3 newell_normal(std::span<const glm::vec3> points, std::span<const std:
     return n;
 }
 
-std::vector<glm::uvec3> triangulate_polygon(std::span<const glm::vec3> points,
-                                            std::span<const std::uint32_t> outer,
-                                            std::span<const std::vector<std::uint32_t>> holes) {
-    std::vector<glm::uvec3> out;
-    if (outer.size() < 3) return out;
+namespace {
 
+// The plane a polygon is projected to: the two kept axes (the dominant axis of the normal
+// dropped), ordered so that the outer loop turns counter-clockwise, and the size of the
+// polygon that scales the zero-area tolerance.
+struct Projection {
+    int u_axis = 0;
+    int v_axis = 1;
+    double tolerance = 0;
+};
+
+// The outer loop's projection; nullopt when the loop has no area.
+std::optional<Projection> projection_of(std::span<const glm::vec3> points,
+                                        std::span<const std::uint32_t> outer) {
     glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
     for (std::uint32_t i : outer) {
         lo = glm::min(lo, glm::dvec3(points[i]));
@@ -275,66 +284,60 @@ std::vector<glm::uvec3> triangulate_polygon(std::span<const glm::vec3> points,
     }
     const double extent = glm::length(hi - lo);
     const glm::dvec3 normal = newell_normal(points, outer);
-    if (!(glm::length(normal) > 1e-12 * extent * extent)) return out;
+    if (!(glm::length(normal) > 1e-12 * extent * extent)) return std::nullopt;
+    // Swapping the kept axes keeps the triangles' orientation as the loop's.
+    const glm::dvec3 size = glm::abs(normal);
+    const int axis = size.x >= size.y && size.x >= size.z ? 0 : (size.y >= size.z ? 1 : 2);
+    Projection plane;
+    plane.u_axis = (axis + 1) % 3;
+    plane.v_axis = (axis + 2) % 3;
+    if (normal[axis] < 0) std::swap(plane.u_axis, plane.v_axis);
+    plane.tolerance = 1e-12 * extent * extent;
+    return plane;
+}
 
-    // Drop the dominant axis; swap the other two when needed so the outer loop turns
-    // counter-clockwise in the plane, which keeps the triangles' orientation as the loop's.
-    const glm::dvec3 an = glm::abs(normal);
-    const int axis = an.x >= an.y && an.x >= an.z ? 0 : (an.y >= an.z ? 1 : 2);
-    int u = (axis + 1) % 3, v = (axis + 2) % 3;
-    if (normal[axis] < 0) std::swap(u, v);
+// A loop projected, without consecutive repeated points: its point indices and positions.
+struct ProjectedLoop {
+    std::vector<std::uint32_t> ids;
+    std::vector<Vec2> pos;
+    double max_x = 0;  // holes: the rightmost x, which orders their bridging
+};
 
-    // Each loop without consecutive repeated points, projected.
-    auto project = [&](std::span<const std::uint32_t> loop, std::vector<std::uint32_t>& ids,
-                       std::vector<Vec2>& pos) {
-        for (std::uint32_t i : loop) {
-            const Vec2 p{points[i][u], points[i][v]};
-            if (!pos.empty() && same(pos.back(), p)) continue;
-            ids.push_back(i);
-            pos.push_back(p);
-        }
-        while (pos.size() > 1 && same(pos.front(), pos.back())) {
-            ids.pop_back();
-            pos.pop_back();
-        }
-    };
-    std::vector<std::uint32_t> outer_ids;
-    std::vector<Vec2> outer_pos;
-    project(outer, outer_ids, outer_pos);
-    if (outer_pos.size() < 3) return out;
-
-    const double tolerance = 1e-12 * extent * extent;
-    const bool convex_fast_path = [&] {
-        if (!holes.empty()) return false;
-        for (std::size_t i = 0, n = outer_pos.size(); i < n; ++i) {
-            const Vec2& a = outer_pos[(i + n - 1) % n];
-            const Vec2& b = outer_pos[i];
-            const Vec2& c = outer_pos[(i + 1) % n];
-            if (cross(a, b, c) <= kFlatSine * distance(a, b) * distance(b, c)) return false;
-        }
-        return true;
-    }();
-    if (convex_fast_path) {
-        for (std::size_t i = 1; i + 1 < outer_ids.size(); ++i)
-            out.emplace_back(outer_ids[0], outer_ids[i], outer_ids[i + 1]);
-        return out;
+ProjectedLoop project_loop(std::span<const glm::vec3> points, const Projection& plane,
+                           std::span<const std::uint32_t> loop) {
+    ProjectedLoop out;
+    for (std::uint32_t i : loop) {
+        const Vec2 p{points[i][plane.u_axis], points[i][plane.v_axis]};
+        if (!out.pos.empty() && same(out.pos.back(), p)) continue;
+        out.ids.push_back(i);
+        out.pos.push_back(p);
     }
+    while (out.pos.size() > 1 && same(out.pos.front(), out.pos.back())) {
+        out.ids.pop_back();
+        out.pos.pop_back();
+    }
+    return out;
+}
 
-    Rings rings(tolerance);
-    const std::uint32_t start = rings.add_loop(outer_ids, outer_pos);
-    std::size_t count = outer_ids.size();
+// True when every turn of the loop is clearly convex (a fan triangulates it).
+bool strictly_convex(const std::vector<Vec2>& loop) {
+    for (std::size_t i = 0, n = loop.size(); i < n; ++i) {
+        const Vec2& a = loop[(i + n - 1) % n];
+        const Vec2& b = loop[i];
+        const Vec2& c = loop[(i + 1) % n];
+        if (cross(a, b, c) <= kFlatSine * distance(a, b) * distance(b, c)) return false;
+    }
+    return true;
+}
 
-    struct Hole {
-        std::vector<std::uint32_t> ids;
-        std::vector<Vec2> pos;
-        double max_x;
-    };
-    std::vector<Hole> hole_loops;
+// The holes with area, projected, turning clockwise, rightmost first (the bridging order).
+std::vector<ProjectedLoop> hole_loops(std::span<const glm::vec3> points, const Projection& plane,
+                                      std::span<const std::vector<std::uint32_t>> holes) {
+    std::vector<ProjectedLoop> loops;
     for (const std::vector<std::uint32_t>& h : holes) {
-        Hole hole;
-        project(h, hole.ids, hole.pos);
+        ProjectedLoop hole = project_loop(points, plane, h);
         const double area = hole.pos.size() >= 3 ? signed_area(hole.pos) : 0.0;
-        if (!(std::abs(area) > tolerance)) continue;
+        if (!(std::abs(area) > plane.tolerance)) continue;
         if (area > 0) {  // holes run clockwise
             std::reverse(hole.ids.begin(), hole.ids.end());
             std::reverse(hole.pos.begin(), hole.pos.end());
@@ -342,15 +345,36 @@ std::vector<glm::uvec3> triangulate_polygon(std::span<const glm::vec3> points,
         hole.max_x = -std::numeric_limits<double>::infinity();
         for (const Vec2& p : hole.pos)
             hole.max_x = std::max(hole.max_x, p.x);
-        hole_loops.push_back(std::move(hole));
+        loops.push_back(std::move(hole));
     }
-    std::sort(hole_loops.begin(), hole_loops.end(),
-              [](const Hole& a, const Hole& b) { return a.max_x > b.max_x; });
-    for (const Hole& hole : hole_loops) {
+    std::sort(loops.begin(), loops.end(),
+              [](const ProjectedLoop& a, const ProjectedLoop& b) { return a.max_x > b.max_x; });
+    return loops;
+}
+
+}  // namespace
+
+std::vector<glm::uvec3> triangulate_polygon(std::span<const glm::vec3> points,
+                                            std::span<const std::uint32_t> outer,
+                                            std::span<const std::vector<std::uint32_t>> holes) {
+    std::vector<glm::uvec3> out;
+    if (outer.size() < 3) return out;
+    const std::optional<Projection> plane = projection_of(points, outer);
+    if (!plane) return out;
+    const ProjectedLoop outer_loop = project_loop(points, *plane, outer);
+    if (outer_loop.pos.size() < 3) return out;
+    if (holes.empty() && strictly_convex(outer_loop.pos)) {
+        for (std::size_t i = 1; i + 1 < outer_loop.ids.size(); ++i)
+            out.emplace_back(outer_loop.ids[0], outer_loop.ids[i], outer_loop.ids[i + 1]);
+        return out;
+    }
+    Rings rings(plane->tolerance);
+    const std::uint32_t start = rings.add_loop(outer_loop.ids, outer_loop.pos);
+    std::size_t count = outer_loop.ids.size();
+    for (const ProjectedLoop& hole : hole_loops(points, *plane, holes)) {
         const std::uint32_t first = rings.add_loop(hole.ids, hole.pos);
         if (rings.bridge(first, start)) count += hole.ids.size() + 2;
     }
-
     rings.clip(start, count, out);
     return out;
 }
