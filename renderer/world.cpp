@@ -140,26 +140,10 @@ class Flattener {
     std::map<std::string, std::vector<int>, std::less<>> light_instances_;
 };
 
-}  // namespace
-
-std::optional<World> World::build(const SceneDesc& scene, const RenderStatement& render,
-                                  Diagnostics& diags) {
-    World world;
-    world.scene = &scene;
-    const int errors_before = diags.error_count();
-
-    const auto* opt = scene.find(render.options, Kind::kOptions);
-    if (!opt) {
-        diags.error(render.arg_locs[2], "render: undefined options \"" + render.options + "\"");
-        return std::nullopt;
-    }
-    world.options = &scene.options[opt->index];
-
-    // Materials in scene order, then the neutral grey Lambert for anything without one.
-    world.materials.resize(scene.materials.size() + 1);
-    world.default_material = static_cast<int>(scene.materials.size());
-
-    Flattener flat(scene, world, diags);
+// The rendered tree from the render statement's root: an instgroup or an instance. False
+// (reported) when the root is neither.
+bool flatten_root(const SceneDesc& scene, const RenderStatement& render, Flattener& flat,
+                  Diagnostics& diags) {
     Inherited root;
     if (const auto* g = scene.find(render.root, Kind::kInstGroup)) {
         flat.visit_group(scene.instgroups[g->index], root, 0);
@@ -168,10 +152,15 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
     } else {
         diags.error(render.arg_locs[0],
                     "render: \"" + render.root + "\" is not an instgroup or instance");
-        return std::nullopt;
+        return false;
     }
+    return true;
+}
 
-    // The camera instance: it must be placed by the rendered tree (SCENE.md, mental ray).
+// The camera instance: it must be placed by the rendered tree (SCENE.md, mental ray).
+// Nullptr (reported) when it is not.
+const Flattener::PlacedCamera* placed_camera(const SceneDesc& scene, const RenderStatement& render,
+                                             const Flattener& flat, Diagnostics& diags) {
     const auto* cam_inst = scene.find(render.camera_instance, Kind::kInstance);
     if (!cam_inst) {
         const bool is_camera = scene.find(render.camera_instance, Kind::kCamera) != nullptr;
@@ -179,34 +168,40 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
                                                         "\" is a camera, not an instance of one"
                                                   : "render: undefined camera instance \"" +
                                                         render.camera_instance + "\"");
-        return std::nullopt;
+        return nullptr;
     }
     const Instance& ci = scene.instances[cam_inst->index];
     const auto placed = std::find_if(flat.cameras().begin(), flat.cameras().end(),
                                      [&](const auto& c) { return c.instance == &ci; });
-    if (placed == flat.cameras().end()) {
-        if (!scene.find(ci.element, Kind::kCamera))
-            diags.error(render.arg_locs[1],
-                        "render: instance \"" + ci.name + "\" does not hold a camera");
-        else
-            diags.error(render.arg_locs[1], "render: camera instance \"" + ci.name +
-                                                "\" is not in the instance tree of \"" +
-                                                render.root + "\"");
-        return std::nullopt;
-    }
-    world.motion = world.options->motion;
-    world.camera.desc = placed->camera;
-    world.camera.world_from_camera = glm::inverse(placed->camera_from_world);
+    if (placed != flat.cameras().end()) return &*placed;
+    if (!scene.find(ci.element, Kind::kCamera))
+        diags.error(render.arg_locs[1],
+                    "render: instance \"" + ci.name + "\" does not hold a camera");
+    else
+        diags.error(render.arg_locs[1], "render: camera instance \"" + ci.name +
+                                            "\" is not in the instance tree of \"" + render.root +
+                                            "\"");
+    return nullptr;
+}
+
+// The world's camera from where the tree placed it.
+void place_camera(const Flattener::PlacedCamera& placed, World& world) {
+    world.camera.desc = placed.camera;
+    world.camera.world_from_camera = glm::inverse(placed.camera_from_world);
     // A camera moves as objects do: only with motion on, between the composed matrices at the
     // two ends of the interval.
     world.camera.moving =
-        world.motion && placed->camera_from_world != placed->camera_from_world_at_end;
+        world.motion && placed.camera_from_world != placed.camera_from_world_at_end;
     world.camera.world_from_camera_at_end = world.camera.moving
-                                                ? glm::inverse(placed->camera_from_world_at_end)
+                                                ? glm::inverse(placed.camera_from_world_at_end)
                                                 : world.camera.world_from_camera;
-    world.camera.width = placed->camera->width;
-    world.camera.height = placed->camera->height;
+    world.camera.width = placed.camera->width;
+    world.camera.height = placed.camera->height;
+}
 
+// The scene's materials in scene order, with the light instances each one names.
+void add_materials(const SceneDesc& scene, const Flattener& flat, World& world,
+                   Diagnostics& diags) {
     for (std::size_t i = 0; i < scene.materials.size(); ++i) {
         const Material& m = scene.materials[i];
         WorldMaterial& w = world.materials[i];
@@ -230,6 +225,34 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
             for (std::size_t c = 0; c < std::min<std::size_t>(4, m.fb[b].size()); ++c)
                 w.fb[b][c] = m.fb[b][c];
     }
+}
+
+}  // namespace
+
+std::optional<World> World::build(const SceneDesc& scene, const RenderStatement& render,
+                                  Diagnostics& diags) {
+    World world;
+    world.scene = &scene;
+    const int errors_before = diags.error_count();
+
+    const auto* opt = scene.find(render.options, Kind::kOptions);
+    if (!opt) {
+        diags.error(render.arg_locs[2], "render: undefined options \"" + render.options + "\"");
+        return std::nullopt;
+    }
+    world.options = &scene.options[opt->index];
+
+    // Materials in scene order, then the neutral grey Lambert for anything without one.
+    world.materials.resize(scene.materials.size() + 1);
+    world.default_material = static_cast<int>(scene.materials.size());
+
+    Flattener flat(scene, world, diags);
+    if (!flatten_root(scene, render, flat, diags)) return std::nullopt;
+    const Flattener::PlacedCamera* placed = placed_camera(scene, render, flat, diags);
+    if (!placed) return std::nullopt;
+    world.motion = world.options->motion;
+    place_camera(*placed, world);
+    add_materials(scene, flat, world, diags);
 
     if (diags.error_count() > errors_before) return std::nullopt;
     return world;
