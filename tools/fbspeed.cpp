@@ -188,137 +188,153 @@ int check_rows(const std::vector<Row>& rows, const fs::path& csv_path) {
     return bad ? 1 : 0;
 }
 
-}  // namespace
+struct Bench {
+    const char* name;
+    std::size_t triangles;
+};
 
-int main(int argc, char** argv) {
+// What a run measures: the benchmark scenes, the filters, the fixed and adaptive sample
+// settings, and where it writes.
+struct SpeedPlan {
     fs::path dir = fs::temp_directory_path() / "fbtrace-speed";
     fs::path out = "speed-vs-error";
+    fs::path check;  // --check: the CSV of a full run to compare with
     bool quick = false;
-    fs::path check;
     int repeats = 2;
+    std::vector<Bench> benches;
+    std::vector<std::string> filters;
+    std::vector<std::pair<int, int>> fixed, adaptive;
+};
+
+// The reference must lie above every setting measured (quick: up to samples 2 2).
+constexpr int kReferenceLevel = 4;
+
+// The command line into a plan's options; false on a bad argument.
+bool parse_args(int argc, char** argv, SpeedPlan& plan) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--dir" && i + 1 < argc)
-            dir = argv[++i];
+            plan.dir = argv[++i];
         else if (a == "--out" && i + 1 < argc)
-            out = argv[++i];
+            plan.out = argv[++i];
         else if (a == "--quick")
-            quick = true, repeats = 1;
+            plan.quick = true, plan.repeats = 1;
         else if (a == "--check" && i + 1 < argc)
-            check = argv[++i], quick = true, repeats = 1;
-        else {
-            std::fprintf(stderr,
-                         "usage: fbspeed [--dir DIR] [--out PREFIX] [--quick | --check CSV]\n"
-                         "  writes PREFIX.md (report), PREFIX.csv and PREFIX.gnuplot;\n"
-                         "  --check: re-renders a few settings of the 100k scene and compares\n"
-                         "  their error figures with CSV (a full run's), exit 1 if any differ\n");
-            return 2;
+            plan.check = argv[++i], plan.quick = true, plan.repeats = 1;
+        else
+            return false;
+    }
+    return true;
+}
+
+// The scenes, filters and settings of a full, quick or check run.
+void choose_settings(SpeedPlan& plan) {
+    plan.benches = {{"100k", 100000}};
+    if (!plan.quick) plan.benches.push_back({"1M", 1000000});
+    plan.filters = plan.quick ? std::vector<std::string>{"box 1 1", "gauss 3 3"}
+                              : std::vector<std::string>{"box 1 1", "triangle 2 2", "gauss 3 3",
+                                                         "mitchell 4 4", "lanczos 4 4"};
+    for (int k = -2; k <= 3; ++k)
+        plan.fixed.push_back({k, k});
+    for (int k = 0; k <= 3; ++k)
+        plan.adaptive.push_back({k - 2, k});
+    if (plan.quick) plan.fixed.pop_back(), plan.adaptive.pop_back();
+    if (!plan.check.empty()) {
+        // A sample of the full run: fixed 1 and 4 spp and the cheapest adaptive setting.
+        plan.filters.resize(1);
+        plan.fixed = {{0, 0}, {1, 1}};
+        plan.adaptive = {{-2, 0}};
+    }
+}
+
+// Every setting of one scene and filter against its reference; false when a render failed.
+bool measure_filter(const SpeedPlan& plan, const Bench& b, const fs::path& mesh,
+                    const std::string& filter, std::vector<Row>& rows) {
+    const fs::path scene = plan.dir / ("speed" + std::string(b.name) + ".mi");
+    std::ofstream(scene) << scene_text(mesh.filename().string(), filter);
+    fbtrace::render::SessionReport reference;
+    std::fprintf(stderr, "fbspeed: %s, filter %s: reference (samples %d %d)\n", b.name,
+                 filter.c_str(), kReferenceLevel, kReferenceLevel);
+    if (!render(scene, kReferenceLevel, kReferenceLevel, 1, reference)) return false;
+    for (const auto& [family, settings] :
+         {std::pair{"fixed", plan.fixed}, std::pair{"adaptive", plan.adaptive}}) {
+        for (const auto& [lo, hi] : settings) {
+            fbtrace::render::SessionReport report;
+            if (!render(scene, lo, hi, plan.repeats, report)) return false;
+            const auto& f = report.frames[0];
+            Row row{b.name,
+                    filter.substr(0, filter.find(' ')),
+                    family,
+                    lo,
+                    hi,
+                    f.stats.seconds,
+                    double(f.stats.final_samples) / (double(f.width) * f.height),
+                    {}};
+            row.e = compare(f.buffers, reference.frames[0].buffers);
+            rows.push_back(row);
+            std::fprintf(stderr, "  samples %2d %2d  %.3f s  rgba rmse %.5f\n", lo, hi, row.seconds,
+                         row.e.rgba_rmse);
         }
     }
-    fs::create_directories(dir);
-    struct Bench {
-        const char* name;
-        std::size_t triangles;
-    };
-    std::vector<Bench> benches = {{"100k", 100000}};
-    if (!quick) benches.push_back({"1M", 1000000});
-    std::vector<std::string> filters =
-        quick ? std::vector<std::string>{"box 1 1", "gauss 3 3"}
-              : std::vector<std::string>{"box 1 1", "triangle 2 2", "gauss 3 3", "mitchell 4 4",
-                                         "lanczos 4 4"};
-    std::vector<std::pair<int, int>> fixed, adaptive;
-    for (int k = -2; k <= 3; ++k)
-        fixed.push_back({k, k});
-    for (int k = 0; k <= 3; ++k)
-        adaptive.push_back({k - 2, k});
-    // The reference must lie above every setting measured (quick: up to samples 2 2).
-    const int reference_level = 4;
-    if (quick) fixed.pop_back(), adaptive.pop_back();
-    if (!check.empty()) {
-        // A sample of the full run: fixed 1 and 4 spp and the cheapest adaptive setting.
-        filters.resize(1);
-        fixed = {{0, 0}, {1, 1}};
-        adaptive = {{-2, 0}};
-    }
+    return true;
+}
 
-    std::vector<Row> rows;
-    for (const Bench& b : benches) {
-        const fs::path mesh = dir / ("blob" + std::string(b.name) + ".obj");
+// Every scene of the plan (its mesh written first when missing); false after a failure.
+bool measure(const SpeedPlan& plan, std::vector<Row>& rows) {
+    for (const Bench& b : plan.benches) {
+        const fs::path mesh = plan.dir / ("blob" + std::string(b.name) + ".obj");
         std::size_t written = 0;
         std::string error;
         if (!fs::exists(mesh) &&
             !fbtrace::tools::write_blob_obj(mesh, b.triangles, written, error)) {
             std::fprintf(stderr, "fbspeed: %s\n", error.c_str());
-            return 1;
+            return false;
         }
-        for (const std::string& filter : filters) {
-            const fs::path scene = dir / ("speed" + std::string(b.name) + ".mi");
-            std::ofstream(scene) << scene_text(mesh.filename().string(), filter);
-            fbtrace::render::SessionReport reference;
-            std::fprintf(stderr, "fbspeed: %s, filter %s: reference (samples %d %d)\n", b.name,
-                         filter.c_str(), reference_level, reference_level);
-            if (!render(scene, reference_level, reference_level, 1, reference)) return 1;
-            for (const auto& [family, settings] :
-                 {std::pair{"fixed", fixed}, std::pair{"adaptive", adaptive}}) {
-                for (const auto& [lo, hi] : settings) {
-                    fbtrace::render::SessionReport report;
-                    if (!render(scene, lo, hi, repeats, report)) return 1;
-                    const auto& f = report.frames[0];
-                    Row row{b.name,
-                            filter.substr(0, filter.find(' ')),
-                            family,
-                            lo,
-                            hi,
-                            f.stats.seconds,
-                            double(f.stats.final_samples) / (double(f.width) * f.height),
-                            {}};
-                    row.e = compare(f.buffers, reference.frames[0].buffers);
-                    rows.push_back(row);
-                    std::fprintf(stderr, "  samples %2d %2d  %.3f s  rgba rmse %.5f\n", lo, hi,
-                                 row.seconds, row.e.rgba_rmse);
-                }
+        for (const std::string& filter : plan.filters)
+            if (!measure_filter(plan, b, mesh, filter, rows)) return false;
+    }
+    return true;
+}
+
+void write_csv(const fs::path& out, const std::vector<Row>& rows) {
+    std::ofstream csv(out.string() + ".csv");
+    csv << "scene,filter,family,min,max,seconds,spp,rgba_rmse,z_rel,n_deg,label_rate,"
+           "coverage\n";
+    for (const Row& r : rows)
+        csv << r.scene << ',' << r.filter << ',' << r.family << ',' << r.min << ',' << r.max << ','
+            << r.seconds << ',' << r.spp << ',' << r.e.rgba_rmse << ',' << r.e.z_rel << ','
+            << r.e.n_deg << ',' << r.e.label_rate << ',' << r.e.coverage << '\n';
+}
+
+// The gnuplot script: one curve per scene, filter and family.
+void write_gnuplot(const SpeedPlan& plan) {
+    const fs::path& out = plan.out;
+    std::ofstream gp(out.string() + ".gnuplot");
+    gp << "set terminal pngcairo size 1100,520 font ',10'\nset output '" << out.filename().string()
+       << ".png'\nset datafile separator ','\nset logscale xy\nset grid\n"
+          "set xlabel 'render time (s)'\nset ylabel 'rgba RMSE against samples "
+       << kReferenceLevel << " " << kReferenceLevel
+       << "'\nset key outside right\nset multiplot layout 1," << plan.benches.size() << "\n";
+    for (const Bench& b : plan.benches) {
+        gp << "set title 'bench " << b.name << " (640x480, lit, every buffer)'\nplot ";
+        bool first = true;
+        for (const std::string& filter : plan.filters)
+            for (const char* family : {"fixed", "adaptive"}) {
+                const std::string f = filter.substr(0, filter.find(' '));
+                gp << (first ? "" : ", \\\n     ") << "'" << out.filename().string()
+                   << ".csv' using ((strcol(1) eq '" << b.name << "' && strcol(2) eq '" << f
+                   << "' && strcol(3) eq '" << family << "') ? $6 : NaN):8 with linespoints "
+                   << (std::string(family) == "fixed" ? "dt 1" : "dt 2") << " title '" << f << " "
+                   << family << "'";
+                first = false;
             }
-        }
+        gp << "\n";
     }
+    gp << "unset multiplot\n";
+}
 
-    if (!check.empty()) return check_rows(rows, check);
-
-    // CSV and gnuplot script (one curve per scene, filter and family).
-    {
-        std::ofstream csv(out.string() + ".csv");
-        csv << "scene,filter,family,min,max,seconds,spp,rgba_rmse,z_rel,n_deg,label_rate,"
-               "coverage\n";
-        for (const Row& r : rows)
-            csv << r.scene << ',' << r.filter << ',' << r.family << ',' << r.min << ',' << r.max
-                << ',' << r.seconds << ',' << r.spp << ',' << r.e.rgba_rmse << ',' << r.e.z_rel
-                << ',' << r.e.n_deg << ',' << r.e.label_rate << ',' << r.e.coverage << '\n';
-        std::ofstream gp(out.string() + ".gnuplot");
-        gp << "set terminal pngcairo size 1100,520 font ',10'\nset output '"
-           << out.filename().string()
-           << ".png'\nset datafile separator ','\nset logscale xy\nset grid\n"
-              "set xlabel 'render time (s)'\nset ylabel 'rgba RMSE against samples "
-           << reference_level << " " << reference_level
-           << "'\nset key outside right\nset multiplot layout 1," << benches.size() << "\n";
-        for (const Bench& b : benches) {
-            gp << "set title 'bench " << b.name << " (640x480, lit, every buffer)'\nplot ";
-            bool first = true;
-            for (const std::string& filter : filters)
-                for (const char* family : {"fixed", "adaptive"}) {
-                    const std::string f = filter.substr(0, filter.find(' '));
-                    gp << (first ? "" : ", \\\n     ") << "'" << out.filename().string()
-                       << ".csv' using ((strcol(1) eq '" << b.name << "' && strcol(2) eq '" << f
-                       << "' && strcol(3) eq '" << family << "') ? $6 : NaN):8 with linespoints "
-                       << (std::string(family) == "fixed" ? "dt 1" : "dt 2") << " title '" << f
-                       << " " << family << "'";
-                    first = false;
-                }
-            gp << "\n";
-        }
-        gp << "unset multiplot\n";
-    }
-
-    // The report.
-    std::ostringstream md;
+// The report's table: one line per measured setting.
+void report_table(const std::vector<Row>& rows, std::ostringstream& md) {
     md << "| scene | filter | family | samples | spp | time s | rgba RMSE | z rel. err | n err ° | "
           "label mismatch | coverage err |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     char line[512];
@@ -329,53 +345,61 @@ int main(int argc, char** argv) {
                       r.seconds, r.e.rgba_rmse, r.e.z_rel, r.e.n_deg, r.e.label_rate, r.e.coverage);
         md << line;
     }
+}
+
+// The fixed settings of levels 0 and up with a measured rgba error, of one scene and filter.
+std::vector<const Row*> fixed_rows(const std::vector<Row>& rows, const char* scene,
+                                   const std::string& filter) {
+    std::vector<const Row*> out;
+    for (const Row& r : rows)
+        if (r.scene == scene && r.filter == filter && r.family == std::string("fixed") &&
+            r.min >= 0 && r.e.rgba_rmse > 0)
+            out.push_back(&r);
+    return out;
+}
+
+// The convergence slopes per scene and filter, then the range of the rgba slopes.
+void report_slopes(const SpeedPlan& plan, const std::vector<Row>& rows, std::ostringstream& md) {
     md << "\n### Convergence slopes (fixed settings, levels 0–3: error against samples per "
           "pixel)\n\n"
           "| scene | filter | rgba RMSE | coverage err | label mismatch | against time (rgba) |\n"
           "|---|---|---|---|---|---|\n";
-    for (const Bench& b : benches)
-        for (const std::string& filter : filters) {
+    char line[512];
+    double lo = 0, hi = 0;
+    bool any = false;
+    for (const Bench& b : plan.benches)
+        for (const std::string& filter : plan.filters) {
             const std::string f = filter.substr(0, filter.find(' '));
             std::vector<double> spp, t, rgba, cov, lab;
-            for (const Row& r : rows)
-                if (r.scene == b.name && r.filter == f && r.family == std::string("fixed") &&
-                    r.min >= 0 && r.e.rgba_rmse > 0) {
-                    spp.push_back(r.spp), t.push_back(r.seconds), rgba.push_back(r.e.rgba_rmse);
-                    cov.push_back(r.e.coverage), lab.push_back(r.e.label_rate);
-                }
+            for (const Row* r : fixed_rows(rows, b.name, f)) {
+                spp.push_back(r->spp), t.push_back(r->seconds), rgba.push_back(r->e.rgba_rmse);
+                cov.push_back(r->e.coverage), lab.push_back(r->e.label_rate);
+            }
             std::snprintf(line, sizeof line, "| %s | %s | %.2f | %.2f | %.2f | %.2f |\n", b.name,
                           f.c_str(), slope(spp, rgba), slope(spp, cov), slope(spp, lab),
                           slope(t, rgba));
             md << line;
+            if (spp.size() < 2) continue;
+            const double s = slope(spp, rgba);
+            lo = any ? std::min(lo, s) : s, hi = any ? std::max(hi, s) : s, any = true;
         }
-    {
-        double lo = 0, hi = 0;
-        bool any = false;
-        for (const Bench& b : benches)
-            for (const std::string& filter : filters) {
-                const std::string f = filter.substr(0, filter.find(' '));
-                std::vector<double> spp, rgba;
-                for (const Row& r : rows)
-                    if (r.scene == b.name && r.filter == f && r.family == std::string("fixed") &&
-                        r.min >= 0 && r.e.rgba_rmse > 0)
-                        spp.push_back(r.spp), rgba.push_back(r.e.rgba_rmse);
-                if (spp.size() < 2) continue;
-                const double s = slope(spp, rgba);
-                lo = any ? std::min(lo, s) : s, hi = any ? std::max(hi, s) : s, any = true;
-            }
-        std::snprintf(line, sizeof line,
-                      "\nMeasured rgba slopes: %.2f to %.2f. Theory: -0.5 for independent random "
-                      "samples, -0.75 for jittered (stratified) samples on edges, -1 or steeper "
-                      "where the pixel is smooth; an image mixes both, so a measured slope "
-                      "between -0.5 and -1 means the stratification pays.\n",
-                      lo, hi);
-        md << line;
-    }
+    std::snprintf(line, sizeof line,
+                  "\nMeasured rgba slopes: %.2f to %.2f. Theory: -0.5 for independent random "
+                  "samples, -0.75 for jittered (stratified) samples on edges, -1 or steeper "
+                  "where the pixel is smooth; an image mixes both, so a measured slope "
+                  "between -0.5 and -1 means the stratification pays.\n",
+                  lo, hi);
+    md << line;
+}
+
+// The best setting per time budget. Budgets run from the fastest setting of each scene up,
+// in steps of about 3x (two significant digits), so that every row has a candidate whatever
+// the machine's speed.
+void report_budgets(const SpeedPlan& plan, const std::vector<Row>& rows, std::ostringstream& md) {
     md << "\n### Best setting per time budget (lowest rgba RMSE within the budget)\n\n"
           "| scene | budget s | best setting | time s | rgba RMSE |\n|---|---|---|---|---|\n";
-    // Budgets from the fastest setting of each scene up, in steps of about 3x (two significant
-    // digits), so that every row has a candidate whatever the machine's speed.
-    for (const Bench& b : benches) {
+    char line[512];
+    for (const Bench& b : plan.benches) {
         double fastest = 0;
         for (const Row& r : rows)
             if (r.scene == b.name && (fastest == 0 || r.seconds < fastest)) fastest = r.seconds;
@@ -399,7 +423,32 @@ int main(int argc, char** argv) {
             md << line;
         }
     }
-    std::ofstream(out.string() + ".md") << md.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    SpeedPlan plan;
+    if (!parse_args(argc, argv, plan)) {
+        std::fprintf(stderr,
+                     "usage: fbspeed [--dir DIR] [--out PREFIX] [--quick | --check CSV]\n"
+                     "  writes PREFIX.md (report), PREFIX.csv and PREFIX.gnuplot;\n"
+                     "  --check: re-renders a few settings of the 100k scene and compares\n"
+                     "  their error figures with CSV (a full run's), exit 1 if any differ\n");
+        return 2;
+    }
+    fs::create_directories(plan.dir);
+    choose_settings(plan);
+    std::vector<Row> rows;
+    if (!measure(plan, rows)) return 1;
+    if (!plan.check.empty()) return check_rows(rows, plan.check);
+    write_csv(plan.out, rows);
+    write_gnuplot(plan);
+    std::ostringstream md;
+    report_table(rows, md);
+    report_slopes(plan, rows, md);
+    report_budgets(plan, rows, md);
+    std::ofstream(plan.out.string() + ".md") << md.str();
     std::printf("%s", md.str().c_str());
     return 0;
 }
