@@ -1,6 +1,8 @@
 // fbtrace: renders a mental ray .mi scene and runs its output statements (DESIGN.md).
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <csignal>
@@ -9,6 +11,8 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -148,6 +152,202 @@ std::string summary_line(const fbtrace::render::SessionReport& report, ExitCode 
     return line + " (exit " + std::to_string(static_cast<int>(code)) + ")";
 }
 
+// What the command line asks for.
+struct CommandLine {
+    SessionOptions options;
+    std::string scene;
+    bool quiet = false;
+    bool force_progress = false;
+};
+
+// The options that print something and end the run where they stand (the options before
+// them apply: --list-shaders reads a scene with them).
+using Action = int (*)(const std::vector<std::string>& args, std::size_t at,
+                       const SessionOptions& options);
+
+int print_help(const std::vector<std::string>&, std::size_t, const SessionOptions&) {
+    std::cout << kUsage << "\n" << kHelp;
+    return 0;
+}
+
+int print_version(const std::vector<std::string>&, std::size_t, const SessionOptions&) {
+    std::cout << "fbtrace " << FBTRACE_VERSION << "\n";
+    return 0;
+}
+
+int print_formats(const std::vector<std::string>&, std::size_t, const SessionOptions&) {
+    std::cout << fbtrace::output::format_table();
+    return 0;
+}
+
+int print_types(const std::vector<std::string>&, std::size_t, const SessionOptions&) {
+    std::cout << list_types();
+    return 0;
+}
+
+// Built-ins, and with a scene after it the libraries that scene links.
+int print_shaders(const std::vector<std::string>& args, std::size_t at,
+                  const SessionOptions& options) {
+    Diagnostics diags;
+    const std::filesystem::path scene_path =
+        at + 1 < args.size() && args[at + 1].rfind('-', 0) != 0 ? args[at + 1] : "";
+    const std::string table =
+        fbtrace::render::shader_table(scene_path.empty() ? nullptr : &scene_path, options, diags);
+    std::cerr << diags.format();
+    std::cout << table;
+    return diags.has_errors() ? 2 : 0;
+}
+
+constexpr std::array<std::pair<std::string_view, Action>, 6> kActions = {{
+    {"--help", print_help},
+    {"-h", print_help},
+    {"--version", print_version},
+    {"--list-formats", print_formats},
+    {"--list-types", print_types},
+    {"--list-shaders", print_shaders},
+}};
+
+// An option's values (the arguments after it) into the command line: an error message, or
+// empty.
+using OptionReader = std::string (*)(std::span<const std::string> values, CommandLine& line);
+
+struct CommandOption {
+    std::string_view name;
+    std::size_t value_count;
+    const char* missing;  // the error when fewer values follow
+    OptionReader read;
+};
+
+std::string read_outdir(std::span<const std::string> values, CommandLine& line) {
+    line.options.outdir = values[0];
+    return "";
+}
+
+std::string read_threads(std::span<const std::string> values, CommandLine& line) {
+    int n = 0;
+    if (!parse_int(values[0], n) || n < 1) return "--threads needs a positive integer";
+    line.options.threads = n;
+    return "";
+}
+
+std::string read_samples(std::span<const std::string> values, CommandLine& line) {
+    int lo = 0, hi = 0;
+    if (!parse_int(values[0], lo) || !parse_int(values[1], hi))
+        return "--samples needs two integers MIN MAX";
+    if (lo > hi) return "--samples: MIN must not exceed MAX";
+    if (hi > 8 || lo < -8) return "--samples: levels must lie in -8..8";
+    line.options.samples = {lo, hi};
+    return "";
+}
+
+std::string read_contrast(std::span<const std::string> values, CommandLine& line) {
+    std::array<float, 4> c{};
+    for (int k = 0; k < 4; ++k)
+        if (!parse_float(values[k], c[k]) || c[k] < 0)
+            return "--contrast needs four non-negative numbers";
+    line.options.contrast = c;
+    return "";
+}
+
+std::string read_filter(std::span<const std::string> values, CommandLine& line) {
+    const auto kind = fbtrace::fb::find_filter(values[0]);
+    float w = 0, h = 0;
+    if (!kind) return "unknown filter \"" + values[0] + "\"";
+    if (!parse_float(values[1], w) || !parse_float(values[2], h) || w <= 0 || h <= 0)
+        return "--filter needs positive widths";
+    line.options.filter = fbtrace::fb::FilterDesc{*kind, w, h};
+    return "";
+}
+
+std::string read_resolution(std::span<const std::string> values, CommandLine& line) {
+    int w = 0, h = 0;
+    if (!parse_int(values[0], w) || !parse_int(values[1], h) || w < 1 || h < 1)
+        return "--resolution needs two positive integers W H";
+    line.options.resolution = {w, h};
+    return "";
+}
+
+std::string read_include(std::span<const std::string> values, CommandLine& line) {
+    line.options.include_path.emplace_back(values[0]);
+    return "";
+}
+
+std::string set_safe(std::span<const std::string>, CommandLine& line) {
+    line.options.safe = true;
+    return "";
+}
+
+std::string set_strict(std::span<const std::string>, CommandLine& line) {
+    line.options.strict = true;
+    return "";
+}
+
+std::string set_quiet(std::span<const std::string>, CommandLine& line) {
+    line.quiet = true;
+    return "";
+}
+
+std::string set_progress(std::span<const std::string>, CommandLine& line) {
+    line.force_progress = true;
+    return "";
+}
+
+constexpr std::array<CommandOption, 11> kOptions = {{
+    {"--outdir", 1, "--outdir needs a folder", read_outdir},
+    {"--threads", 1, "--threads needs a positive integer", read_threads},
+    {"--samples", 2, "--samples needs two integers MIN MAX", read_samples},
+    {"--contrast", 4, "--contrast needs four numbers R G B A", read_contrast},
+    {"--filter", 3, "--filter needs NAME W H", read_filter},
+    {"--resolution", 2, "--resolution needs two positive integers W H", read_resolution},
+    {"--include", 1, "--include needs a folder", read_include},
+    {"--safe", 0, "", set_safe},
+    {"--strict", 0, "", set_strict},
+    {"--quiet", 0, "", set_quiet},
+    {"--progress", 0, "", set_progress},
+}};
+
+// Reads the arguments in order into `line`: an exit code when the run ends there (an action
+// ran, or a usage error was reported), nullopt to render.
+std::optional<int> read_command_line(const std::vector<std::string>& args, CommandLine& line) {
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        const auto action = std::find_if(kActions.begin(), kActions.end(),
+                                         [&](const auto& row) { return row.first == a; });
+        if (action != kActions.end()) return action->second(args, i, line.options);
+        const auto option = std::find_if(kOptions.begin(), kOptions.end(),
+                                         [&](const CommandOption& row) { return row.name == a; });
+        if (option != kOptions.end()) {
+            if (i + option->value_count >= args.size()) return usage_error(option->missing);
+            const std::string error =
+                option->read(std::span(args).subspan(i + 1, option->value_count), line);
+            if (!error.empty()) return usage_error(error);
+            i += option->value_count;
+        } else if (!a.empty() && a[0] == '-') {
+            return usage_error("unknown option \"" + a + "\"");
+        } else if (line.scene.empty()) {
+            line.scene = a;
+        } else {
+            return usage_error("more than one scene file given");
+        }
+    }
+    if (line.scene.empty()) return usage_error("no scene file given");
+    return std::nullopt;
+}
+
+// Per frame: its size, samples and times, and the files it wrote.
+void print_frames(const fbtrace::render::SessionReport& report) {
+    for (const auto& f : report.frames) {
+        const double px = static_cast<double>(f.width) * f.height;
+        std::fprintf(stderr,
+                     "fbtrace: %s: %dx%d, %.2f samples/pixel, %.3f s render, %.3f s build\n",
+                     f.camera_instance.c_str(), f.width, f.height,
+                     px > 0 ? static_cast<double>(f.stats.final_samples) / px : 0.0,
+                     f.stats.seconds, f.build_seconds);
+        for (const auto& p : f.written)
+            std::fprintf(stderr, "  wrote %s\n", p.c_str());
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,120 +356,18 @@ int main(int argc, char** argv) {
 
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) return usage_error("no scene file given");
+    CommandLine line;
+    if (std::optional<int> done = read_command_line(args, line)) return *done;
 
-    SessionOptions options;
-    std::string scene;
-    bool quiet = false;
-    bool force_progress = false;
-    for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto need = [&](std::size_t n) {
-            if (i + n >= args.size()) return false;
-            return true;
-        };
-        if (a == "--help" || a == "-h") {
-            std::cout << kUsage << "\n" << kHelp;
-            return 0;
-        } else if (a == "--version") {
-            std::cout << "fbtrace " << FBTRACE_VERSION << "\n";
-            return 0;
-        } else if (a == "--list-formats") {
-            std::cout << fbtrace::output::format_table();
-            return 0;
-        } else if (a == "--list-types") {
-            std::cout << list_types();
-            return 0;
-        } else if (a == "--list-shaders") {
-            // Built-ins, and with a scene after it the libraries that scene links.
-            Diagnostics diags;
-            const std::filesystem::path scene_path =
-                i + 1 < args.size() && args[i + 1].rfind('-', 0) != 0 ? args[i + 1] : "";
-            const std::string table = fbtrace::render::shader_table(
-                scene_path.empty() ? nullptr : &scene_path, options, diags);
-            std::cerr << diags.format();
-            std::cout << table;
-            return diags.has_errors() ? 2 : 0;
-        } else if (a == "--outdir") {
-            if (!need(1)) return usage_error("--outdir needs a folder");
-            options.outdir = args[++i];
-        } else if (a == "--threads") {
-            int n = 0;
-            if (!need(1) || !parse_int(args[i + 1], n) || n < 1)
-                return usage_error("--threads needs a positive integer");
-            options.threads = n;
-            ++i;
-        } else if (a == "--samples") {
-            int lo = 0, hi = 0;
-            if (!need(2) || !parse_int(args[i + 1], lo) || !parse_int(args[i + 2], hi))
-                return usage_error("--samples needs two integers MIN MAX");
-            if (lo > hi) return usage_error("--samples: MIN must not exceed MAX");
-            if (hi > 8 || lo < -8) return usage_error("--samples: levels must lie in -8..8");
-            options.samples = {lo, hi};
-            i += 2;
-        } else if (a == "--contrast") {
-            std::array<float, 4> c{};
-            if (!need(4)) return usage_error("--contrast needs four numbers R G B A");
-            for (int k = 0; k < 4; ++k)
-                if (!parse_float(args[i + 1 + k], c[k]) || c[k] < 0)
-                    return usage_error("--contrast needs four non-negative numbers");
-            options.contrast = c;
-            i += 4;
-        } else if (a == "--filter") {
-            if (!need(3)) return usage_error("--filter needs NAME W H");
-            const auto kind = fbtrace::fb::find_filter(args[i + 1]);
-            float w = 0, h = 0;
-            if (!kind) return usage_error("unknown filter \"" + args[i + 1] + "\"");
-            if (!parse_float(args[i + 2], w) || !parse_float(args[i + 3], h) || w <= 0 || h <= 0)
-                return usage_error("--filter needs positive widths");
-            options.filter = fbtrace::fb::FilterDesc{*kind, w, h};
-            i += 3;
-        } else if (a == "--resolution") {
-            int w = 0, h = 0;
-            if (!need(2) || !parse_int(args[i + 1], w) || !parse_int(args[i + 2], h) || w < 1 ||
-                h < 1)
-                return usage_error("--resolution needs two positive integers W H");
-            options.resolution = {w, h};
-            i += 2;
-        } else if (a == "--include") {
-            if (!need(1)) return usage_error("--include needs a folder");
-            options.include_path.emplace_back(args[++i]);
-        } else if (a == "--safe") {
-            options.safe = true;
-        } else if (a == "--strict") {
-            options.strict = true;
-        } else if (a == "--quiet") {
-            quiet = true;
-        } else if (a == "--progress") {
-            force_progress = true;
-        } else if (!a.empty() && a[0] == '-') {
-            return usage_error("unknown option \"" + a + "\"");
-        } else if (scene.empty()) {
-            scene = a;
-        } else {
-            return usage_error("more than one scene file given");
-        }
-    }
-    if (scene.empty()) return usage_error("no scene file given");
-
-    Progress progress(!quiet && (force_progress || isatty(STDERR_FILENO)));
+    Progress progress(!line.quiet && (line.force_progress || isatty(STDERR_FILENO)));
+    SessionOptions& options = line.options;
     options.progress = [&](int frame, int done, int total) { progress.update(frame, done, total); };
 
     Diagnostics diags;
     fbtrace::render::SessionReport report;
-    const ExitCode code = fbtrace::render::run_session(scene, options, diags, &report);
+    const ExitCode code = fbtrace::render::run_session(line.scene, options, diags, &report);
     std::cerr << diags.format();
-    if (!quiet) {
-        for (const auto& f : report.frames) {
-            const double px = static_cast<double>(f.width) * f.height;
-            std::fprintf(stderr,
-                         "fbtrace: %s: %dx%d, %.2f samples/pixel, %.3f s render, %.3f s build\n",
-                         f.camera_instance.c_str(), f.width, f.height,
-                         px > 0 ? static_cast<double>(f.stats.final_samples) / px : 0.0,
-                         f.stats.seconds, f.build_seconds);
-            for (const auto& p : f.written)
-                std::fprintf(stderr, "  wrote %s\n", p.c_str());
-        }
-    }
+    if (!line.quiet) print_frames(report);
     std::fprintf(stderr, "%s\n", summary_line(report, code, diags).c_str());
     return static_cast<int>(code);
 }
