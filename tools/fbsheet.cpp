@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -74,24 +75,28 @@ bool parse_int(const char* s, int lo, int hi, int& out) {
     return ec == std::errc() && p == end && out >= lo && out <= hi;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// What the command line asks for.
+struct SheetRequest {
     std::vector<std::string> inputs;
     std::string sheet_path;
     tools::SheetOptions options;
+};
+
+// Reads the arguments into `request`: an exit code when the run ends there (help, or a usage
+// error reported), nullopt to draw.
+std::optional<int> read_args(int argc, char** argv, SheetRequest& request) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "-o" && i + 1 < argc) {
-            sheet_path = argv[++i];
+            request.sheet_path = argv[++i];
         } else if (a == "--columns" && i + 1 < argc) {
-            if (!parse_int(argv[++i], 1, 1000, options.columns)) {
+            if (!parse_int(argv[++i], 1, 1000, request.options.columns)) {
                 std::fprintf(stderr, "fbsheet: error: --columns needs a whole number 1-1000\n");
                 return 2;
             }
         } else if (a == "--size" && i + 1 < argc) {
             if (!parse_int(argv[++i], tools::kMinCellWidth, tools::kMaxCellWidth,
-                           options.cell_width)) {
+                           request.options.cell_width)) {
                 std::fprintf(stderr, "fbsheet: error: --size needs a whole number %d-%d\n",
                              tools::kMinCellWidth, tools::kMaxCellWidth);
                 return 2;
@@ -104,14 +109,19 @@ int main(int argc, char** argv) {
                          a.c_str(), kUsage);
             return 2;
         } else {
-            inputs.push_back(a);
+            request.inputs.push_back(a);
         }
     }
-    if (inputs.empty() || sheet_path.empty()) {
+    if (request.inputs.empty() || request.sheet_path.empty()) {
         std::fprintf(stderr, "%s", kUsage);
         return 2;
     }
-    std::vector<fs::path> files;
+    return std::nullopt;
+}
+
+// The files the inputs name, a folder standing for its images; false after reporting a
+// folder that cannot be listed or holds none (the other inputs are still listed).
+bool input_files(const std::vector<std::string>& inputs, std::vector<fs::path>& files) {
     bool ok = true;
     for (const std::string& in : inputs) {
         std::error_code ec;
@@ -120,8 +130,12 @@ int main(int argc, char** argv) {
         else
             files.emplace_back(in);
     }
-    // Read everything first: one bad file means no sheet, and every bad file is named.
-    std::vector<tools::LoadedFile> loaded;
+    return ok;
+}
+
+// Reads every file, reporting each bad one; false if any was bad.
+bool load_files(const std::vector<fs::path>& files, std::vector<tools::LoadedFile>& loaded) {
+    bool ok = true;
     loaded.reserve(files.size());
     for (const fs::path& f : files) {
         std::string error;
@@ -133,7 +147,12 @@ int main(int argc, char** argv) {
         }
         loaded.push_back(std::move(*file));
     }
-    if (!ok) return 2;
+    return ok;
+}
+
+// One captioned cell per image (per layer of a multi-buffer file).
+std::vector<tools::SheetCell> sheet_cells(const std::vector<fs::path>& files,
+                                          const std::vector<tools::LoadedFile>& loaded) {
     std::vector<tools::SheetCell> cells;
     for (std::size_t i = 0; i < loaded.size(); ++i) {
         for (const output::ImageLayer& layer : loaded[i].layers) {
@@ -147,14 +166,29 @@ int main(int argc, char** argv) {
             cells.push_back(std::move(cell));
         }
     }
+    return cells;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    SheetRequest request;
+    if (std::optional<int> done = read_args(argc, argv, request)) return *done;
+    std::vector<fs::path> files;
+    const bool listed = input_files(request.inputs, files);
+    // Read everything first: one bad file means no sheet, and every bad file is named.
+    std::vector<tools::LoadedFile> loaded;
+    const bool read = load_files(files, loaded);
+    if (!listed || !read) return 2;
     std::string error;
-    const std::optional<tools::Canvas> sheet = tools::make_sheet(cells, options, error);
+    const std::optional<tools::Canvas> sheet =
+        tools::make_sheet(sheet_cells(files, loaded), request.options, error);
     if (!sheet) {
         std::fprintf(stderr, "fbsheet: error: %s\n", error.c_str());
         return 2;
     }
     const output::FormatDesc* png = output::find_format("png");
-    if (!png || !tools::save_image(sheet_path, *png, tools::to_image(*sheet), {}, error)) {
+    if (!png || !tools::save_image(request.sheet_path, *png, tools::to_image(*sheet), {}, error)) {
         std::fprintf(stderr, "fbsheet: error: %s\n",
                      error.empty() ? "no png writer" : error.c_str());
         return 1;
