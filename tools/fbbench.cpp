@@ -207,6 +207,67 @@ int memory(const fs::path& dir, const char* self) {
     return 0;
 }
 
+constexpr int kResolveTile = 64, kResolveSpp = 16;
+
+// The synthetic tile: kResolveSpp samples per pixel on a 4x4 lattice, with hashed values in
+// every channel the plan has (one sample in 8 a miss).
+void fill_resolve_tile(fbtrace::fb::SampleBlock& block, fbtrace::fb::PixelGrid& grid) {
+    using namespace fbtrace::fb;
+    grid.reset({0, 0, kResolveTile, kResolveTile}, false);
+    for (int y = 0; y < kResolveTile; ++y)
+        for (int x = 0; x < kResolveTile; ++x) {
+            const std::size_t first = block.append(kResolveSpp);
+            grid.begin[grid.index(x, y)] = static_cast<std::uint32_t>(first);
+            grid.count[grid.index(x, y)] = kResolveSpp;
+            for (int i = 0; i < kResolveSpp; ++i) {
+                const std::size_t k = first + static_cast<std::size_t>(i);
+                const std::uint64_t h = fbtrace::render::mix64(k);
+                const float u = static_cast<float>(h & 0xffff) / 65536.0f;
+                block.x(k) = static_cast<float>(x) + (static_cast<float>(i % 4) + 0.5f) / 4;
+                block.y(k) = static_cast<float>(y) + (static_cast<float>(i / 4) + 0.5f) / 4;
+                for (int c = 0; c < 4; ++c)
+                    block.rgba(k)[c] = u;
+                const bool hit = (h >> 20 & 7) != 0;
+                const SampleChannels& ch = block.channels();
+                if (ch.z) block.z(k) = hit ? 1 + u : 0;
+                if (ch.n)
+                    for (int c = 0; c < 3; ++c)
+                        block.n(k)[c] = hit ? (c == 2 ? 1.0f : u) : 0;
+                if (ch.m)
+                    for (int c = 0; c < 3; ++c)
+                        block.m(k)[c] = hit ? u : 0;
+                if (ch.tag) block.tag(k) = hit ? static_cast<std::uint32_t>(h >> 32 & 3) + 1 : 0;
+                if (ch.user[0]) std::fill_n(block.user(0, k), 4, u);
+            }
+        }
+}
+
+// Nanoseconds per sample to resolve the tile of a plan with rgba and `buffer` (`mode`)
+// through `filter`.
+double resolve_ns_per_sample(fbtrace::fb::BufferId buffer, fbtrace::fb::Interp mode,
+                             const fbtrace::fb::FilterDesc& filter) {
+    using namespace fbtrace::fb;
+    Plan plan;
+    plan.filter = filter;
+    plan.user[0] = {true, DataTypeId::kRgbaFp, Interp::kInterpolate, UserContent::kAlbedo};
+    plan.request(BufferId::kRgba, Interp::kInterpolate, Precision::k8);
+    plan.request(buffer, mode, Precision::kFloat);
+    SampleBlock block;
+    block.configure(plan.channels(), plan);
+    PixelGrid grid;
+    fill_resolve_tile(block, grid);
+    FrameBufferSet out(plan, kResolveTile, kResolveTile);
+    ResolveScratch scratch;
+    const Resolver resolver(plan);
+    const int reps = 20;
+    const auto start = std::chrono::steady_clock::now();
+    for (int r = 0; r < reps; ++r)
+        resolver.resolve(grid, block, {0, 0, kResolveTile, kResolveTile}, 0, out, scratch);
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return s * 1e9 / (static_cast<double>(reps) * kResolveTile * kResolveTile * kResolveSpp);
+}
+
 // Resolve cost per sample for each buffer kind: a synthetic 64×64 tile of 16 samples per pixel
 // with varied values, resolved repeatedly; "rgba only" is the baseline every plan contains.
 int resolve_costs() {
@@ -231,62 +292,15 @@ int resolve_costs() {
         {"+fb0 (rgba_fp)", BufferId::kFb0, Interp::kInterpolate},
         {"-fb0 (rgba_fp)", BufferId::kFb0, Interp::kLast},
     };
-    constexpr int kTile = 64, kSpp = 16;
-    std::printf("fbbench --resolve: %dx%d tile, %d samples per pixel, box 1 and gauss 3\n", kTile,
-                kTile, kSpp);
+    std::printf("fbbench --resolve: %dx%d tile, %d samples per pixel, box 1 and gauss 3\n",
+                kResolveTile, kResolveTile, kResolveSpp);
     std::printf("%-16s %14s %14s\n", "buffer", "box ns/sample", "gauss ns/sample");
     for (const Kind& kind : kinds) {
-        double ns[2] = {0, 0};
-        for (int f = 0; f < 2; ++f) {
-            Plan plan;
-            plan.filter =
-                f == 0 ? FilterDesc{FilterKind::kBox, 1, 1} : FilterDesc{FilterKind::kGauss, 3, 3};
-            plan.user[0] = {true, DataTypeId::kRgbaFp, Interp::kInterpolate, UserContent::kAlbedo};
-            plan.request(BufferId::kRgba, Interp::kInterpolate, Precision::k8);
-            plan.request(kind.buffer, kind.mode, Precision::kFloat);
-            SampleBlock block;
-            block.configure(plan.channels(), plan);
-            PixelGrid grid;
-            grid.reset({0, 0, kTile, kTile}, false);
-            for (int y = 0; y < kTile; ++y)
-                for (int x = 0; x < kTile; ++x) {
-                    const std::size_t first = block.append(kSpp);
-                    grid.begin[grid.index(x, y)] = static_cast<std::uint32_t>(first);
-                    grid.count[grid.index(x, y)] = kSpp;
-                    for (int i = 0; i < kSpp; ++i) {
-                        const std::size_t k = first + static_cast<std::size_t>(i);
-                        const std::uint64_t h = fbtrace::render::mix64(k);
-                        const float u = static_cast<float>(h & 0xffff) / 65536.0f;
-                        block.x(k) = static_cast<float>(x) + (static_cast<float>(i % 4) + 0.5f) / 4;
-                        block.y(k) = static_cast<float>(y) + (static_cast<float>(i / 4) + 0.5f) / 4;
-                        for (int c = 0; c < 4; ++c)
-                            block.rgba(k)[c] = u;
-                        const bool hit = (h >> 20 & 7) != 0;
-                        const SampleChannels& ch = block.channels();
-                        if (ch.z) block.z(k) = hit ? 1 + u : 0;
-                        if (ch.n)
-                            for (int c = 0; c < 3; ++c)
-                                block.n(k)[c] = hit ? (c == 2 ? 1.0f : u) : 0;
-                        if (ch.m)
-                            for (int c = 0; c < 3; ++c)
-                                block.m(k)[c] = hit ? u : 0;
-                        if (ch.tag)
-                            block.tag(k) = hit ? static_cast<std::uint32_t>(h >> 32 & 3) + 1 : 0;
-                        if (ch.user[0]) std::fill_n(block.user(0, k), 4, u);
-                    }
-                }
-            FrameBufferSet out(plan, kTile, kTile);
-            ResolveScratch scratch;
-            const Resolver resolver(plan);
-            const int reps = 20;
-            const auto start = std::chrono::steady_clock::now();
-            for (int r = 0; r < reps; ++r)
-                resolver.resolve(grid, block, {0, 0, kTile, kTile}, 0, out, scratch);
-            const double s =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            ns[f] = s * 1e9 / (static_cast<double>(reps) * kTile * kTile * kSpp);
-        }
-        std::printf("%-16s %14.2f %14.2f\n", kind.name, ns[0], ns[1]);
+        const double box =
+            resolve_ns_per_sample(kind.buffer, kind.mode, FilterDesc{FilterKind::kBox, 1, 1});
+        const double gauss =
+            resolve_ns_per_sample(kind.buffer, kind.mode, FilterDesc{FilterKind::kGauss, 3, 3});
+        std::printf("%-16s %14.2f %14.2f\n", kind.name, box, gauss);
     }
     return 0;
 }
