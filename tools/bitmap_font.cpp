@@ -3,6 +3,7 @@
 #include "tools/bitmap_font.h"
 
 #include <array>
+#include <string_view>
 
 namespace fbtrace::tools {
 namespace {
@@ -135,10 +136,6 @@ bool glyph_pixel(char c, int x, int y) {
     if (x < 0 || x >= kGlyphWidth || y < 0 || y >= kGlyphHeight) return false;
     const Glyph& g = kGlyphs[static_cast<std::size_t>(c - kFirst)];
     return g.rows[static_cast<std::size_t>(y)][static_cast<std::size_t>(x)] == '#';
-}
-
-int text_width(std::string_view text) {
-    return text.empty() ? 0 : static_cast<int>(text.size()) * kGlyphAdvance - 1;
 }
 
 }  // namespace fbtrace::tools

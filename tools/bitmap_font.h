@@ -1,8 +1,6 @@
 // A 5 × 7 bitmap font of printable ASCII for the labels of fbsheet's contact sheets.
 #pragma once
 
-#include <string_view>
-
 namespace fbtrace::tools {
 
 /// Glyph size in pixels; text advances by kGlyphWidth + 1 per character.
@@ -13,8 +11,5 @@ inline constexpr int kGlyphAdvance = kGlyphWidth + 1;
 /// True if pixel (x, y) of the glyph of `c` is set (y = 0 is the top row). Characters outside
 /// printable ASCII draw as '?'.
 bool glyph_pixel(char c, int x, int y);
-
-/// Width in pixels of `text` drawn in one line (no trailing gap).
-int text_width(std::string_view text);
 
 }  // namespace fbtrace::tools
