@@ -40,12 +40,6 @@ constexpr std::array<std::pair<std::string_view, std::optional<bool> Decl::*>, 2
         {"premultiplied", &Decl::premultiplied},
     }};
 
-template <class Table>
-auto find_attribute(const Table& table, std::string_view word) {
-    return std::find_if(table.begin(), table.end(),
-                        [&](const auto& row) { return row.first == word; });
-}
-
 }  // namespace
 
 void Parser::parse_camera(bool incremental) {
@@ -77,8 +71,8 @@ bool Parser::camera_keyword(render::Camera& c, const Token& kw) {
         {"frame", &Parser::camera_frame},
         {"data", &Parser::camera_data},
     }};
-    for (const auto& [keyword, reader] : kCameraReaders)
-        if (keyword == kw.text) return (this->*reader)(c, kw);
+    if (const std::optional<Reader> reader = find_keyword(kCameraReaders, kw.text))
+        return (this->*(*reader))(c, kw);
     skip_unsupported("camera", kw);
     return true;
 }
@@ -358,19 +352,17 @@ void Parser::framebuffer_block(render::Camera& c, const Token& kw) {
 // One attribute `a` of a framebuffer block and its value. False when the rest of the line
 // must be skipped.
 bool Parser::framebuffer_attribute(render::FramebufferDecl& decl, const Token& attribute) {
-    if (auto text = find_attribute(kFramebufferText, attribute.text);
-        text != kFramebufferText.end()) {
-        std::optional<std::string> v = string(attribute.text);
+    const std::string& word = attribute.text;
+    if (const auto text = find_keyword(kFramebufferText, word)) {
+        std::optional<std::string> v = string(word);
         if (!v) return false;
-        decl.*(text->second) = std::move(*v);
+        decl.*(*text) = std::move(*v);
         if (attribute.text == "colorprofile")
             colorprofile_ignored(loc(attribute), decl.colorprofile);
-    } else if (auto on = find_attribute(kFramebufferFlags, attribute.text);
-               on != kFramebufferFlags.end()) {
-        decl.*(on->second) = flag();
-    } else if (auto opt = find_attribute(kFramebufferOptionalFlags, attribute.text);
-               opt != kFramebufferOptionalFlags.end()) {
-        decl.*(opt->second) = flag();
+    } else if (const auto on = find_keyword(kFramebufferFlags, word)) {
+        decl.*(*on) = flag();
+    } else if (const auto optional_on = find_keyword(kFramebufferOptionalFlags, word)) {
+        decl.*(*optional_on) = flag();
     } else if (attribute.text == "quality" || attribute.text == "dpi") {
         return framebuffer_number(decl, attribute);
     } else if (attribute.text == "field") {

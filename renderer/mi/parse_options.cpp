@@ -84,9 +84,25 @@ bool Parser::options_keyword(render::Options& o, const Token& kw) {
         {"shadow", &Parser::option_shadow},
         {"face", &Parser::option_face},
     }};
-    for (const auto& [keyword, reader] : kOptionsKeywords)
-        if (keyword == kw.text) return (this->*reader)(o, kw);
+    if (const std::optional<Reader> reader = find_keyword(kOptionsKeywords, kw.text))
+        return (this->*(*reader))(o, kw);
     skip_unsupported("options", kw);
+    return true;
+}
+
+// An option that is one word of `table` (`choices` lists them for the message), into `field`.
+template <class Value, std::size_t N>
+bool Parser::option_word(const Token& kw,
+                         const std::array<std::pair<std::string_view, Value>, N>& table,
+                         std::string_view choices, Value& field) {
+    std::optional<std::string> chosen = word(kw.text);
+    if (!chosen) return false;
+    if (const std::optional<Value> value = find_keyword(table, *chosen)) {
+        field = *value;
+        return true;
+    }
+    diags_.error(loc(kw),
+                 kw.text + " must be " + std::string(choices) + ", found \"" + *chosen + "\"");
     return true;
 }
 
@@ -175,8 +191,8 @@ bool Parser::option_flag(render::Options& o, const Token& kw) {
         {"desaturate", [](render::Options& opt) -> bool& { return opt.convert.desaturate; }},
         {"output", [](render::Options& opt) -> bool& { return opt.output_shaders; }},
     }};
-    for (const auto& [keyword, field] : kFlagOptions)
-        if (keyword == kw.text) field(o) = flag();
+    if (const std::optional<Field> field = find_keyword(kFlagOptions, kw.text))
+        (*field)(o) = flag();
     return true;
 }
 
@@ -220,16 +236,7 @@ bool Parser::option_colorclip(render::Options& o, const Token& kw) {
         {"alpha", fb::ColorClip::kAlpha},
         {"raw", fb::ColorClip::kRaw},
     }};
-    std::optional<std::string> mode = word(kw.text);
-    if (!mode) return false;
-    for (const auto& [keyword, clip] : kModes) {
-        if (keyword == *mode) {
-            o.convert.colorclip = clip;
-            return true;
-        }
-    }
-    diags_.error(loc(kw), "colorclip must be rgb, alpha or raw, found \"" + *mode + "\"");
-    return true;
+    return option_word(kw, kModes, "rgb, alpha or raw", o.convert.colorclip);
 }
 
 bool Parser::option_gamma(render::Options& o, const Token& kw) {
@@ -283,16 +290,7 @@ bool Parser::option_face(render::Options& o, const Token& kw) {
         {"back", render::Face::kBack},
         {"both", render::Face::kBoth},
     }};
-    std::optional<std::string> face = word(kw.text);
-    if (!face) return false;
-    for (const auto& [keyword, value] : kFaces) {
-        if (keyword == *face) {
-            o.face = value;
-            return true;
-        }
-    }
-    diags_.error(loc(kw), "face must be front, back or both, found \"" + *face + "\"");
-    return true;
+    return option_word(kw, kFaces, "front, back or both", o.face);
 }
 
 bool Parser::frame_buffer(render::Options& o, const Token& kw) {

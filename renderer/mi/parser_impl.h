@@ -9,6 +9,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "renderer/mi/lexer.h"
@@ -125,6 +126,10 @@ class Parser {
     bool option_trace(render::Options& o, const Token& kw);
     bool option_shadow(render::Options& o, const Token& kw);
     bool option_face(render::Options& o, const Token& kw);
+    template <class Value, std::size_t N>
+    bool option_word(const Token& kw,
+                     const std::array<std::pair<std::string_view, Value>, N>& table,
+                     std::string_view choices, Value& field);
     bool string_option(render::Options& o);
     bool frame_buffer(render::Options& o, const Token& kw);
 
@@ -237,6 +242,16 @@ std::string_view kind_name(render::SceneDesc::Kind kind);
 
 /// True for the keywords that only start top-level statements (`camera`, `instance`, …).
 bool starts_statement(std::string_view word);
+
+/// The value of the row of `table` whose keyword is `word`; nullopt if none is. The parser's
+/// keyword tables (options, camera, framebuffer attributes, enum words) are looked up with it.
+template <class Value, std::size_t N>
+std::optional<Value> find_keyword(const std::array<std::pair<std::string_view, Value>, N>& table,
+                                  std::string_view word) {
+    for (const auto& [keyword, value] : table)
+        if (keyword == word) return value;
+    return std::nullopt;
+}
 
 /// A number as messages print it: the shortest text that reads back the same.
 std::string format_number(double v);
