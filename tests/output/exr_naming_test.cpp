@@ -63,7 +63,7 @@ TEST(ExrNaming, MetadataTextIsTheTablesConvention) {
         {BufferId::kFb1, fb::Interp::kInterpolate, fb::UserContent::kUv, &user},
     };
     ByteSink sink;
-    ASSERT_TRUE(write_exr_layers(layers, WriteOptions{}, sink)) << sink.error();
+    ASSERT_TRUE(exr_format().write_layers(layers, WriteOptions{}, sink)) << sink.error();
     const std::vector<std::uint8_t>& bytes = sink.bytes();
     const auto text = [](std::string_view type, std::string_view buffer, std::string_view rest) {
         return "type=" + std::string(type) + "; buffer=" + std::string(buffer) + "; " +
