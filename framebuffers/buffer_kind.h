@@ -96,7 +96,7 @@ constexpr std::array<BufferKind, kBufferCount> make_buffer_kinds() {
     constexpr std::string_view kUserText = "";  // the content's meaning (content_meaning)
     // id, name, components, element, `-`, `+`, pad, default mode, no hit, sampled, ABI id,
     // EXR layer, EXR text, shader may write.
-    return {{
+    std::array<BufferKind, kBufferCount> rows = {{
         {kRgba, "rgba", 4, kFloat, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
          true, 0, "", kColourText, true},
         {kZ, "z", 1, kFloat, kLowestDepth, kAverageDepth, kBilinearHits, kLast, 0.0f, true, 1, "Z",
@@ -111,23 +111,20 @@ constexpr std::array<BufferKind, kBufferCount> make_buffer_kinds() {
         // samples' tags and depths, so it has no sample column of its own.
         {kCoverage, "coverage", 1, kFloat, kMajorityCoverage, kMajorityCoverage, kNearest, kLast,
          0.0f, false, 5, "coverage", kCoverageText, true},
-        {kFb0, "fb0", 0, kDeclared, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
-         true, 6, "fb0", kUserText, true},
-        {kFb1, "fb1", 0, kDeclared, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
-         true, 7, "fb1", kUserText, true},
-        {kFb2, "fb2", 0, kDeclared, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
-         true, 8, "fb2", kUserText, true},
-        {kFb3, "fb3", 0, kDeclared, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
-         true, 9, "fb3", kUserText, true},
-        {kFb4, "fb4", 0, kDeclared, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
-         true, 10, "fb4", kUserText, true},
-        {kFb5, "fb5", 0, kDeclared, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
-         true, 11, "fb5", kUserText, true},
-        {kFb6, "fb6", 0, kDeclared, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
-         true, 12, "fb6", kUserText, true},
-        {kFb7, "fb7", 0, kDeclared, kLastSample, kFilteredAverage, kBilinear, kInterpolate, 0.0f,
-         true, 13, "fb7", kUserText, true},
     }};
+    // fb0–fb7 differ only in name and ABI id: components, element and the EXR text come from
+    // each one's declared type and content.
+    constexpr std::array<std::string_view, kUserBufferCount> kUserNames = {
+        "fb0", "fb1", "fb2", "fb3", "fb4", "fb5", "fb6", "fb7"};
+    for (int n = 0; n < kUserBufferCount; ++n) {
+        const BufferId id = user_buffer(n);
+        const std::string_view name = kUserNames[static_cast<std::size_t>(n)];
+        const int abi_id = index_of(id);  // FB_BUFFER_USER0 + n (executor.cpp asserts it)
+        rows[static_cast<std::size_t>(index_of(id))] = {
+            id,           name, 0,    kDeclared, kLastSample, kFilteredAverage, kBilinear,
+            kInterpolate, 0.0f, true, abi_id,    name,        kUserText,        true};
+    }
+    return rows;
 }
 
 /// Every buffer kind, in BufferId order.
