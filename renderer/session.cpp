@@ -98,21 +98,18 @@ std::filesystem::path link_folder(const Link& link, const std::filesystem::path&
     return (link.loc.file.empty() ? scene : std::filesystem::path(link.loc.file)).parent_path();
 }
 
-// Parses and prepares every frame; nullopt after reporting if anything is wrong.
+// A parsed scene and its frames, ready to render.
 struct Prepared {
     std::unique_ptr<SceneDesc> scene;                 // frames point into it: it must not move
     std::unique_ptr<output::ShaderRegistry> shaders;  // frames' shader calls point into it
     std::vector<PreparedFrame> frames;
 };
 
-std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
-                                          const SessionOptions& options, Diagnostics& diags,
-                                          double* parse_seconds) {
-    const auto start = Clock::now();
-    mi::ParseOptions po;
-    po.include_path = options.include_path;
-    auto scene = mi::parse_scene_file(path, po, diags);
-    if (parse_seconds) *parse_seconds = seconds_since(start);
+// Validates and prepares every frame of a parsed scene; nullopt after reporting if anything
+// is wrong.
+std::optional<Prepared> prepare_frames(std::optional<SceneDesc> scene,
+                                       const std::filesystem::path& path,
+                                       const SessionOptions& options, Diagnostics& diags) {
     if (!scene) return std::nullopt;
     if (scene->renders.empty()) {
         diags.error({path.string(), 0, 0}, "the scene has no render statement");
@@ -142,6 +139,20 @@ std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
     return p;
 }
 
+// Parses and prepares every frame, timing both into `report` (if given).
+std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
+                                          const SessionOptions& options, Diagnostics& diags,
+                                          SessionReport* report) {
+    const auto start = Clock::now();
+    mi::ParseOptions po;
+    po.include_path = options.include_path;
+    auto scene = mi::parse_scene_file(path, po, diags);
+    if (report) report->parse_seconds = seconds_since(start);
+    const auto prepare_start = Clock::now();
+    std::optional<Prepared> prepared = prepare_frames(std::move(scene), path, options, diags);
+    if (report) report->prepare_seconds = seconds_since(prepare_start);
+    return prepared;
+}
 // The camera as output shaders see it (output/fbtrace_shader.h).
 FbCamera shader_camera(const WorldCamera& camera, int width, int height) {
     FbCamera c{};
@@ -174,10 +185,10 @@ std::unique_ptr<tbb::global_control> thread_limit(int threads) {
 
 ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptions& options,
                      Diagnostics& diags, SessionReport* report) {
+    const auto run_start = Clock::now();
     const auto limit = thread_limit(options.threads);
-    double parse_seconds = 0;
-    auto prepared = parse_and_prepare(scene_path, options, diags, &parse_seconds);
-    if (report) report->parse_seconds = parse_seconds;
+    auto prepared = parse_and_prepare(scene_path, options, diags, report);
+    if (report) report->total_seconds = seconds_since(run_start);
     if (!prepared) return ExitCode::kBadInput;
 
     ExitCode code = ExitCode::kOk;
@@ -202,7 +213,9 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
         exec.user = f.user;
         exec.camera = shader_camera(f.world.camera, f.width, f.height);
         exec.frame = f.world.camera.desc->frame;
+        const auto output_start = Clock::now();
         const output::ExecuteResult result = output::execute(f.statements, buffers, exec, diags);
+        const double output_seconds = seconds_since(output_start);
         if (!result.ok) code = ExitCode::kFailed;
 
         if (report) {
@@ -212,6 +225,7 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
             fr.height = f.height;
             fr.stats = stats;
             fr.build_seconds = build_seconds;
+            fr.output_seconds = output_seconds;
             fr.written = result.written;
             fr.skipped_statements = f.skipped;
             fr.plan = f.plan;
@@ -222,6 +236,7 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
             report->frames.push_back(std::move(fr));
         }
     }
+    if (report) report->total_seconds = seconds_since(run_start);
     return code;
 }
 

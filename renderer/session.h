@@ -43,6 +43,7 @@ struct FrameReport {
     int height = 0;
     FrameStats stats;
     double build_seconds = 0;                // World + Embree scene
+    double output_seconds = 0;               // the output statements: convert, shade, write
     double raw_primary_rays_per_second = 0;  // with measure_raw_embree
     std::vector<std::filesystem::path> written;
     std::size_t skipped_statements = 0;  // shader statements skipped (unknown shaders)
@@ -53,6 +54,8 @@ struct FrameReport {
 /// What the whole run did.
 struct SessionReport {
     double parse_seconds = 0;
+    double prepare_seconds = 0;  // validation, world and plan of every frame, output folders
+    double total_seconds = 0;    // the whole run_session call
     std::vector<FrameReport> frames;
 };
 

@@ -31,6 +31,7 @@ constexpr const char* kUsage =
     "usage: fbtrace SCENE.mi [--outdir DIR] [--threads N] [--samples MIN MAX]\n"
     "                        [--contrast R G B A] [--filter NAME W H] [--resolution W H]\n"
     "                        [--include DIR] [--safe] [--strict] [--quiet] [--progress]\n"
+    "                        [--stats]\n"
     "       fbtrace --list-formats | --list-types | --list-shaders [SCENE.mi] | --version |\n"
     "               --help\n";
 
@@ -51,6 +52,8 @@ constexpr const char* kHelp =
     "                       warnings that skip the statement\n"
     "  --quiet              print nothing but errors, warnings and the last line\n"
     "  --progress           show a progress bar on stderr even when it is not a terminal\n"
+    "  --stats              print the time of each stage (parse, prepare, BVH build, render,\n"
+    "                       resolve, output) and the output stage's share of the run\n"
     "  --list-formats       print the file formats and the data types each accepts\n"
     "  --list-types         print the data types\n"
     "  --list-shaders [SCENE.mi]  print the output shaders (with a scene: and those of the\n"
@@ -158,6 +161,7 @@ struct CommandLine {
     std::string scene;
     bool quiet = false;
     bool force_progress = false;
+    bool stats = false;
 };
 
 // The options that print something and end the run where they stand (the options before
@@ -292,7 +296,12 @@ std::string set_progress(std::span<const std::string>, CommandLine& line) {
     return "";
 }
 
-constexpr std::array<CommandOption, 11> kOptions = {{
+std::string set_stats(std::span<const std::string>, CommandLine& line) {
+    line.stats = true;
+    return "";
+}
+
+constexpr std::array<CommandOption, 12> kOptions = {{
     {"--outdir", 1, "--outdir needs a folder", read_outdir},
     {"--threads", 1, "--threads needs a positive integer", read_threads},
     {"--samples", 2, "--samples needs two integers MIN MAX", read_samples},
@@ -304,6 +313,7 @@ constexpr std::array<CommandOption, 11> kOptions = {{
     {"--strict", 0, "", set_strict},
     {"--quiet", 0, "", set_quiet},
     {"--progress", 0, "", set_progress},
+    {"--stats", 0, "", set_stats},
 }};
 
 // Reads the arguments in order into `line`: an exit code when the run ends there (an action
@@ -348,6 +358,25 @@ void print_frames(const fbtrace::render::SessionReport& report) {
     }
 }
 
+// --stats: the run's time by stage, every frame's stages summed. The resolve runs inside the
+// tiles, so its wall time is the render's wall time split by the tiles' thread-seconds.
+void print_stats(const fbtrace::render::SessionReport& report) {
+    double build = 0, render = 0, resolve = 0, output = 0;
+    for (const auto& f : report.frames) {
+        build += f.build_seconds;
+        render += f.stats.seconds;
+        if (f.stats.tile_seconds > 0)
+            resolve += f.stats.seconds * f.stats.resolve_seconds / f.stats.tile_seconds;
+        output += f.output_seconds;
+    }
+    const double total = report.total_seconds;
+    std::fprintf(stderr,
+                 "fbtrace: stats: parse %.3f s, prepare %.3f s, build %.3f s, render %.3f s "
+                 "(resolve %.3f s of it), output %.3f s; total %.3f s, output %.1f%% of it\n",
+                 report.parse_seconds, report.prepare_seconds, build, render, resolve, output,
+                 total, total > 0 ? 100.0 * output / total : 0.0);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -368,6 +397,7 @@ int main(int argc, char** argv) {
     const ExitCode code = fbtrace::render::run_session(line.scene, options, diags, &report);
     std::cerr << diags.format();
     if (!line.quiet) print_frames(report);
+    if (line.stats) print_stats(report);
     std::fprintf(stderr, "%s\n", summary_line(report, code, diags).c_str());
     return static_cast<int>(code);
 }
