@@ -15,12 +15,20 @@
 #include <cstring>
 #include <limits>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include "framebuffers/base/checked.h"
+#include "framebuffers/half.h"
 
 namespace fbtrace::fb {
 namespace {
 
 constexpr float kFloatMax = std::numeric_limits<float>::max();
+// Pixels per parallel block of a conversion: enough to amortise a task, few enough that a
+// 640x480 image still gives every core several blocks.
+constexpr int kBlockPixels = 16384;
 constexpr std::uint32_t kU16Max = 65535;
 
 struct Rgba {
@@ -129,99 +137,184 @@ float gamma_encoded(float v, float gamma) {
     return gamma == 1.0f ? v : std::pow(v, 1.0f / gamma);
 }
 
-/// Writes 0..1 values of an integer image with its dither (if on).
-struct IntegerWriter {
-    TypedImage& out;
-    const ConvertOptions& options;
-    std::uint32_t max = max_of(out.component());
+/// The rows [y0, y1) of the image that one call of a conversion fills.
+struct Rows {
+    int y0;
+    int y1;
+};
 
-    void put(int x, int y, int c, float v) const {
-        const float offset = options.dither ? dither_offset(x, y) : 0.0f;
-        out.set_uint(x, y, c, quantize(v, max, offset));
+/// Where a conversion stores values: the image's bytes and its layout, read once per call so
+/// that storing a value needs no look-up of the data type.
+struct Target {
+    std::uint8_t* base;
+    int width;
+    int components;
+
+    std::size_t index(int x, int y, int c) const {
+        return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                static_cast<std::size_t>(x)) *
+                   static_cast<std::size_t>(components) +
+               static_cast<std::size_t>(c);
     }
 };
 
-using ConvertFn = void (*)(const Source&, const ConvertOptions&, TypedImage&);
-
-// rgba, rgb (and their 16-bit, fp and half variants).
-void convert_color(const Source& src, const ConvertOptions& options, TypedImage& out) {
-    const int components = out.components();
-    if (is_integer(out.component())) {
-        const IntegerWriter writer{out, options};
-        for (int y = 0; y < src.height; ++y)
-            for (int x = 0; x < src.width; ++x) {
-                const Rgba c = clipped(src.rgba(x, y), options);
-                writer.put(x, y, 0, gamma_encoded(c.r, options.gamma));
-                writer.put(x, y, 1, gamma_encoded(c.g, options.gamma));
-                writer.put(x, y, 2, gamma_encoded(c.b, options.gamma));
-                if (components == 4) writer.put(x, y, 3, c.a);
-            }
-        return;
-    }
-    for (int y = 0; y < src.height; ++y)
-        for (int x = 0; x < src.width; ++x) {
-            Rgba c = src.rgba(x, y);
-            if (!options.premultiply) c = unpremultiplied(c);
-            out.set_float(x, y, 0, c.r);
-            out.set_float(x, y, 1, c.g);
-            out.set_float(x, y, 2, c.b);
-            if (components == 4) out.set_float(x, y, 3, c.a);
-        }
+/// Stores value `v` of component type T at value index `i`.
+template <class T>
+void store(const Target& t, std::size_t i, T v) {
+    std::memcpy(t.base + i * sizeof(T), &v, sizeof(T));
 }
 
-void convert_rgbe(const Source& src, const ConvertOptions& options, TypedImage& out) {
-    for (int y = 0; y < src.height; ++y)
-        for (int x = 0; x < src.width; ++x) {
+/// Calls `body(put)`, where put(i, v) stores integer `v` at value index `i` of `out` in its
+/// component type (kU8 and kBit: a byte; kU16: two bytes; kU32: four), as set_uint does. The
+/// type is chosen here, once, so the loops in `body` store directly.
+template <class Body>
+void with_uint_store(TypedImage& out, Body&& body) {
+    const Target t{out.bytes.data(), out.width, out.components()};
+    switch (component_bytes(out.component())) {
+        case 1:
+            body([t](std::size_t i, std::uint32_t v) { t.base[i] = static_cast<std::uint8_t>(v); });
+            return;
+        case 2:
+            body([t](std::size_t i, std::uint32_t v) {
+                store(t, i, static_cast<std::uint16_t>(v));
+            });
+            return;
+        default:
+            body([t](std::size_t i, std::uint32_t v) { store(t, i, v); });
+            return;
+    }
+}
+
+/// The same for float values, as set_float stores them (kFloat as is, kHalf as half).
+template <class Body>
+void with_float_store(TypedImage& out, Body&& body) {
+    const Target t{out.bytes.data(), out.width, out.components()};
+    switch (out.component()) {
+        case ComponentType::kFloat:
+            body([t](std::size_t i, float v) { store(t, i, v); });
+            return;
+        case ComponentType::kHalf:
+            body([t](std::size_t i, float v) { store(t, i, float_to_half(v)); });
+            return;
+        default:
+            with_uint_store(out, [&](auto put) {
+                body([put](std::size_t i, float v) { put(i, static_cast<std::uint32_t>(v)); });
+            });
+            return;
+    }
+}
+
+using ConvertFn = void (*)(const Source&, const ConvertOptions&, TypedImage&, Rows);
+
+// rgba, rgb (and their 16-bit, fp and half variants).
+void convert_color(const Source& src, const ConvertOptions& options, TypedImage& out, Rows rows) {
+    const int components = out.components();
+    const std::size_t step = static_cast<std::size_t>(components);
+    const std::size_t first = static_cast<std::size_t>(rows.y0) * src.width * step;
+    if (is_integer(out.component())) {
+        const std::uint32_t max = max_of(out.component());
+        with_uint_store(out, [&](auto put) {
+            std::size_t i = first;
+            for (int y = rows.y0; y < rows.y1; ++y)
+                for (int x = 0; x < src.width; ++x, i += step) {
+                    const Rgba c = clipped(src.rgba(x, y), options);
+                    // One offset for every channel keeps premultiplied colour <= alpha.
+                    const float offset = options.dither ? dither_offset(x, y) : 0.0f;
+                    put(i, quantize(gamma_encoded(c.r, options.gamma), max, offset));
+                    put(i + 1, quantize(gamma_encoded(c.g, options.gamma), max, offset));
+                    put(i + 2, quantize(gamma_encoded(c.b, options.gamma), max, offset));
+                    if (components == 4) put(i + 3, quantize(c.a, max, offset));
+                }
+        });
+        return;
+    }
+    with_float_store(out, [&](auto put) {
+        std::size_t i = first;
+        for (int y = rows.y0; y < rows.y1; ++y)
+            for (int x = 0; x < src.width; ++x, i += step) {
+                Rgba c = src.rgba(x, y);
+                if (!options.premultiply) c = unpremultiplied(c);
+                put(i, c.r);
+                put(i + 1, c.g);
+                put(i + 2, c.b);
+                if (components == 4) put(i + 3, c.a);
+            }
+    });
+}
+
+void convert_rgbe(const Source& src, const ConvertOptions& options, TypedImage& out, Rows rows) {
+    std::uint8_t* row = out.bytes.data() + static_cast<std::size_t>(rows.y0) * src.width * 4;
+    for (int y = rows.y0; y < rows.y1; ++y)
+        for (int x = 0; x < src.width; ++x, row += 4) {
             Rgba c = sanitized(src.rgba(x, y));
             if (!options.premultiply) c = unpremultiplied(c);
             const float rgb[3] = {c.r, c.g, c.b};
-            std::uint8_t bytes[4];
-            rgbe_encode(rgb, bytes);
-            for (int i = 0; i < 4; ++i)
-                out.set_uint(x, y, i, bytes[i]);
+            rgbe_encode(rgb, row);
         }
 }
 
-void convert_alpha(const Source& src, const ConvertOptions& options, TypedImage& out) {
-    const bool integer = is_integer(out.component());
-    const IntegerWriter writer{out, options};
-    for (int y = 0; y < src.height; ++y)
-        for (int x = 0; x < src.width; ++x) {
-            if (!integer) {
-                out.set_float(x, y, 0, src.alpha(x, y));
-            } else if (src.components() == 4) {
-                // The same alpha an rgba file of this render would hold (colorclip rgb may
-                // raise it to max(R,G,B)).
-                writer.put(x, y, 0, clipped(src.rgba(x, y), options).a);
-            } else {
-                writer.put(x, y, 0, std::clamp(sanitize(src.alpha(x, y)), 0.0f, 1.0f));
+void convert_alpha(const Source& src, const ConvertOptions& options, TypedImage& out, Rows rows) {
+    const std::size_t first = static_cast<std::size_t>(rows.y0) * src.width;
+    if (!is_integer(out.component())) {
+        with_float_store(out, [&](auto put) {
+            std::size_t i = first;
+            for (int y = rows.y0; y < rows.y1; ++y)
+                for (int x = 0; x < src.width; ++x, ++i)
+                    put(i, src.alpha(x, y));
+        });
+        return;
+    }
+    const std::uint32_t max = max_of(out.component());
+    with_uint_store(out, [&](auto put) {
+        std::size_t i = first;
+        for (int y = rows.y0; y < rows.y1; ++y)
+            for (int x = 0; x < src.width; ++x, ++i) {
+                const float offset = options.dither ? dither_offset(x, y) : 0.0f;
+                // A 4-component plane gives the alpha an rgba file of this render would hold
+                // (colorclip rgb may raise it to max(R,G,B)).
+                const float a = src.components() == 4
+                                    ? clipped(src.rgba(x, y), options).a
+                                    : std::clamp(sanitize(src.alpha(x, y)), 0.0f, 1.0f);
+                put(i, quantize(a, max, offset));
             }
-        }
+    });
+}
+
+/// Copies rows [y0, y1) of `values`, plane storage of 4-byte values in the image's layout.
+template <class Storage>
+void copy_rows(const Storage& values, const Source& src, TypedImage& out, Rows rows) {
+    constexpr std::size_t kSize = sizeof(typename Storage::value_type);
+    const std::size_t row_values = static_cast<std::size_t>(src.width) * src.components();
+    const std::size_t first = static_cast<std::size_t>(rows.y0) * row_values;
+    const std::size_t count = static_cast<std::size_t>(rows.y1 - rows.y0) * row_values;
+    std::memcpy(out.bytes.data() + first * kSize, values.data() + first, count * kSize);
 }
 
 // z, n, m, coverage: the plane's floats as they are (same layout as the typed image).
-void convert_copy(const Source& src, const ConvertOptions&, TypedImage& out) {
-    std::memcpy(out.bytes.data(), src.plane.values.data(), src.plane.values.size() * sizeof(float));
+void convert_copy(const Source& src, const ConvertOptions&, TypedImage& out, Rows rows) {
+    copy_rows(src.plane.values, src, out, rows);
 }
 
-void convert_label(const Source& src, const ConvertOptions&, TypedImage& out) {
+void convert_label(const Source& src, const ConvertOptions&, TypedImage& out, Rows rows) {
     // Integers end to end: uint32 plane to uint32 image, never through a float.
-    std::memcpy(out.bytes.data(), src.plane.labels.data(),
-                src.plane.labels.size() * sizeof(std::uint32_t));
+    copy_rows(src.plane.labels, src, out, rows);
 }
 
 // Our decision (SPEC.md §2 is silent on the mapping): the bump basis (du, dv) of a field f is
 // the forward difference to the right neighbour and to the upward neighbour (row y + 1; row 0
 // is the bottom), the neighbour clamped at the border (so the last column has du = 0 and the
 // top row dv = 0), stored in 16 bits as 0.5 + 0.5·d clamped to 0..1. A 2-component plane
-// already holds (du, dv).
+// already holds (du, dv). Row y reads the plane's row y + 1, never the image: rows convert
+// apart.
 template <float (Source::*Field)(int, int) const>
-void convert_uv(const Source& src, const ConvertOptions&, TypedImage& out) {
+void convert_uv(const Source& src, const ConvertOptions&, TypedImage& out, Rows rows) {
+    const Target t{out.bytes.data(), out.width, 2};
     const auto put = [&](int x, int y, int c, float d) {
-        out.set_uint(x, y, c, quantize(0.5f + 0.5f * sanitize(d), kU16Max));
+        store(t, t.index(x, y, c),
+              static_cast<std::uint16_t>(quantize(0.5f + 0.5f * sanitize(d), kU16Max)));
     };
     if (src.components() == 2) {
-        for (int y = 0; y < src.height; ++y)
+        for (int y = rows.y0; y < rows.y1; ++y)
             for (int x = 0; x < src.width; ++x) {
                 put(x, y, 0, src.at(x, y, 0));
                 put(x, y, 1, src.at(x, y, 1));
@@ -229,7 +322,7 @@ void convert_uv(const Source& src, const ConvertOptions&, TypedImage& out) {
         return;
     }
     const auto f = [&](int x, int y) { return sanitize((src.*Field)(x, y)); };
-    for (int y = 0; y < src.height; ++y)
+    for (int y = rows.y0; y < rows.y1; ++y)
         for (int x = 0; x < src.width; ++x) {
             const float here = f(x, y);
             put(x, y, 0, f(std::min(x + 1, src.width - 1), y) - here);
@@ -237,10 +330,11 @@ void convert_uv(const Source& src, const ConvertOptions&, TypedImage& out) {
         }
 }
 
-void convert_bit(const Source& src, const ConvertOptions&, TypedImage& out) {
-    for (int y = 0; y < src.height; ++y)
+void convert_bit(const Source& src, const ConvertOptions&, TypedImage& out, Rows rows) {
+    std::uint8_t* bit = out.bytes.data() + static_cast<std::size_t>(rows.y0) * src.width;
+    for (int y = rows.y0; y < rows.y1; ++y)
         for (int x = 0; x < src.width; ++x)
-            out.set_uint(x, y, 0, sanitize(src.alpha(x, y)) > 0.0f ? 1u : 0u);
+            *bit++ = sanitize(src.alpha(x, y)) > 0.0f ? 1u : 0u;
 }
 
 /// How each semantic is converted and which plane component counts it can read.
@@ -296,25 +390,6 @@ float unit_value(const TypedImage& im, int x, int y, int c) {
 
 }  // namespace
 
-float sanitize(float v) {
-    if (std::isnan(v)) return 0.0f;
-    if (std::isinf(v)) return v > 0.0f ? kFloatMax : 0.0f;
-    return v;
-}
-
-std::uint32_t quantize(float v, std::uint32_t max_value) {
-    return quantize(v, max_value, 0.0f);
-}
-
-std::uint32_t quantize(float v, std::uint32_t max_value, float dither) {
-    const float top = static_cast<float>(max_value);
-    const float unit = std::clamp(sanitize(v), 0.0f, 1.0f);
-    // Float arithmetic on purpose: it lands the float nearest to each half-step exactly on the
-    // half-step, which then rounds up.
-    const float rounded = std::floor(unit * top + 0.5f + dither);
-    return static_cast<std::uint32_t>(std::clamp(rounded, 0.0f, top));
-}
-
 float dither_offset(int x, int y) {
     // Bayer index: interleave the bits of (x xor y) and y, lowest coordinate bits highest.
     const unsigned u = static_cast<unsigned>(x) & 15u;
@@ -359,6 +434,13 @@ void rgbe_decode(const std::uint8_t in[4], float rgb[3]) {
 
 std::optional<TypedImage> convert(const Plane& source, int width, int height, DataTypeId type,
                                   const ConvertOptions& options, std::string& error) {
+    TypedImage out;
+    if (!convert_into(source, width, height, type, options, out, error)) return std::nullopt;
+    return out;
+}
+
+bool convert_into(const Plane& source, int width, int height, DataTypeId type,
+                  const ConvertOptions& options, TypedImage& out, std::string& error) {
     const DataTypeDesc& desc = data_type(canonical_type(type));
     const Rule& rule = kRules[static_cast<std::size_t>(desc.semantic)];
     std::string type_text = "type \"";
@@ -366,14 +448,14 @@ std::optional<TypedImage> convert(const Plane& source, int width, int height, Da
     type_text += '"';
     if (!(options.gamma > 0.0f) || !std::isfinite(options.gamma)) {
         error = "gamma must be a positive number, not " + std::to_string(options.gamma);
-        return std::nullopt;
+        return false;
     }
     if (source.components < 1 || source.components > 4 || !rule.reads[source.components] ||
         source.integer != rule.integer_plane) {
         error = type_text;
         error += " cannot be converted from ";
         error += plane_text(source);
-        return std::nullopt;
+        return false;
     }
     const auto values =
         checked_image_size(width, height, static_cast<std::size_t>(source.components));
@@ -386,12 +468,26 @@ std::optional<TypedImage> convert(const Plane& source, int width, int height, Da
         error = plane_text(source);
         error += " holds " + std::to_string(held) + " values, not " + std::to_string(width);
         error += " x " + std::to_string(height) + " x " + std::to_string(source.components);
-        return std::nullopt;
+        return false;
     }
-    TypedImage out;
-    out.allocate(desc.id, width, height);
-    rule.convert(Source{source, width, height}, options, out);
-    return out;
+    // Sized, not zero-filled: every conversion writes every byte, and storage that `out`
+    // already had is reused as it stands.
+    out.type = desc.id;
+    out.width = width;
+    out.height = height;
+    out.bytes.resize(*out_bytes);
+    const Source src{source, width, height};
+    // Row blocks in parallel: every row's values depend on the plane alone, so any split gives
+    // the same bytes. Isolated, so that a thread waiting here for the blocks runs no unrelated
+    // task (the executor's statements wait on each other's conversions).
+    const int block_rows = std::max(1, kBlockPixels / std::max(1, width));
+    tbb::this_task_arena::isolate([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, height, block_rows),
+                          [&](const tbb::blocked_range<int>& r) {
+                              rule.convert(src, options, out, {r.begin(), r.end()});
+                          });
+    });
+    return true;
 }
 
 std::optional<Plane> to_plane(const TypedImage& image, std::string& error) {

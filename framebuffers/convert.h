@@ -1,6 +1,10 @@
 // Conversions from resolved frame buffers to file data types (SPEC.md §2), in one place.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -18,6 +22,8 @@ struct ConvertOptions {
     float gamma = 1.0f;
     bool dither = false;
     bool desaturate = false;
+
+    bool operator==(const ConvertOptions&) const = default;
 };
 
 /// Converts plane `source` (width × height pixels) to `type`. The plane is read by its
@@ -30,6 +36,11 @@ struct ConvertOptions {
 /// if the plane cannot supply the type.
 std::optional<TypedImage> convert(const Plane& source, int width, int height, DataTypeId type,
                                   const ConvertOptions& options, std::string& error);
+/// convert() into `out`, reusing its storage (no fresh pages when it is large enough); rows in
+/// parallel on the current TBB arena, the same bytes for any thread count. False with `error`
+/// set (and `out` unspecified) where convert() gives nullopt.
+bool convert_into(const Plane& source, int width, int height, DataTypeId type,
+                  const ConvertOptions& options, TypedImage& out, std::string& error);
 
 /// The inverse for readers and converters: a typed image as a canonical plane. Colour types
 /// give 4 components (alpha 1 for rgb* and rgbe; rgbe decoded); 8/16-bit values become v/max,
@@ -40,14 +51,28 @@ std::optional<Plane> to_plane(const TypedImage& image, std::string& error);
 
 /// Makes a value safe for an integer type (SPEC.md: NaN and Inf never reach an integer
 /// file): NaN -> 0, +Inf -> the largest float (every clip then takes it to the type's
-/// maximum), -Inf -> 0; finite values unchanged.
-float sanitize(float v);
+/// maximum), -Inf -> 0; finite values unchanged. Inline: it runs for every converted value.
+inline float sanitize(float v) {
+    if (std::isnan(v)) return 0.0f;
+    if (std::isinf(v)) return v > 0.0f ? std::numeric_limits<float>::max() : 0.0f;
+    return v;
+}
+
+/// As quantize() below, with a dither offset in LSB units (-0.5..0.5) added before rounding.
+inline std::uint32_t quantize(float v, std::uint32_t max_value, float dither) {
+    const float top = static_cast<float>(max_value);
+    const float unit = std::clamp(sanitize(v), 0.0f, 1.0f);
+    // Float arithmetic on purpose: it lands the float nearest to each half-step exactly on the
+    // half-step, which then rounds up.
+    const float rounded = std::floor(unit * top + 0.5f + dither);
+    return static_cast<std::uint32_t>(std::clamp(rounded, 0.0f, top));
+}
 
 /// float in 0..1 to an integer 0..max_value (max_value <= 65535): sanitize, clamp, then
 /// round to nearest (half-steps round up).
-std::uint32_t quantize(float v, std::uint32_t max_value);
-/// As above with a dither offset in LSB units (-0.5..0.5) added before rounding.
-std::uint32_t quantize(float v, std::uint32_t max_value, float dither);
+inline std::uint32_t quantize(float v, std::uint32_t max_value) {
+    return quantize(v, max_value, 0.0f);
+}
 
 /// The ordered-dither offset of pixel (x, y), in LSB units: a 16 × 16 Bayer pattern whose
 /// thresholds (k + 0.5)/256 − 0.5 are symmetric about 0, so a flat image keeps its mean. The
