@@ -18,6 +18,18 @@ std::string system_reason() {
     return std::strerror(errno);
 }
 
+// The process's file-creation mask. umask() is read only by setting it, and files are written
+// from several threads at once, so it is read once (a static's initialisation runs on one
+// thread while the others wait).
+mode_t creation_mask() {
+    static const mode_t mask = [] {
+        const mode_t m = umask(0);
+        umask(m);
+        return m;
+    }();
+    return mask;
+}
+
 }  // namespace
 
 ByteSink::~ByteSink() {
@@ -43,9 +55,7 @@ bool ByteSink::open_file(const std::filesystem::path& path) {
     }
     temp_ = name.data();
     // mkstemp creates 0600; give the file the permissions a plain fopen would.
-    const mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
+    fchmod(fd, 0666 & ~creation_mask());
     file_ = fdopen(fd, "wb");
     if (!file_) {
         fail(path.string() + ": cannot open " + temp_.string() + ": " + system_reason());

@@ -3,8 +3,16 @@
 
 #include <unistd.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cstdlib>
+#include <deque>
 #include <exception>
+#include <mutex>
+#include <span>
 #include <system_error>
 
 #include "framebuffers/buffer_kind.h"
@@ -51,48 +59,123 @@ fb::TypedImage field_of(const fb::TypedImage& image, Field field) {
     return out;
 }
 
-/// One item's plane converted to its type; nullopt after reporting.
-std::optional<fb::TypedImage> convert_item(const ResolvedStatement& rs, const TypeItem& item,
+/// One conversion of a plane: the same key gives the same bytes, so statements that share it
+/// convert once.
+struct ConversionKey {
+    const fb::Plane* plane = nullptr;  // nullptr: the buffer was not rendered
+    fb::DataTypeId type = fb::DataTypeId::kRgba;
+    fb::ConvertOptions options;
+
+    bool operator==(const ConversionKey&) const = default;
+};
+
+/// The conversion each item of a file statement needs.
+std::vector<ConversionKey> conversion_keys(const ResolvedStatement& rs,
                                            const fb::FrameBufferSet& buffers,
-                                           const fb::ConvertOptions& conv, Diagnostics& diags) {
+                                           const ExecuteSettings& settings) {
+    // A framebuffer block's `premultiplied` overrides the options' `premultiply`.
+    fb::ConvertOptions wanted = settings.convert;
+    if (rs.statement.premultiplied) wanted.premultiply = *rs.statement.premultiplied;
+    std::vector<ConversionKey> keys;
+    for (const TypeItem& item : rs.items)
+        keys.push_back({buffers.find(item.buffer, item.mode), fb::canonical_type(item.type),
+                        conversion_for(*rs.format, item.type, wanted)});
+    return keys;
+}
+
+/// The converted images of the file statements between two shaders. Each is made by the first
+/// statement that needs it (the others wait for it) and dropped when the last statement that
+/// reads it is done, so an image lives only while some statement still needs it.
+class ConversionCache {
+  public:
+    ConversionCache(std::span<const ResolvedStatement* const> statements,
+                    const fb::FrameBufferSet& buffers, const ExecuteSettings& settings)
+        : buffers_(buffers) {
+        for (const ResolvedStatement* rs : statements)
+            for (const ConversionKey& key : conversion_keys(*rs, buffers, settings))
+                if (key.plane) ++entry(key).readers;
+    }
+
+    /// The image of `key`, converting it on first use; nullptr with `error` set if the plane
+    /// cannot supply the type.
+    const fb::TypedImage* get(const ConversionKey& key, std::string& error) {
+        Entry& e = entry(key);
+        std::call_once(e.once, [&] {
+            e.converted = fb::convert_into(*key.plane, buffers_.width(), buffers_.height(),
+                                           key.type, key.options, e.image, e.error);
+        });
+        error = e.error;
+        return e.converted ? &e.image : nullptr;
+    }
+
+    /// One reader of `key` is done with it; the last frees the image.
+    void release(const ConversionKey& key) {
+        Entry& e = entry(key);
+        if (e.readers.fetch_sub(1, std::memory_order_acq_rel) == 1) e.image = {};
+    }
+
+  private:
+    struct Entry {
+        ConversionKey key;
+        std::atomic<int> readers{0};
+        std::once_flag once;
+        bool converted = false;
+        fb::TypedImage image;
+        std::string error;
+    };
+
+    // Entries are all made by the constructor, before any statement runs; later look-ups only
+    // read the list.
+    Entry& entry(const ConversionKey& key) {
+        for (Entry& e : entries_)
+            if (e.key == key) return e;
+        Entry& e = entries_.emplace_back();
+        e.key = key;
+        return e;
+    }
+
+    const fb::FrameBufferSet& buffers_;
+    std::deque<Entry> entries_;  // a deque: entries hold a once_flag and never move
+};
+
+/// What one file statement did, kept until the statements before it have reported theirs.
+struct FileOutcome {
+    Diagnostics diags;
+    std::optional<std::filesystem::path> written;
+    bool ok = true;
+};
+
+/// One item's converted image; nullptr after reporting.
+const fb::TypedImage* convert_item(const ResolvedStatement& rs, const TypeItem& item,
+                                   const ConversionKey& key, ConversionCache& cache,
+                                   Diagnostics& diags) {
     const OutputStatement& st = rs.statement;
-    const fb::Plane* plane = buffers.find(item.buffer, item.mode);
-    if (!plane) {
+    if (!key.plane) {
         diags.error(st.loc, "internal error: buffer " + in_quotes(fb::buffer_name(item.buffer)) +
                                 " was not rendered for this statement");
-        return std::nullopt;
+        return nullptr;
     }
     std::string error;
-    auto image = fb::convert(*plane, buffers.width(), buffers.height(), item.type, conv, error);
+    const fb::TypedImage* image = cache.get(key, error);
     if (!image) {
         diags.error(st.loc, "cannot convert to " + in_quotes(item.text) + ": " + error);
-        return std::nullopt;
+        return nullptr;
     }
     // Validation checked the size already; this guards callers that skipped it.
     if (!fits_size(*rs.format, image->width, image->height, image->type, error)) {
         diags.error(st.loc, error);
-        return std::nullopt;
+        return nullptr;
     }
     return image;
 }
 
-bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
-                const ExecuteSettings& settings, Diagnostics& diags, ExecuteResult& result) {
+/// Hands the statement's images to its format and commits the file.
+bool encode_file(const ResolvedStatement& rs, std::span<const fb::TypedImage* const> images,
+                 const ExecuteSettings& settings, FileOutcome& outcome) {
     const OutputStatement& st = rs.statement;
     const FormatDesc& format = *rs.format;
-    // A framebuffer block's `premultiplied` overrides the options' `premultiply`.
     fb::ConvertOptions wanted = settings.convert;
     if (st.premultiplied) wanted.premultiply = *st.premultiplied;
-    // A multi-type statement converts every item and hands them to the format together.
-    std::vector<fb::TypedImage> images;
-    images.reserve(rs.items.size());
-    for (const TypeItem& item : rs.items) {
-        const fb::ConvertOptions conv = conversion_for(format, item.type, wanted);
-        std::optional<fb::TypedImage> image = convert_item(rs, item, buffers, conv, diags);
-        if (!image) return false;
-        images.push_back(st.field == Field::kFrame ? std::move(*image)
-                                                   : field_of(*image, st.field));
-    }
     WriteOptions options;
     options.quality = st.quality;
     options.compress = st.compress;
@@ -103,7 +186,7 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
     const bool lasting = format.lasting;
     const std::filesystem::path path = output_path(settings.outdir, st.file);
     if (lasting && !sink.open_file(path)) {
-        diags.error(st.loc, sink.error());
+        outcome.diags.error(st.loc, sink.error());
         return false;
     }
     bool written = false;
@@ -112,24 +195,54 @@ bool write_file(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
         for (std::size_t i = 0; i < rs.items.size(); ++i)
             layers.push_back({rs.items[i].buffer, rs.items[i].mode,
                               i < rs.contents.size() ? rs.contents[i] : fb::UserContent::kMaterial,
-                              &images[i]});
+                              images[i]});
         written = format.write_layers(layers, options, sink);
     } else {
-        written = format.write(images.front(), options, sink);
+        written = format.write(*images.front(), options, sink);
     }
     if (!written || !sink.ok()) {
-        diags.error(st.loc, sink.error().empty() ? path.string() + ": write failed" : sink.error());
+        outcome.diags.error(st.loc,
+                            sink.error().empty() ? path.string() + ": write failed" : sink.error());
         sink.abandon();
         return false;
     }
     if (lasting) {
         if (!sink.commit()) {
-            diags.error(st.loc, sink.error());
+            outcome.diags.error(st.loc, sink.error());
             return false;
         }
-        result.written.push_back(path);
+        outcome.written = path;
     }
     return true;
+}
+
+/// Converts a file statement's items (through the cache) and writes its file.
+bool write_file(const ResolvedStatement& rs, const fb::FrameBufferSet& buffers,
+                const ExecuteSettings& settings, ConversionCache& cache, FileOutcome& outcome) {
+    const std::vector<ConversionKey> keys = conversion_keys(rs, buffers, settings);
+    // Every key this statement counted is released, however far it got.
+    struct Release {
+        ConversionCache& cache;
+        const std::vector<ConversionKey>& keys;
+        ~Release() {
+            for (const ConversionKey& key : keys)
+                if (key.plane) cache.release(key);
+        }
+    } release{cache, keys};
+    // A multi-type statement converts every item and hands them to the format together.
+    std::vector<const fb::TypedImage*> images;
+    std::vector<fb::TypedImage> fields;  // the statement's own copies of one field's lines
+    fields.reserve(rs.items.size());
+    for (std::size_t i = 0; i < rs.items.size(); ++i) {
+        const fb::TypedImage* image = convert_item(rs, rs.items[i], keys[i], cache, outcome.diags);
+        if (!image) return false;
+        if (rs.statement.field != Field::kFrame) {
+            fields.push_back(field_of(*image, rs.statement.field));
+            image = &fields.back();
+        }
+        images.push_back(image);
+    }
+    return encode_file(rs, images, settings, outcome);
 }
 
 // The C ABI states its buffer kinds itself (fbtrace_shader.h stays plain C); they must be the
@@ -225,6 +338,66 @@ bool run_shader(const ResolvedStatement& rs, fb::FrameBufferSet& buffers,
 
 }  // namespace
 
+namespace {
+
+/// The file a lasting statement writes, spelled one way for every name of it; empty for
+/// statements that write no file.
+std::string file_identity(const ResolvedStatement& rs, const std::filesystem::path& outdir) {
+    if (!rs.format->lasting) return "";
+    const std::filesystem::path path = output_path(outdir, rs.statement.file);
+    std::error_code ec;
+    const std::filesystem::path same = std::filesystem::weakly_canonical(path, ec);
+    return (ec ? path.lexically_normal() : same).string();
+}
+
+/// The statements of `stretch` grouped by the file they write, each group in statement order:
+/// groups touch different files and run in parallel; within a group the later statement
+/// commits last and wins, as when everything ran in order. Statements without a file are
+/// groups of one.
+std::vector<std::vector<std::size_t>> file_groups(std::span<const ResolvedStatement* const> stretch,
+                                                  const std::filesystem::path& outdir) {
+    std::vector<std::vector<std::size_t>> groups;
+    std::vector<std::string> names;  // the file of each group
+    for (std::size_t i = 0; i < stretch.size(); ++i) {
+        const std::string name = file_identity(*stretch[i], outdir);
+        const auto same = std::find(names.begin(), names.end(), name);
+        if (name.empty() || same == names.end()) {
+            groups.push_back({i});
+            names.push_back(name);
+        } else {
+            groups[static_cast<std::size_t>(same - names.begin())].push_back(i);
+        }
+    }
+    return groups;
+}
+
+/// Runs the file statements between two shaders (they read the buffers and never change
+/// them), file groups in parallel, and reports their messages and files in statement order.
+void write_stretch(std::span<const ResolvedStatement* const> stretch,
+                   const fb::FrameBufferSet& buffers, const ExecuteSettings& settings,
+                   Diagnostics& diags, ExecuteResult& result) {
+    if (stretch.empty()) return;
+    ConversionCache cache(stretch, buffers, settings);
+    std::vector<FileOutcome> outcomes(stretch.size());
+    const std::vector<std::vector<std::size_t>> groups = file_groups(stretch, settings.outdir);
+    // One group per task: at most as many statements (and their images) in flight as threads.
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, groups.size(), 1),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t g = r.begin(); g != r.end(); ++g)
+                for (const std::size_t i : groups[g])
+                    outcomes[i].ok = write_file(*stretch[i], buffers, settings, cache, outcomes[i]);
+        },
+        tbb::simple_partitioner());
+    for (FileOutcome& o : outcomes) {
+        diags.merge(std::move(o.diags));
+        if (o.written) result.written.push_back(*o.written);
+        if (!o.ok) result.ok = false;
+    }
+}
+
+}  // namespace
+
 ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::FrameBufferSet& buffers,
                       const ExecuteSettings& settings, Diagnostics& diags) {
     ExecuteResult result;
@@ -237,18 +410,23 @@ ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::Fram
                                settings.convert);
     };
     bool held = false;
+    // A shader sees and may change every buffer: the file statements since the last one are
+    // written before it runs.
+    std::vector<const ResolvedStatement*> stretch;
     for (const ResolvedStatement& rs : statements) {
         if (rs.statement.kind == StatementKind::kShader) {
             if (!settings.output_shaders || !rs.call) continue;  // `output off`
+            write_stretch(stretch, buffers, settings, diags, result);
+            stretch.clear();
             if (!held) hold();
             held = true;
             if (!run_shader(rs, buffers, settings, diags)) result.ok = false;
             hold();
             continue;
         }
-        if (rs.statement.kind != StatementKind::kFile) continue;
-        if (!write_file(rs, buffers, settings, diags, result)) result.ok = false;
+        if (rs.statement.kind == StatementKind::kFile) stretch.push_back(&rs);
     }
+    write_stretch(stretch, buffers, settings, diags, result);
     return result;
 }
 
