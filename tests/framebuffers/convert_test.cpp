@@ -2,6 +2,7 @@
 #include "framebuffers/convert.h"
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <limits>
@@ -571,6 +572,58 @@ TEST(ToPlane, ValuesAndShapes) {
     z.bytes.pop_back();
     EXPECT_FALSE(to_plane(z, error));
     EXPECT_NE(error.find("7 bytes"), std::string::npos) << error;
+}
+
+// A plane of awkward values (NaN, infinities, negatives, values above 1) of `components`
+// floats, or labels, per pixel.
+Plane awkward_plane(int components, bool labels, int w, int h) {
+    Plane p;
+    p.components = components;
+    p.integer = labels;
+    const std::size_t n = static_cast<std::size_t>(w) * h * components;
+    const float specials[] = {kNan, kInf, -kInf, -0.5f, 1.5f, 0.0f, 1.0f, 3.0f};
+    std::uint32_t state = 1;
+    for (std::size_t i = 0; i < n; ++i) {
+        state = state * 1103515245u + 12345u;
+        if (labels) {
+            p.labels.push_back(state >> 28);
+            continue;
+        }
+        const float v = static_cast<float>(state >> 8 & 0xffff) / 50000.0f - 0.1f;
+        p.values.push_back(state >> 24 == 7 ? specials[state >> 4 & 7] : v);
+    }
+    return p;
+}
+
+// Row blocks in parallel: every type from every plane it accepts, with every option, gives the
+// same bytes on one thread and on several, and into reused storage (larger, not zeroed) as
+// into fresh storage.
+TEST(Convert, RowBlocksGiveTheSameBytesForAnyThreadCountAndReusedStorage) {
+    const int w = 301, h = 157;  // several row blocks, the last one short
+    tbb::task_arena one(1), four(4);
+    for (const auto& [components, labels] :
+         {std::pair{1, false}, {2, false}, {3, false}, {4, false}, {1, true}}) {
+        const Plane p = awkward_plane(components, labels, w, h);
+        for (const DataTypeDesc& d : data_types())
+            for (const ConvertOptions o :
+                 {ConvertOptions{}, ConvertOptions{ColorClip::kAlpha, false, 2.2f, true, true},
+                  ConvertOptions{ColorClip::kRaw, true, 1.0f, true, false}}) {
+                std::string error;
+                TypedImage serial, parallel, reused;
+                const bool ok =
+                    one.execute([&] { return convert_into(p, w, h, d.id, o, serial, error); });
+                if (!ok) continue;
+                reused.bytes.assign(serial.bytes.size() + 99, 0xab);
+                ASSERT_TRUE(four.execute([&] {
+                    return convert_into(p, w, h, d.id, o, parallel, error);
+                })) << error;
+                ASSERT_TRUE(convert_into(p, w, h, d.id, o, reused, error)) << error;
+                EXPECT_EQ(serial.bytes, parallel.bytes) << d.name << " from " << components;
+                EXPECT_EQ(serial.bytes, reused.bytes) << d.name << " from " << components;
+                EXPECT_EQ(reused.width, w);
+                EXPECT_EQ(reused.type, canonical_type(d.id));
+            }
+    }
 }
 
 }  // namespace
