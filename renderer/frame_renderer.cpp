@@ -45,6 +45,7 @@ struct FrameRenderer::Tile {
     std::uint64_t final_samples = 0;
     double tile_seconds = 0;
     double resolve_seconds = 0;
+    double longest_tile_seconds = 0;
     bool configured = false;
 };
 
@@ -101,7 +102,9 @@ FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
             for (std::size_t t = r.begin(); t != r.end(); ++t) {
                 const auto tile_start = std::chrono::steady_clock::now();
                 render_tile(tiles[t], ctx, &out, nullptr);
-                ctx.tile_seconds += seconds_since(tile_start);
+                const double tile_seconds = seconds_since(tile_start);
+                ctx.tile_seconds += tile_seconds;
+                ctx.longest_tile_seconds = std::max(ctx.longest_tile_seconds, tile_seconds);
                 const int d = ++done;
                 if (progress) progress(d, static_cast<int>(tiles.size()));
             }
@@ -115,7 +118,9 @@ FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
         stats.rays.shadow += ctx.counters.shadow;
         stats.tile_seconds += ctx.tile_seconds;
         stats.resolve_seconds += ctx.resolve_seconds;
+        stats.longest_tile_seconds = std::max(stats.longest_tile_seconds, ctx.longest_tile_seconds);
     }
+    stats.tiles = static_cast<int>(tiles.size());
     stats.seconds = seconds_since(start);
     return stats;
 }

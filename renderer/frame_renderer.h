@@ -23,8 +23,10 @@ struct FrameStats {
     std::uint64_t final_samples = 0;  // samples that the tiles' pixels hold
     TraceCounters rays;
     double seconds = 0;
-    double tile_seconds = 0;     // thread-seconds spent in tiles (sampling, tracing, resolve)
-    double resolve_seconds = 0;  // of which the frame-buffer resolve (thread-seconds)
+    double tile_seconds = 0;          // thread-seconds spent in tiles (sampling, tracing, resolve)
+    double resolve_seconds = 0;       // of which the frame-buffer resolve (thread-seconds)
+    int tiles = 0;                    // tiles the frame was cut into
+    double longest_tile_seconds = 0;  // the slowest tile: no thread count finishes sooner
 };
 
 class FrameRenderer {

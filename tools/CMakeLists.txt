@@ -12,6 +12,9 @@ target_link_libraries(fbgen-mesh PRIVATE fbtrace_mesh_gen fbtrace_warnings)
 
 add_executable(fbbench fbbench.cpp)
 target_link_libraries(fbbench PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)
+# fbbench's other modes and the scene they share, each in its own file.
+target_sources(fbbench PRIVATE bench_scene.cpp bench_scaling.cpp)
+target_link_libraries(fbbench PRIVATE TBB::tbb)
 
 add_executable(fbspeed fbspeed.cpp)
 target_link_libraries(fbspeed PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)

@@ -8,6 +8,8 @@
 //   fbbench --resolve  resolve cost per sample for each buffer kind on a synthetic tile
 //   fbbench --write    write throughput (MB/s of pixel data) of every format's default type
 //                      on a 1920×1080 image, into a file in --dir
+//   fbbench --scaling  the 100k scene, lit with every buffer, on 1 thread and on all cores
+//                      alternately, best of --repeats: the times and the speed-up
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -27,7 +29,8 @@
 #include "output/formats/format.h"
 #include "renderer/sampler.h"
 #include "renderer/session.h"
-#include "tools/mesh_gen.h"
+#include "tools/bench_scaling.h"
+#include "tools/bench_scene.h"
 
 namespace {
 
@@ -36,75 +39,9 @@ using fbtrace::Diagnostics;
 using fbtrace::render::ExitCode;
 using fbtrace::render::SessionOptions;
 using fbtrace::render::SessionReport;
-
-// The bench scene: the blob mesh on a ground plane, a shadowing point light, a camera that
-// the blob fills. `outputs` are null-format statements that choose the buffers.
-std::string scene_text(const std::string& mesh, const std::string& outputs) {
-    return "options \"opt\"\n"
-           "    samples 0 0\n"
-           "    contrast 0.1 0.1 0.1 0.1\n"
-           "    jitter 1\n"
-           "    motion on\n"
-           "    frame buffer 0 \"+rgba_fp\"\n"
-           "    \"fb0 content\" \"albedo\"\n"
-           "end options\n"
-           "light \"key\" \"mib_light_point\" ( \"color\" 1 1 1, \"shadow\" on ) origin 0 0 0 end "
-           "light\n"
-           "instance \"key_i\" \"key\" transform 1 0 0 0 0 1 0 0 0 0 1 0 -3 -4 -2 1 end instance\n"
-           "material \"red\" \"mib_illum_phong\" ( \"ambient\" 0.05 0.05 0.05, \"ambience\" 1 1 "
-           "1,\n"
-           "    \"diffuse\" 0.7 0.2 0.2, \"specular\" 0.4 0.4 0.4, \"exponent\" 30 ) end "
-           "material\n"
-           "material \"grey\" \"mib_illum_lambert\" ( \"diffuse\" 0.6 0.6 0.6 ) end material\n"
-           "camera \"cam\"\n" +
-           outputs +
-           "    focal 1\n    aperture 1\n    aspect 1.3333333\n    resolution 640 480\n"
-           "end camera\n"
-           "instance \"cam_i\" \"cam\" transform 1 0 0 0 0 1 0 0 0 0 1 0 0 -0.2 -2.6 1 end "
-           "instance\n"
-           "object \"blob\" tag 2 file \"" +
-           mesh +
-           "\" end object\n"
-           "instance \"blob_i\" \"blob\" material \"red\" end instance\n"
-           "object \"floor\" tag 1\n"
-           "    group\n"
-           "        -20 -1.1 20   20 -1.1 20   20 -1.1 -20   -20 -1.1 -20\n"
-           "        v 0 v 1 v 2 v 3\n"
-           "        c 0 1 2 3\n"
-           "    end group\n"
-           "end object\n"
-           "instance \"floor_i\" \"floor\" material \"grey\" end instance\n"
-           "instgroup \"root\" \"cam_i\" \"key_i\" \"blob_i\" \"floor_i\" end instgroup\n"
-           "render \"root\" \"cam_i\" \"opt\"\n";
-}
-
-const char* kAllBuffers =
-    "    output \"+rgba\" \"null\" \"rgba\"\n"
-    "    output \"-z\" \"null\" \"z\"\n"
-    "    output \"+n\" \"null\" \"n\"\n"
-    "    output \"-m\" \"null\" \"m\"\n"
-    "    output \"tag\" \"null\" \"tag\"\n"
-    "    output \"coverage\" \"null\" \"coverage\"\n"
-    "    output \"fb0\" \"null\" \"fb0\"\n";
-const char* kZnTag =
-    "    output \"z\" \"null\" \"z\"\n"
-    "    output \"n\" \"null\" \"n\"\n"
-    "    output \"tag\" \"null\" \"tag\"\n";
-
-// Writes the mesh (once) and a scene using it; returns the scene's path.
-fs::path make_scene(const fs::path& dir, const char* size_name, std::size_t triangles,
-                    const char* outputs, const char* tag) {
-    const fs::path mesh = dir / ("blob" + std::string(size_name) + ".obj");
-    std::size_t written = 0;
-    std::string error;
-    if (!fs::exists(mesh) && !fbtrace::tools::write_blob_obj(mesh, triangles, written, error)) {
-        std::fprintf(stderr, "fbbench: %s\n", error.c_str());
-        std::exit(1);
-    }
-    const fs::path scene = dir / ("bench" + std::string(size_name) + "-" + tag + ".mi");
-    std::ofstream(scene) << scene_text(mesh.filename().string(), outputs);
-    return scene;
-}
+using fbtrace::tools::kAllBuffers;
+using fbtrace::tools::kZnTag;
+using fbtrace::tools::make_scene;
 
 struct Result {
     bool ok = false;
@@ -423,12 +360,15 @@ int main(int argc, char** argv) {
             mode = "resolve";
         } else if (a == "--write") {
             mode = "write";
+        } else if (a == "--scaling") {
+            mode = "scaling";
         } else if (a == "--memory-child" && i + 2 < argc) {
             return memory_child(argv[i + 1], std::atoi(argv[i + 2]));
         } else {
-            std::fprintf(stderr,
-                         "usage: fbbench [--dir DIR] [--threads N] [--repeats N] [--small]\n"
-                         "       fbbench --memory | --resolve | --write [--repeats N]\n");
+            std::fprintf(
+                stderr,
+                "usage: fbbench [--dir DIR] [--threads N] [--repeats N] [--small]\n"
+                "       fbbench --memory | --resolve | --write | --scaling [--repeats N]\n");
             return 2;
         }
     }
@@ -436,5 +376,6 @@ int main(int argc, char** argv) {
     if (mode == "memory") return memory(dir, "/proc/self/exe");
     if (mode == "resolve") return resolve_costs();
     if (mode == "write") return write_throughput(dir, repeats);
+    if (mode == "scaling") return fbtrace::tools::scaling_bench(dir, repeats);
     return throughput(dir, threads, repeats, big);
 }
