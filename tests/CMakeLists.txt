@@ -128,6 +128,8 @@ endif()
 # source are compiled in, sanitized (the test walks the registry for its subjects); the rest of
 # the frame-buffer library comes unsanitized.
 file(GLOB FB_ASAN_FORMAT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/output/formats/*.cpp)
+# The OpenImageIO-backed formats stay in libfbtrace_oiio.so, loaded from the build folder.
+list(REMOVE_ITEM FB_ASAN_FORMAT_SOURCES ${FB_OIIO_MODULE_SOURCES})
 set(FB_ASAN_SOURCES
     ${PROJECT_SOURCE_DIR}/output/byte_sink.cpp
     ${FB_ASAN_FORMAT_SOURCES}
@@ -136,12 +138,14 @@ set(FB_ASAN_SOURCES
 add_executable(fbtrace_formats_asan_tests ${FB_ASAN_SOURCES})
 target_include_directories(fbtrace_formats_asan_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fbtrace_formats_asan_tests PRIVATE
-    FBTRACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FBTRACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    FBTRACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FBTRACE_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    FBTRACE_OIIO_BUILD_DIR="${PROJECT_BINARY_DIR}")
 target_compile_options(fbtrace_formats_asan_tests PRIVATE
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g)
 target_link_options(fbtrace_formats_asan_tests PRIVATE -fsanitize=address,undefined)
 target_link_libraries(fbtrace_formats_asan_tests PRIVATE GTest::gtest GTest::gtest_main
-                      fbtrace_framebuffers fbtrace_base OpenImageIO::OpenImageIO fbtrace_warnings)
+                      fbtrace_framebuffers fbtrace_base ${CMAKE_DL_LIBS} fbtrace_warnings)
+add_dependencies(fbtrace_formats_asan_tests fbtrace_oiio)
 set_target_properties(fbtrace_formats_asan_tests PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES LABELS format

@@ -35,3 +35,12 @@ add_executable(fbinfo fbinfo.cpp)
 target_link_libraries(fbinfo PRIVATE fbtrace_tool_kit fbtrace_warnings)
 add_executable(fbsheet fbsheet.cpp)
 target_link_libraries(fbsheet PRIVATE fbtrace_tool_kit fbtrace_warnings)
+
+# fbbench --startup: the start of a trivial C program, the baseline beside which it times the
+# tools' start-up (tools/bench_startup.cpp).
+target_sources(fbbench PRIVATE bench_startup.cpp)
+add_executable(fbbench-true bench_true.c)
+add_dependencies(fbbench fbbench-true)
+
+include(GNUInstallDirs)
+install(TARGETS fbtrace fbconvert fbdiff fbinfo fbsheet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

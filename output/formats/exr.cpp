@@ -33,6 +33,8 @@
 #include "framebuffers/convert.h"
 #include "framebuffers/half.h"
 #include "output/formats/oiio_common.h"
+#include "output/formats/oiio_module.h"
+#include "output/formats/oiio_shared.h"
 
 namespace fbtrace::output {
 namespace {
@@ -45,43 +47,10 @@ using fb::Semantic;
 constexpr const char* kPlugin = "openexr";
 constexpr std::string_view kMetaPrefix = "fbtrace/";
 
-/// The channel prefix of a layer: the buffer-kind table's, or a user buffer's content name.
-std::string prefix_of(BufferId buffer, fb::UserContent content) {
-    if (fb::is_user_buffer(buffer) && content != fb::UserContent::kMaterial)
-        return std::string(fb::name_of(content));
-    return std::string(fb::buffer_kind(buffer).exr_layer);
-}
-
-/// Channel suffixes of a type: colour R G B (A) (rgbe's bytes too), vectors X Y Z, main alpha
-/// A; scalars otherwise take the prefix alone ("").
-std::vector<std::string> suffixes(DataTypeId type, bool main_colour_buffer) {
-    const fb::DataTypeDesc& d = fb::data_type(type);
-    switch (d.components) {
-        case 4:
-            return {"R", "G", "B", "A"};
-        case 3:
-            if (d.semantic == Semantic::kColor) return {"R", "G", "B"};
-            return {"X", "Y", "Z"};
-        default:
-            if (main_colour_buffer) return {"A"};
-            return {""};
-    }
-}
-
-std::string join(const std::string& prefix, const std::string& suffix) {
-    if (prefix.empty()) return suffix;
-    if (suffix.empty()) return prefix;
-    return prefix + "." + suffix;
-}
-
-/// "RGBA", "A", "Z", "N", "albedo": the layer's metadata key after "fbtrace/".
-std::string label_of(const std::string& prefix, const std::vector<std::string>& suffixes) {
-    if (!prefix.empty()) return prefix;
-    std::string s;
-    for (const std::string& x : suffixes)
-        s += x;
-    return s;
-}
+using exr_naming::join;
+using exr_naming::label_of;
+using exr_naming::prefix_of;
+using exr_naming::suffixes;
 
 /// The file's pixel type of each component type.
 OIIO::TypeDesc stored_type(ComponentType c) {
@@ -226,25 +195,6 @@ bool read_layer(OIIO::ImageInput& in, const std::vector<Channel>& ch, DataTypeId
     }
     return true;
 }
-
-}  // namespace
-
-const std::vector<std::string_view>& exr_compress_modes() {
-    static const std::vector<std::string_view> kModes = {"zip",   "none", "rle",  "zips", "piz",
-                                                         "pxr24", "b44",  "b44a", "dwaa", "dwab"};
-    return kModes;
-}
-
-std::vector<std::string> exr_channel_names(BufferId buffer, DataTypeId type,
-                                           fb::UserContent content) {
-    const std::string prefix = prefix_of(buffer, content);
-    std::vector<std::string> names;
-    for (const std::string& s : suffixes(type, buffer == BufferId::kRgba))
-        names.push_back(join(prefix, s));
-    return names;
-}
-
-namespace {
 
 bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink) {
     if (layers.empty() || !layers.front().image) {
@@ -410,38 +360,12 @@ std::optional<FileLayout> exr_layout(std::span<const std::uint8_t> bytes) {
     return FileLayout{line_order, compression};
 }
 
-bool sniff_exr(std::span<const std::uint8_t> head) {
-    return head.size() >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 &&
-           head[3] == 0x01;
-}
-
-const FormatDesc& exr_format() {
-    static const FormatDesc kRow = {
-        .keyword = "exr",
-        .extensions = {"exr"},
-        .types = {DataTypeId::kRgbaH, DataTypeId::kRgbaFp, DataTypeId::kRgba, DataTypeId::kRgba16,
-                  DataTypeId::kRgbH, DataTypeId::kRgbFp, DataTypeId::kRgb, DataTypeId::kRgb16,
-                  DataTypeId::kRgbe, DataTypeId::kA, DataTypeId::kA16, DataTypeId::kAFp,
-                  DataTypeId::kZ, DataTypeId::kN, DataTypeId::kM, DataTypeId::kTag,
-                  DataTypeId::kCoverage},
-        .compression = "ZIP",
-        .line_order = LineOrder::kTopDown,
-        .description = "OpenEXR, several buffers a file (beyond the seed)",
-        .max_dimension = INT_MAX,
-        .encode = write_exr,
-        .read = read_exr,
-        .sniff = sniff_exr,
-        .multi_type = true,
-        .alpha = AlphaStore::kAssociated,
-        .compress_modes = exr_compress_modes(),
-        .encode_layers = write_exr_layers,
-        .channel_names = exr_channel_names,
-        .read_layers = read_exr_layers,
-        .layout = exr_layout,
-        .library_bytes = true,
-        .library_reads = true,
-    };
-    return kRow;
+void add_exr_entries(OiioModule& m) {
+    m.write_exr = write_exr;
+    m.write_exr_layers = write_exr_layers;
+    m.read_exr = read_exr;
+    m.read_exr_layers = read_exr_layers;
+    m.exr_layout = exr_layout;
 }
 
 }  // namespace fbtrace::output

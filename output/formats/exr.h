@@ -1,9 +1,9 @@
-// OpenEXR (`exr`) through OpenImageIO: one or several buffers in one file, with the channel
-// names compositors expect and metadata stating each buffer's convention.
+// OpenEXR (`exr`): one or several buffers in one file, with the channel names compositors
+// expect and metadata stating each buffer's convention. The row, names and signature live in
+// the executables; the writer and reader (through OpenImageIO) in libfbtrace_oiio.so.
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -28,17 +28,6 @@ const FormatDesc& exr_format();
 /// One layer of an OpenEXR file as read back.
 using ExrLayer = ImageLayer;
 
-/// Reads every layer we can name (the registry's ReadLayersFn); the type comes from our metadata
-/// where the file has it, else from the channels (half colour rgba_h, float colour rgba_fp, UINT
-/// tag, ...).
-std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_t> bytes,
-                                                     const std::string& path, std::string& error);
-/// The first layer (the colour if there is one): the registry's ReadFn.
-std::optional<fb::TypedImage> read_exr(std::span<const std::uint8_t> bytes, const std::string& path,
-                                       std::string& error);
-/// The registry's LayoutFn: the header's lineOrder (increasing y: rows from the top) and
-/// compression.
-std::optional<FileLayout> exr_layout(std::span<const std::uint8_t> bytes);
 /// True if `head` starts with OpenEXR's magic 76 2F 31 01.
 bool sniff_exr(std::span<const std::uint8_t> head);
 

@@ -44,6 +44,14 @@ enum class LineOrder : std::uint8_t {
 /// "bottom-to-top", "top-to-bottom", "none" (or "unstated").
 std::string_view line_order_name(LineOrder order);
 
+/// What OpenImageIO does for a format. Its code lives in libfbtrace_oiio.so, which the
+/// registry loads the first time such a path runs (oiio_module.h); nothing else maps it.
+enum class OiioUse : std::uint8_t {
+    kNone,   // fbtrace's own code writes and reads the files
+    kReads,  // fbtrace writes the files, OpenImageIO reads them (tga, bmp)
+    kAll,    // OpenImageIO writes and reads the files (jpg, tif, tifu, hdr, ppm, png, exr)
+};
+
 /// What a file's header says about its layout, where a format lets files differ.
 struct FileLayout {
     LineOrder line_order = LineOrder::kUnstated;
@@ -140,6 +148,7 @@ struct FormatDesc {
     // The format of the file of the same name that must lie beside one of ours for the reader
     // (Zpic: its size comes from the "pic" beside it); empty if none.
     std::string_view sidecar = {};
+    OiioUse needs_oiio = OiioUse::kNone;  // which of its paths load libfbtrace_oiio.so
 
     /// Refuses an image of a type the row does not accept ("format "kw" cannot hold type "t"
     /// (accepted: ...)"), else runs the format's writer. Every write goes through here.

@@ -18,7 +18,7 @@
 // 2 (unassociated) when `premultiply off`, 0 (unspecified data) for RGBE bytes in RGBA. PNG
 // holds RGBE bytes as an 8-bit RGBA image, the exponent in the alpha sample.
 // DateTime is written empty: the same render gives the same bytes (docs/formats.md).
-#include "output/formats/oiio_formats.h"
+#include "output/formats/oiio_module.h"
 
 #include <algorithm>
 #include <array>
@@ -41,25 +41,22 @@ constexpr int kDefaultJpegQuality = 90;
 // Above this many bytes of pixels a TIFF is written as BigTIFF (classic offsets are 32-bit).
 constexpr std::uint64_t kBigTiffBytes = 0xF0000000u;
 
-/// What OIIO needs to know about one of our formats, and how its files begin.
+/// What OIIO needs to know about one of our formats (the signatures are in oiio_shared.cpp).
 struct OiioDesc {
     OiioFormat format;
     const char* plugin;
-    const char* compression;                     // TIFF's "compression" attribute, or nullptr
-    std::array<std::string_view, 4> signatures;  // any of them starts a file; none for Targa
+    const char* compression;  // TIFF's "compression" attribute, or nullptr
 };
 
-using namespace std::string_view_literals;
-
 constexpr std::array<OiioDesc, 8> kOiio = {{
-    {OiioFormat::kJpg, "jpeg", nullptr, {"\xff\xd8\xff"sv}},
-    {OiioFormat::kTif, "tiff", "packbits", {"II*\0"sv, "MM\0*"sv, "II+\0"sv, "MM\0+"sv}},
-    {OiioFormat::kTifu, "tiff", "none", {"II*\0"sv, "MM\0*"sv, "II+\0"sv, "MM\0+"sv}},
-    {OiioFormat::kHdr, "hdr", nullptr, {"#?RADIANCE"sv, "#?RGBE"sv}},
-    {OiioFormat::kPpm, "pnm", nullptr, {"P6\n"sv, "P6 "sv, "P6\r"sv, "P6\t"sv}},
-    {OiioFormat::kPng, "png", nullptr, {"\x89PNG\r\n\x1a\n"sv}},
-    {OiioFormat::kTga, "targa", nullptr, {}},
-    {OiioFormat::kBmp, "bmp", nullptr, {"BM"sv}},
+    {OiioFormat::kJpg, "jpeg", nullptr},
+    {OiioFormat::kTif, "tiff", "packbits"},
+    {OiioFormat::kTifu, "tiff", "none"},
+    {OiioFormat::kHdr, "hdr", nullptr},
+    {OiioFormat::kPpm, "pnm", nullptr},
+    {OiioFormat::kPng, "png", nullptr},
+    {OiioFormat::kTga, "targa", nullptr},
+    {OiioFormat::kBmp, "bmp", nullptr},
 }};
 
 constexpr bool table_in_order() {
@@ -237,23 +234,6 @@ bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& o
         d.plugin, spec, [&](OIIO::ImageOutput& out) { return oiio::write_rows(out, image); }, sink);
 }
 
-template <OiioFormat F>
-bool write_oiio_image(const fb::TypedImage& image, const WriteOptions& options, ByteSink& sink) {
-    return write_oiio(F, image, options, sink);
-}
-
-/// The fields every format OpenImageIO writes and reads shares, added to `row`.
-template <OiioFormat F>
-FormatDesc oiio_row(FormatDesc row) {
-    row.max_dimension = row.max_dimension == 0 ? INT_MAX : row.max_dimension;
-    row.encode = write_oiio_image<F>;
-    row.read = read_oiio_image<F>;
-    row.sniff = sniff_oiio_image<F>;
-    row.library_bytes = true;
-    row.library_reads = true;
-    return row;
-}
-
 }  // namespace
 
 std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8_t> bytes,
@@ -303,103 +283,10 @@ std::optional<FileLayout> tiff_layout(std::span<const std::uint8_t> bytes) {
     return FileLayout{orientation <= 2 ? LineOrder::kTopDown : LineOrder::kBottomUp, compression};
 }
 
-bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head) {
-    for (std::string_view s : desc(f).signatures)
-        if (!s.empty() && head.size() >= s.size() &&
-            std::memcmp(head.data(), s.data(), s.size()) == 0)
-            return true;
-    return false;
-}
-
-const FormatDesc& jpg_format() {
-    static const FormatDesc kRow = oiio_row<OiioFormat::kJpg>({
-        .keyword = "jpg",
-        .extensions = {"jpg", "jpeg"},
-        .types = {DataTypeId::kRgb},
-        .compression = "JPEG",
-        .line_order = LineOrder::kTopDown,
-        .description = "JFIF picture (quality 1-100, default 90)",
-        .max_dimension = kJpegMaxDimension,
-        .takes_quality = true,
-        .takes_dpi = true,
-        .lossy = {.max_difference = 3},
-    });
-    return kRow;
-}
-
-const FormatDesc& tif_format() {
-    static const FormatDesc kRow = oiio_row<OiioFormat::kTif>({
-        .keyword = "tif",
-        .extensions = {"tif", "tiff"},
-        .types = {DataTypeId::kRgba, DataTypeId::kRgba16, DataTypeId::kRgb, DataTypeId::kRgb16,
-                  DataTypeId::kRgbe},
-        .compression = "RLE",
-        .line_order = LineOrder::kTopDown,
-        .description = "8-bit or 16-bit RGBA or RGB TIFF, PackBits",
-        .layout = tiff_layout,
-        .takes_dpi = true,
-    });
-    return kRow;
-}
-
-// One TIFF reader for both tif and tifu.
-const FormatDesc& tifu_format() {
-    static const FormatDesc kRow = [] {
-        FormatDesc row = oiio_row<OiioFormat::kTifu>({
-            .keyword = "tifu",
-            .extensions = {},
-            .types = {DataTypeId::kRgba, DataTypeId::kRgba16, DataTypeId::kRgbaFp, DataTypeId::kRgb,
-                      DataTypeId::kRgb16, DataTypeId::kRgbFp, DataTypeId::kRgbe},
-            .compression = "--",
-            .line_order = LineOrder::kTopDown,
-            .description = "8-bit, 16-bit or floating-point RGBA or RGB TIFF, uncompressed",
-            .layout = tiff_layout,
-            .takes_dpi = true,
-        });
-        row.read = read_oiio_image<OiioFormat::kTif>;
-        row.sniff = sniff_oiio_image<OiioFormat::kTif>;
-        return row;
-    }();
-    return kRow;
-}
-
-const FormatDesc& hdr_format() {
-    static const FormatDesc kRow = oiio_row<OiioFormat::kHdr>({
-        .keyword = "hdr",
-        .extensions = {"hdr", "rgbe"},
-        .types = {DataTypeId::kRgbe},
-        .compression = "RLE",
-        .line_order = LineOrder::kTopDown,
-        .description = "Radiance high dynamic range color",
-    });
-    return kRow;
-}
-
-const FormatDesc& ppm_format() {
-    static const FormatDesc kRow = oiio_row<OiioFormat::kPpm>({
-        .keyword = "ppm",
-        .extensions = {"ppm", "pnm"},
-        .types = {DataTypeId::kRgb},
-        .compression = "--",
-        .line_order = LineOrder::kTopDown,
-        .description = "Portable pixmap, 8-bit P6 binary",
-    });
-    return kRow;
-}
-
-const FormatDesc& png_format() {
-    static const FormatDesc kRow = oiio_row<OiioFormat::kPng>({
-        .keyword = "png",
-        .extensions = {"png"},
-        .types = {DataTypeId::kRgb, DataTypeId::kRgba, DataTypeId::kRgb16, DataTypeId::kRgba16,
-                  DataTypeId::kRgbe},
-        .compression = "Deflate",
-        .line_order = LineOrder::kTopDown,
-        .description = "PNG, 8-bit or 16-bit RGB or RGBA (beyond the seed)",
-        .alpha = AlphaStore::kUnassociated,
-        .takes_dpi = true,
-    });
-    return kRow;
+void add_oiio_entries(OiioModule& m) {
+    m.write = write_oiio;
+    m.read = read_oiio;
+    m.tiff_layout = tiff_layout;
 }
 
 }  // namespace fbtrace::output

@@ -1,5 +1,7 @@
 // The formats written through OpenImageIO: jpg, tif, tifu, hdr, ppm, png (and the reader
-// shared with the hand-written tga and bmp writers).
+// shared with the hand-written tga and bmp writers). Their rows and signatures live in the
+// executables; their writers and readers in libfbtrace_oiio.so, loaded on first use
+// (oiio_module.h).
 #pragma once
 
 #include <cstdint>
@@ -17,17 +19,13 @@ enum class OiioFormat : std::uint8_t { kJpg, kTif, kTifu, kHdr, kPpm, kPng, kTga
 /// The largest width or height libjpeg accepts (JPEG_MAX_DIMENSION).
 inline constexpr int kJpegMaxDimension = 65500;
 
-/// Reads a whole file of format `f`: 8-bit, 16-bit, half or float RGB or RGBA as stored (grey
-/// becomes RGB); hdr gives rgbe.
-std::optional<fb::TypedImage> read_oiio(OiioFormat f, std::span<const std::uint8_t> bytes,
-                                        const std::string& path, std::string& error);
 /// True if `head` starts with the format's signature (tga has none: nullptr in the registry).
 bool sniff_oiio(OiioFormat f, std::span<const std::uint8_t> head);
 
-/// The registry's LayoutFn for TIFF: the Orientation tag (1, 2: rows from the top; 3, 4: from
-/// the bottom) and the Compression tag; nullopt for transposed orientations or unreadable
-/// headers.
-std::optional<FileLayout> tiff_layout(std::span<const std::uint8_t> bytes);
+/// The module's reader of format `f`, loading the module first; on failure nullopt and
+/// `error` = "path: <why the module cannot be loaded>" or the reader's own error.
+std::optional<fb::TypedImage> read_through_module(OiioFormat f, std::span<const std::uint8_t> bytes,
+                                                  const std::string& path, std::string& error);
 
 /// The registry rows of the formats OpenImageIO writes and reads.
 const FormatDesc& jpg_format();
@@ -37,11 +35,11 @@ const FormatDesc& hdr_format();
 const FormatDesc& ppm_format();
 const FormatDesc& png_format();
 
-/// read_oiio for the registry's ReadFn.
+/// read_through_module for the registry's ReadFn.
 template <OiioFormat F>
 std::optional<fb::TypedImage> read_oiio_image(std::span<const std::uint8_t> bytes,
                                               const std::string& path, std::string& error) {
-    return read_oiio(F, bytes, path, error);
+    return read_through_module(F, bytes, path, error);
 }
 /// sniff_oiio for the registry's SniffFn.
 template <OiioFormat F>

@@ -97,6 +97,12 @@ std::vector<std::string> wrapped(const std::string& column) {
     return lines;
 }
 
+/// The oiio column: "yes", "read" or "--".
+std::string_view oiio_column(OiioUse use) {
+    static constexpr std::array<std::string_view, 3> kNames = {"--", "read", "yes"};
+    return kNames[static_cast<std::size_t>(use)];
+}
+
 void pad_to(std::string& line, std::size_t width) {
     line.append(width > line.size() ? width - line.size() : 0, ' ');
 }
@@ -223,7 +229,8 @@ std::string format_table() {
             type_width = std::max(type_width, l.size());
     }
     const auto line = [&](std::string_view fmt, const std::string& type_text,
-                          std::string_view compress, std::string_view description) {
+                          std::string_view compress, std::string_view oiio,
+                          std::string_view description) {
         std::string s(fmt);
         pad_to(s, 8);
         s += type_text;
@@ -231,18 +238,23 @@ std::string format_table() {
         pad_to(s, 8 + type_width + 2);
         s += compress;
         pad_to(s, 8 + type_width + 2 + 10);
+        s += oiio;
+        pad_to(s, 8 + type_width + 2 + 10 + 6);
         s += description;
         s += '\n';
         return s;
     };
-    std::string out = line("format", "types", "compress", "description");
+    std::string out = line("format", "types", "compress", "oiio", "description");
     for (std::size_t i = 0; i < table().size(); ++i) {
         const FormatDesc& f = table()[i];
-        out += line(f.keyword, types[i].front(), f.compression, f.description);
+        out += line(f.keyword, types[i].front(), f.compression, oiio_column(f.needs_oiio),
+                    f.description);
         for (std::size_t k = 1; k < types[i].size(); ++k)
-            out += line("", types[i][k], "", "");
+            out += line("", types[i][k], "", "", "");
     }
     out += "# marks the default type; +z: only beside another type in one file (\"rgba,z\")\n";
+    out += "oiio: OpenImageIO writes and reads the files (yes) or reads them (read), from\n";
+    out += "libfbtrace_oiio.so, loaded only when such a file is written or read\n";
     out += "s, s_16, s_fp: accepted wherever a, a_16, a_fp are (the seed's synonyms)\n";
     return out;
 }

@@ -120,7 +120,7 @@ TEST(Formats, ExrTypeListHoldsEveryBufferWithExactLabels) {
         EXPECT_NE(hdr.out.find(ch), std::string::npos) << ch << "\n" << hdr.out;
     std::string error;
     const auto layers =
-        output::read_exr_layers(test::read_bytes(dir / "all.exr"), "all.exr", error);
+        output::exr_format().read_layers(test::read_bytes(dir / "all.exr"), "all.exr", error);
     ASSERT_TRUE(layers) << error;
     const auto layer = [&](const std::string& label) -> const fb::TypedImage& {
         for (const auto& l : *layers)

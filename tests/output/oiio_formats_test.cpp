@@ -449,7 +449,7 @@ TEST(Exr, TypeListWritesNamedChannelsWithConventionsAndExactLabels) {
 
     // Our reader gives every layer back with its type.
     std::string error;
-    const auto back = read_exr_layers(test::read_bytes(p), p, error);
+    const auto back = exr_format().read_layers(test::read_bytes(p), p, error);
     ASSERT_TRUE(back) << error;
     ASSERT_EQ(back->size(), layers.size());
     const std::vector<std::string> labels = {"RGBA", "Z",        "N",     "motion",
@@ -503,7 +503,7 @@ TEST(Exr, EveryCompressModeKeepsLabelsExact) {
         ByteSink sink;
         ASSERT_TRUE(exr_format().write(tag, o, sink)) << sink.error();
         std::string error;
-        const auto back = read_exr(sink.bytes(), "t.exr", error);
+        const auto back = exr_format().read(sink.bytes(), "t.exr", error);
         ASSERT_TRUE(back) << error;
         EXPECT_EQ(back->type, fb::DataTypeId::kTag);
         EXPECT_EQ(back->bytes, tag.bytes);
