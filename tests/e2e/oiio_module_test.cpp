@@ -103,7 +103,10 @@ TEST(OiioModule, ListFormatsShowsWhichFormatsNeedIt) {
         const std::string want = f.needs_oiio == output::OiioUse::kAll     ? "yes"
                                  : f.needs_oiio == output::OiioUse::kReads ? "read"
                                                                            : "--";
-        const std::size_t at = r.out.find("\n" + std::string(f.keyword) + ' ');
+        std::string row = "\n";
+        row += f.keyword;
+        row += ' ';
+        const std::size_t at = r.out.find(row);
         ASSERT_NE(at, std::string::npos) << f.keyword;
         EXPECT_EQ(r.out.substr(at + 1 + column, want.size() + 1), want + ' ') << f.keyword;
     }
