@@ -10,6 +10,8 @@
 //                      on a 1920×1080 image, into a file in --dir
 //   fbbench --scaling  the 100k scene, lit with every buffer, on 1 thread and on all cores
 //                      alternately, best of --repeats: the times and the speed-up
+//   fbbench --startup  start-up of fbtrace, fbinfo, fbdiff (ct, and exr through the module) in
+//                      fresh processes beside a trivial C program (tools/bench_startup.cpp)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -31,6 +33,8 @@
 #include "renderer/session.h"
 #include "tools/bench_scaling.h"
 #include "tools/bench_scene.h"
+#include "tools/bench_startup.h"
+#include "tools/mesh_gen.h"
 
 namespace {
 
@@ -362,6 +366,8 @@ int main(int argc, char** argv) {
             mode = "write";
         } else if (a == "--scaling") {
             mode = "scaling";
+        } else if (a == "--startup") {
+            mode = "startup";
         } else if (a == "--memory-child" && i + 2 < argc) {
             return memory_child(argv[i + 1], std::atoi(argv[i + 2]));
         } else {
@@ -377,5 +383,6 @@ int main(int argc, char** argv) {
     if (mode == "resolve") return resolve_costs();
     if (mode == "write") return write_throughput(dir, repeats);
     if (mode == "scaling") return fbtrace::tools::scaling_bench(dir, repeats);
+    if (mode == "startup") return fbtrace::bench::startup(dir, "/proc/self/exe", 10 * repeats);
     return throughput(dir, threads, repeats, big);
 }
