@@ -154,3 +154,12 @@ add_test(NAME speed_vs_error.FiguresMatchAFreshRun
                  --dir ${PROJECT_BINARY_DIR}/tests/fbspeed-check)
 set_tests_properties(speed_vs_error.FiguresMatchAFreshRun PROPERTIES LABELS e2e
                      ENVIRONMENT FBTRACE_EMBREE_CONFIG=isa=avx2)
+
+# tools/peer-bench is a benchmark (blender, minutes), not a test: these only check that it
+# parses its options and skips with exit 0, saying why, when blender is not there.
+add_test(NAME peer_bench.Help COMMAND ${PROJECT_SOURCE_DIR}/tools/peer-bench --help)
+add_test(NAME peer_bench.SkipsWithoutBlender
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/peer-bench --blender /nonexistent/blender)
+set_tests_properties(peer_bench.Help PROPERTIES LABELS e2e PASS_REGULAR_EXPRESSION "--quick")
+set_tests_properties(peer_bench.SkipsWithoutBlender PROPERTIES LABELS e2e
+                     PASS_REGULAR_EXPRESSION "skipped: no `/nonexistent/blender`")
