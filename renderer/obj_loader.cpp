@@ -1,9 +1,13 @@
 // OBJ meshes through tinyobjloader (the project's only include of it), our triangulator and
-// our own line scan, which gives every face and vertex its line for messages.
+// our own line scan, which gives every face and vertex its line for messages. Big files are
+// read in chunks in parallel (tinyobjloader's callback API per chunk, joined in file order);
+// any file that chunked reading declines, and every error, takes the sequential path.
 #include "renderer/obj_loader.h"
 
+#include <tbb/parallel_for.h>
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -38,8 +42,10 @@ struct Scan {
 // A view of a string as an input stream, so tinyobjloader reads the text without a copy.
 class ViewBuf : public std::streambuf {
   public:
-    explicit ViewBuf(std::string& text) {
-        setg(text.data(), text.data(), text.data() + text.size());
+    // The stream only reads: the get area may point at read-only (mapped) bytes.
+    explicit ViewBuf(std::string_view text) {
+        char* first = const_cast<char*>(text.data());
+        setg(first, first, first + text.size());
     }
 };
 
@@ -64,7 +70,7 @@ int col_of(std::size_t at) {
 }
 
 // The line that starts at `pos`, which moves past its end (\n, \r\n or \r).
-std::string_view next_line(const std::string& text, std::size_t& pos) {
+std::string_view next_line(std::string_view text, std::size_t& pos) {
     std::size_t end = pos;
     while (end < text.size() && text[end] != '\n' && text[end] != '\r')
         ++end;
@@ -72,6 +78,15 @@ std::string_view next_line(const std::string& text, std::size_t& pos) {
     pos = end;
     if (pos < text.size() && text[pos++] == '\r' && pos < text.size() && text[pos] == '\n') ++pos;
     return row;
+}
+
+// False for a coordinate the scan reports: from_chars reads "nan" and "inf" too, and reports
+// overflow (and underflow) as out of range.
+bool finite_coordinate(std::string_view number) {
+    double value = 0;
+    const auto parsed = std::from_chars(number.data(), number.data() + number.size(), value);
+    return !((parsed.ec == std::errc() && !std::isfinite(value)) ||
+             parsed.ec == std::errc::result_out_of_range);
 }
 
 // The numbers of a `v`, `vt` or `vn` line from `at`: each must be finite.
@@ -82,11 +97,7 @@ void scan_coordinates(std::string_view row, std::size_t at, std::string_view key
         if (at >= row.size() || row[at] == '#') break;
         const std::size_t stop = word_end(row, at);
         const std::string_view number = row.substr(at, stop - at);
-        double value = 0;
-        const auto parsed = std::from_chars(number.data(), number.data() + number.size(), value);
-        // from_chars reads "nan" and "inf" too; overflow reports out of range.
-        if ((parsed.ec == std::errc() && !std::isfinite(value)) ||
-            parsed.ec == std::errc::result_out_of_range) {
+        if (!finite_coordinate(number)) {
             std::string message = "coordinate \"";
             message += number;
             message += "\" of a \"";
@@ -145,18 +156,18 @@ void scan_face(std::string_view row, std::size_t key_at, std::size_t at, const s
 
 // A `usemtl` line's name (after `at`, blanks trimmed): its index in out.materials, added if
 // new; -1 for an empty name.
-int scan_usemtl(std::string_view row, std::size_t at, Scan& out) {
+int scan_usemtl(std::string_view row, std::size_t at, std::vector<std::string>& materials) {
     const std::size_t first = skip_blanks(row, at);
     std::size_t last = row.size();
     while (last > first && is_blank(row[last - 1]))
         --last;
     const std::string_view name = row.substr(first, last - first);
     int material = -1;
-    for (std::size_t m = 0; m < out.materials.size(); ++m)
-        if (out.materials[m] == name) material = static_cast<int>(m);
+    for (std::size_t m = 0; m < materials.size(); ++m)
+        if (materials[m] == name) material = static_cast<int>(m);
     if (material < 0 && !name.empty()) {
-        material = static_cast<int>(out.materials.size());
-        out.materials.emplace_back(name);
+        material = static_cast<int>(materials.size());
+        materials.emplace_back(name);
     }
     return material;
 }
@@ -164,7 +175,7 @@ int scan_usemtl(std::string_view row, std::size_t at, Scan& out) {
 // Reads the text the way tinyobjloader does (lines end at \n, \r\n or \r; keywords "v",
 // "vt", "vn", "f", "usemtl"), checking what tinyobjloader would accept silently: numbers
 // that are not finite, index 0, faces of fewer than 3 or more than 255 vertices.
-bool scan_obj(const std::string& text, const std::string& path, Diagnostics& diags, Scan& out) {
+bool scan_obj(std::string_view text, const std::string& path, Diagnostics& diags, Scan& out) {
     const int errors_before = diags.error_count();
     int material = -1;
     std::size_t pos = 0;
@@ -180,14 +191,15 @@ bool scan_obj(const std::string& text, const std::string& path, Diagnostics& dia
         else if (key == "f")
             scan_face(row, key_at, key_end, path, line, material, out, diags);
         else if (key == "usemtl")
-            material = scan_usemtl(row, key_end, out);
+            material = scan_usemtl(row, key_end, out.materials);
     }
     return diags.error_count() == errors_before;
 }
 
 // The text parsed by tinyobjloader (its throws are caught here); false after reporting.
-bool parse_obj(std::string& text, const std::string& name, const SourceLoc& at, Diagnostics& diags,
-               tinyobj::attrib_t& attrib, std::vector<tinyobj::shape_t>& shapes) {
+bool parse_obj(std::string_view text, const std::string& name, const SourceLoc& at,
+               Diagnostics& diags, tinyobj::attrib_t& attrib,
+               std::vector<tinyobj::shape_t>& shapes) {
     std::vector<tinyobj::material_t> obj_materials;
     std::string warn, err;
     bool parsed = false;
@@ -214,40 +226,69 @@ struct ComboHash {
     }
 };
 
-// Builds the mesh from tinyobjloader's faces, matched in order to the scanned face lines
-// (for messages): one mesh vertex per (v, vt, vn) combination.
+// One kind of vertex data (v, vt or vn) as consecutive pieces: the whole file's array for the
+// sequential parse, one array per chunk for the chunked one (read in place, never joined).
+struct AttributePieces {
+    int components = 3;
+    std::vector<const float*> data;
+    std::vector<int> first;  // the file index of each piece's first element
+    int count = 0;
+
+    void add(const float* piece, int size) {
+        data.push_back(piece);
+        first.push_back(count);
+        count += size;
+    }
+    // The components of element `index` (0 <= index < count).
+    const float* at(int index) const {
+        const std::size_t p =
+            static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), index) -
+                                     first.begin()) -
+            1;
+        return data[p] +
+               static_cast<std::size_t>(components) * static_cast<std::size_t>(index - first[p]);
+    }
+};
+
+// The vertex data the builder reads.
+struct ObjAttributes {
+    AttributePieces positions{3, {}, {}, 0};
+    AttributePieces texcoords{2, {}, {}, 0};
+    AttributePieces normals{3, {}, {}, 0};
+};
+
+// Where a face's messages point: its line and its vertex references' columns. Faces of the
+// chunked parse have none: an error there sends the file to the sequential parse.
+struct FaceText {
+    int line = 0;
+    const int* cols = nullptr;
+};
+
+// Builds the mesh from faces given in file order: one mesh vertex per (v, vt, vn)
+// combination, numbered in order of first use.
 class ObjMeshBuilder {
   public:
-    ObjMeshBuilder(const tinyobj::attrib_t& attrib, const Scan& scan, const std::string& name,
+    ObjMeshBuilder(const ObjAttributes& attributes, std::vector<std::string> materials,
+                   std::size_t face_count, const std::string& name,
                    const ObjMaterialLookup& material, Diagnostics& diags)
-        : attrib_(attrib),
-          scan_(scan),
+        : attributes_(attributes),
+          materials_(std::move(materials)),
           name_(name),
           material_(material),
           diags_(diags),
-          vertex_count_(static_cast<int>(attrib.vertices.size() / 3)),
-          texcoord_count_(static_cast<int>(attrib.texcoords.size() / 2)),
-          normal_count_(static_cast<int>(attrib.normals.size() / 3)),
-          material_slot_(scan.materials.size(), kUnresolved) {
-        combos_.reserve(static_cast<std::size_t>(vertex_count_) * 2);
-        mesh_.positions.reserve(static_cast<std::size_t>(vertex_count_));
-        mesh_.triangles.reserve(scan.faces.size());
-        mesh_.materials.reserve(scan.faces.size());
+          material_slot_(materials_.size(), kUnresolved),
+          first_combo_(static_cast<std::size_t>(attributes.positions.count)) {
+        mesh_.positions.reserve(static_cast<std::size_t>(attributes.positions.count) + 1);
+        mesh_.triangles.reserve(face_count);
+        mesh_.materials.reserve(face_count);
     }
 
-    // The shape's faces; false when they do not match the scanned lines (reported at `at`).
-    bool add_shape(const tinyobj::shape_t& shape, const SourceLoc& at) {
-        std::size_t offset = 0;
-        for (unsigned char count : shape.mesh.num_face_vertices) {
-            if (face_index_ >= scan_.faces.size() || scan_.faces[face_index_].count != count) {
-                diags_.error(at, "OBJ file \"" + name_ + "\": faces could not be matched to lines");
-                return false;
-            }
-            const FaceLine& line = scan_.faces[face_index_++];
-            const bool good = face_loop(shape, offset, line);
-            offset += count;
-            if (good) add_face(material_of(line));
-        }
+    // One face: `count` resolved references, its text (nullptr: report nothing) and its
+    // material (an index into the materials, -1: none). False when an index is out of range.
+    bool add_face(const tinyobj::index_t* refs, std::uint32_t count, const FaceText* text,
+                  int material) {
+        if (!face_loop(refs, count, text)) return false;
+        add_triangles(material_of(material));
         return true;
     }
 
@@ -263,16 +304,19 @@ class ObjMeshBuilder {
             diags_.warning(at, "OBJ file \"" + name_ +
                                    "\": some face vertices have texture coordinates and some do "
                                    "not; the missing ones are (0, 0)");
+        const bool normals = any_normal_ && !missing_normal_;
+        if (normals) mesh_.normals.reserve(combo_of_.size());
+        if (any_uv_) mesh_.uvs.reserve(combo_of_.size());
         for (const std::array<int, 3>& key : combo_of_) {
-            if (any_normal_ && !missing_normal_) {
-                const float* n = &attrib_.normals[3 * static_cast<std::size_t>(key[2])];
+            if (normals) {
+                const float* n = attributes_.normals.at(key[2]);
                 mesh_.normals.emplace_back(n[0], n[1], n[2]);
             }
             if (any_uv_) {
                 if (key[1] < 0) {
                     mesh_.uvs.emplace_back(0.0f);
                 } else {
-                    const float* t = &attrib_.texcoords[2 * static_cast<std::size_t>(key[1])];
+                    const float* t = attributes_.texcoords.at(key[1]);
                     mesh_.uvs.emplace_back(t[0], t[1]);
                 }
             }
@@ -282,23 +326,31 @@ class ObjMeshBuilder {
 
   private:
     static constexpr std::int32_t kUnresolved = std::numeric_limits<std::int32_t>::min();
+    static constexpr std::uint32_t kNoVertex = std::numeric_limits<std::uint32_t>::max();
 
-    // The face's vertices into loop_, each made a mesh vertex; false (reported) when an index
-    // is out of range.
-    bool face_loop(const tinyobj::shape_t& shape, std::size_t offset, const FaceLine& line) {
+    // The first (vt, vn) combination seen with a position and its mesh vertex: most files use
+    // one per position, so the hash map holds only the others.
+    struct FirstCombo {
+        int texcoord = -1;
+        int normal = -1;
+        std::uint32_t vertex = kNoVertex;
+    };
+
+    // The face's vertices into loop_, each made a mesh vertex; false when an index is out of
+    // range (reported when the face has its text).
+    bool face_loop(const tinyobj::index_t* refs, std::uint32_t count, const FaceText* text) {
         loop_.clear();
         bool bad = false;
-        for (std::uint32_t c = 0; c < line.count; ++c) {
-            const tinyobj::index_t& ix = shape.mesh.indices[offset + c];
-            const int col = scan_.cols[line.first_col + c];
+        for (std::uint32_t c = 0; c < count; ++c) {
+            const tinyobj::index_t& ix = refs[c];
             // tinyobjloader resolves relative indices; -1 means "none" for vt and vn.
-            bool ok = check_index(ix.vertex_index, vertex_count_, false, "vertex", "vertices",
-                                  line.line, col);
-            ok = check_index(ix.texcoord_index, texcoord_count_, true, "texture coordinate",
-                             "texture coordinates", line.line, col) &&
+            bool ok = check_index(ix.vertex_index, attributes_.positions.count, false, "vertex",
+                                  "vertices", text, c);
+            ok = check_index(ix.texcoord_index, attributes_.texcoords.count, true,
+                             "texture coordinate", "texture coordinates", text, c) &&
                  ok;
-            ok = check_index(ix.normal_index, normal_count_, true, "normal", "normals", line.line,
-                             col) &&
+            ok = check_index(ix.normal_index, attributes_.normals.count, true, "normal", "normals",
+                             text, c) &&
                  ok;
             if (!ok) {
                 bad = true;
@@ -309,43 +361,54 @@ class ObjMeshBuilder {
         return !bad;
     }
 
-    // A resolved index of the face vertex at `line`, `col`; false (reported) when out of range.
+    // A resolved index of reference `c` of a face; false (reported if the face has its text)
+    // when out of range.
     bool check_index(int index, int size, bool optional, const char* what, const char* plural,
-                     int line, int col) {
+                     const FaceText* text, std::uint32_t c) {
         if ((optional && index == -1) || (index >= 0 && index < size)) return true;
+        if (!text) return false;
         std::string message(what);
         message += index >= 0
                        ? " index " + std::to_string(index + 1) + " is out of range (the file has " +
                              std::to_string(size) + " " + plural + ")"
                        : " index (relative) reaches before the first one";
-        diags_.error({name_, line, col}, message);
+        diags_.error({name_, text->line, text->cols[c]}, message);
         return false;
     }
 
     // The mesh vertex of a (v, vt, vn) combination, added when new.
     std::uint32_t mesh_vertex(const std::array<int, 3>& key) {
-        auto [it, inserted] =
-            combos_.emplace(key, static_cast<std::uint32_t>(mesh_.positions.size()));
-        if (inserted) {
-            const float* p = &attrib_.vertices[3 * static_cast<std::size_t>(key[0])];
-            mesh_.positions.emplace_back(p[0], p[1], p[2]);
-            combo_of_.push_back(key);
-            (key[2] >= 0 ? any_normal_ : missing_normal_) = true;
-            (key[1] >= 0 ? any_uv_ : missing_uv_) = true;
+        FirstCombo& first = first_combo_[static_cast<std::size_t>(key[0])];
+        if (first.vertex != kNoVertex && first.texcoord == key[1] && first.normal == key[2])
+            return first.vertex;
+        if (first.vertex == kNoVertex) {
+            first = {key[1], key[2], new_vertex(key)};
+            return first.vertex;
         }
+        auto [it, inserted] = combos_.emplace(key, kNoVertex);
+        if (inserted) it->second = new_vertex(key);
         return it->second;
     }
 
-    std::int32_t material_of(const FaceLine& line) {
-        if (line.material < 0) return Mesh::kInstanceMaterial;
-        std::int32_t& cached = material_slot_[static_cast<std::size_t>(line.material)];
+    std::uint32_t new_vertex(const std::array<int, 3>& key) {
+        const float* p = attributes_.positions.at(key[0]);
+        mesh_.positions.emplace_back(p[0], p[1], p[2]);
+        combo_of_.push_back(key);
+        (key[2] >= 0 ? any_normal_ : missing_normal_) = true;
+        (key[1] >= 0 ? any_uv_ : missing_uv_) = true;
+        return static_cast<std::uint32_t>(mesh_.positions.size() - 1);
+    }
+
+    std::int32_t material_of(int material) {
+        if (material < 0) return Mesh::kInstanceMaterial;
+        std::int32_t& cached = material_slot_[static_cast<std::size_t>(material)];
         if (cached == kUnresolved)
-            cached = material_(scan_.materials[static_cast<std::size_t>(line.material)]);
+            cached = material_(materials_[static_cast<std::size_t>(material)]);
         return cached;
     }
 
     // loop_'s triangles: a triangle is its own triangulation, unless it has no area.
-    void add_face(std::int32_t material) {
+    void add_triangles(std::int32_t material) {
         if (loop_.size() == 3) {
             const glm::vec3 e = glm::cross(mesh_.positions[loop_[1]] - mesh_.positions[loop_[0]],
                                            mesh_.positions[loop_[2]] - mesh_.positions[loop_[0]]);
@@ -360,49 +423,350 @@ class ObjMeshBuilder {
         }
     }
 
-    const tinyobj::attrib_t& attrib_;
-    const Scan& scan_;
+    const ObjAttributes& attributes_;
+    const std::vector<std::string> materials_;  // usemtl names in order of first appearance
     const std::string& name_;
     const ObjMaterialLookup& material_;
     Diagnostics& diags_;
-    const int vertex_count_, texcoord_count_, normal_count_;
     Mesh mesh_;
+    std::vector<std::int32_t> material_slot_;  // per material name
+    std::vector<FirstCombo> first_combo_;      // per position
     std::unordered_map<std::array<int, 3>, std::uint32_t, ComboHash> combos_;
     std::vector<std::array<int, 3>> combo_of_;  // per mesh vertex
-    std::vector<std::int32_t> material_slot_;   // per scanned material name
     std::vector<std::uint32_t> loop_;           // the current face's mesh vertices
-    std::size_t face_index_ = 0;
     bool any_normal_ = false, missing_normal_ = false, any_uv_ = false, missing_uv_ = false;
 };
 
-}  // namespace
+// ---- The chunked parse: the file cut at line ends, each piece read by tinyobjloader's
+// callback API and by a light scan in parallel, then joined in file order. It takes only files
+// whose every face reference is plain (see plain_ref) and whose numbers are finite; anything
+// else, and every error, goes to the sequential parse, which reports it as it always has.
 
-std::optional<Mesh> load_obj(const std::filesystem::path& path, const ObjMaterialLookup& material,
-                             const SourceLoc& at, Diagnostics& diags) {
-    const std::string name = path.string();
-    std::string reason;
-    std::optional<std::string> text = read_text_file(path, reason);
-    if (!text) {
-        diags.error(at, "cannot read OBJ file \"" + name + "\": " + reason);
-        return std::nullopt;
+constexpr int kInherited = -2;  // a chunk's faces before its first usemtl
+
+// The fields of a reference that counted back (negative index), to shift by the data of the
+// chunks before.
+struct RelativeRef {
+    std::uint32_t ref = 0;
+    std::uint8_t fields = 0;  // 1: v, 2: vt, 4: vn
+};
+
+struct ObjChunk {
+    std::string_view text;
+    // From tinyobjloader.
+    std::vector<glm::vec3> positions, normals;
+    std::vector<glm::vec2> texcoords;
+    std::vector<tinyobj::index_t> refs;  // resolved; relative ones from this chunk's own data
+    std::vector<std::uint8_t> counts;    // references per face
+    std::vector<RelativeRef> relative;
+    // From the light scan.
+    std::vector<std::uint8_t> scanned_counts;
+    std::vector<int> face_materials;  // per face: an index into `materials`, -1, kInherited
+    std::vector<std::string> materials;
+    int final_material = kInherited;
+    std::size_t vertex_lines = 0, ref_count = 0;
+    bool declined = false;  // the sequential parse must read the file
+};
+
+using ObjChunks = std::vector<ObjChunk>;
+
+// A coordinate the scan surely accepts without from_chars: short, digits, '.' and '-' only.
+bool plain_number(std::string_view number) {
+    if (number.size() > 20) return false;
+    for (char c : number)
+        if (!((c >= '0' && c <= '9') || c == '.' || c == '-')) return false;
+    return true;
+}
+
+// The light scan's view of a `v`, `vt` or `vn` line: true when scan_coordinates would not
+// report it.
+bool plain_coordinates(std::string_view row, std::size_t at) {
+    for (;;) {
+        at = skip_blanks(row, at);
+        if (at >= row.size() || row[at] == '#') return true;
+        const std::size_t stop = word_end(row, at);
+        const std::string_view number = row.substr(at, stop - at);
+        if (!plain_number(number) && !finite_coordinate(number)) return false;
+        at = stop;
     }
+}
+
+// A non-zero decimal index of at most 9 digits, optionally negative.
+bool plain_index(std::string_view field) {
+    const std::size_t digits_at = !field.empty() && field[0] == '-' ? 1 : 0;
+    const std::size_t digits = field.size() - digits_at;
+    if (digits == 0 || digits > 9) return false;
+    bool nonzero = false;
+    for (std::size_t i = digits_at; i < field.size(); ++i) {
+        if (field[i] < '0' || field[i] > '9') return false;
+        nonzero = nonzero || field[i] != '0';
+    }
+    return nonzero;
+}
+
+// v, v/vt, v//vn or v/vt/vn with plain indices: tinyobjloader's LoadObj and callback API and
+// our scan read such a reference alike and accept it.
+bool plain_ref(std::string_view ref) {
+    std::string_view fields[3];
+    std::size_t n = 0, p = 0;
+    for (;;) {
+        const std::size_t q = ref.find('/', p);
+        if (n == 3) return false;
+        fields[n++] = ref.substr(p, q == std::string_view::npos ? q : q - p);
+        if (q == std::string_view::npos) break;
+        p = q + 1;
+    }
+    if (!plain_index(fields[0])) return false;
+    if (n == 2) return plain_index(fields[1]);
+    if (n == 3) return (fields[1].empty() || plain_index(fields[1])) && plain_index(fields[2]);
+    return true;
+}
+
+// The references of an `f` line, or -1 unless every one is plain (a comment on the line
+// counts as not plain: tinyobjloader reads it as a reference).
+int plain_face(std::string_view row, std::size_t at) {
+    int count = 0;
+    for (;;) {
+        at = skip_blanks(row, at);
+        if (at >= row.size()) return count;
+        const std::size_t stop = word_end(row, at);
+        if (!plain_ref(row.substr(at, stop - at))) return -1;
+        ++count;
+        at = stop;
+    }
+}
+
+// The light scan of a chunk: faces' reference counts and materials, and whether the file
+// needs the sequential parse (the checks of scan_obj, and lines LoadObj checks itself).
+void scan_chunk(ObjChunk& c) {
+    int material = kInherited;
+    std::size_t pos = 0;
+    while (pos < c.text.size() && !c.declined) {
+        const std::string_view row = next_line(c.text, pos);
+        const std::size_t key_at = skip_blanks(row, 0);
+        const std::size_t key_end = word_end(row, key_at);
+        const std::string_view key = row.substr(key_at, key_end - key_at);
+        if (key == "v" || key == "vt" || key == "vn") {
+            ++c.vertex_lines;
+            c.declined = !plain_coordinates(row, key_end);
+        } else if (key == "f") {
+            const int count = plain_face(row, key_end);
+            c.declined = count < 3 || count > 255;
+            c.scanned_counts.push_back(static_cast<std::uint8_t>(count));
+            c.face_materials.push_back(material);
+            c.ref_count += static_cast<std::size_t>(count);
+        } else if (key == "usemtl") {
+            material = scan_usemtl(row, key_end, c.materials);
+        } else if (key == "l" || key == "p" || key == "vw") {
+            c.declined = true;
+        }
+    }
+    c.final_material = material;
+}
+
+// A raw index from tinyobjloader's callback: 0-based, -1 for none, relative ones from the
+// chunk's own `local_count` (marked in `fields`).
+int resolve_raw(int raw, std::size_t local_count, std::uint8_t bit, std::uint8_t& fields) {
+    if (raw > 0) return raw - 1;
+    if (raw == 0) return -1;  // not written (the light scan declines a written 0)
+    fields |= bit;
+    return static_cast<int>(local_count) + raw;
+}
+
+void on_vertex(void* chunk, float x, float y, float z, float) {
+    static_cast<ObjChunk*>(chunk)->positions.emplace_back(x, y, z);
+}
+void on_normal(void* chunk, float x, float y, float z) {
+    static_cast<ObjChunk*>(chunk)->normals.emplace_back(x, y, z);
+}
+void on_texcoord(void* chunk, float x, float y, float) {
+    static_cast<ObjChunk*>(chunk)->texcoords.emplace_back(x, y);
+}
+void on_face(void* chunk, tinyobj::index_t* refs, int count) {
+    ObjChunk& c = *static_cast<ObjChunk*>(chunk);
+    if (count > 255) c.declined = true;
+    c.counts.push_back(static_cast<std::uint8_t>(count));
+    for (int i = 0; i < count; ++i) {
+        tinyobj::index_t r = refs[i];
+        std::uint8_t fields = 0;
+        if (r.vertex_index == 0) c.declined = true;
+        r.vertex_index = resolve_raw(r.vertex_index, c.positions.size(), 1, fields);
+        r.texcoord_index = resolve_raw(r.texcoord_index, c.texcoords.size(), 2, fields);
+        r.normal_index = resolve_raw(r.normal_index, c.normals.size(), 4, fields);
+        if (fields) c.relative.push_back({static_cast<std::uint32_t>(c.refs.size()), fields});
+        c.refs.push_back(r);
+    }
+}
+
+// The chunk's light scan, then tinyobjloader's parse of it (its throws decline the file).
+void parse_chunk(ObjChunk& c) {
+    scan_chunk(c);
+    if (c.declined) return;
+    c.positions.reserve(c.vertex_lines);
+    c.refs.reserve(c.ref_count);
+    c.counts.reserve(c.scanned_counts.size());
+    tinyobj::callback_t callbacks;
+    callbacks.vertex_cb = on_vertex;
+    callbacks.normal_cb = on_normal;
+    callbacks.texcoord_cb = on_texcoord;
+    callbacks.index_cb = on_face;
+    try {
+        ViewBuf view(c.text);
+        std::istream in(&view);
+        if (!tinyobj::LoadObjWithCallback(in, callbacks, &c)) c.declined = true;
+    } catch (const std::exception&) {
+        c.declined = true;
+    }
+    c.declined = c.declined || c.counts != c.scanned_counts;
+}
+
+// The text cut after the first line end at or past every `chunk_bytes`, each piece parsed
+// (in parallel; the pieces depend only on the text, not on the thread count).
+ObjChunks parse_chunks(std::string_view text, std::size_t chunk_bytes) {
+    ObjChunks chunks;
+    for (std::size_t start = 0; start < text.size();) {
+        std::size_t end =
+            text.find('\n', std::min(text.size(), start + std::max<std::size_t>(chunk_bytes, 1)));
+        end = end == std::string_view::npos ? text.size() : end + 1;
+        chunks.emplace_back().text = text.substr(start, end - start);
+        start = end;
+    }
+    tbb::parallel_for(std::size_t(0), chunks.size(),
+                      [&](std::size_t i) { parse_chunk(chunks[i]); });
+    return chunks;
+}
+
+// Shifts the relative references of every chunk by the data of the chunks before it, and
+// gives the builder the chunks' vertex data in place. False when a chunk was declined.
+bool join_chunks(ObjChunks& chunks, ObjAttributes& attributes) {
+    for (ObjChunk& c : chunks) {
+        if (c.declined) return false;
+        const int before[3] = {attributes.positions.count, attributes.texcoords.count,
+                               attributes.normals.count};
+        for (const RelativeRef& r : c.relative) {
+            tinyobj::index_t& ix = c.refs[r.ref];
+            if (r.fields & 1) ix.vertex_index += before[0];
+            if (r.fields & 2) ix.texcoord_index += before[1];
+            if (r.fields & 4) ix.normal_index += before[2];
+        }
+        attributes.positions.add(&c.positions.data()->x, static_cast<int>(c.positions.size()));
+        attributes.texcoords.add(&c.texcoords.data()->x, static_cast<int>(c.texcoords.size()));
+        attributes.normals.add(&c.normals.data()->x, static_cast<int>(c.normals.size()));
+    }
+    return true;
+}
+
+// The usemtl names of every chunk in order of first appearance; `global_of[c][m]` is the
+// index of chunk c's name m.
+std::vector<std::string> join_materials(const ObjChunks& chunks,
+                                        std::vector<std::vector<int>>& global_of) {
+    std::vector<std::string> names;
+    for (const ObjChunk& c : chunks) {
+        std::vector<int>& map = global_of.emplace_back();
+        for (const std::string& name : c.materials) {
+            const auto it = std::find(names.begin(), names.end(), name);
+            map.push_back(static_cast<int>(it - names.begin()));
+            if (it == names.end()) names.push_back(name);
+        }
+    }
+    return names;
+}
+
+// The mesh of the chunked parse; nullopt when the sequential parse must read the file (a
+// declined chunk, an index out of range), with nothing reported.
+std::optional<Mesh> build_from_chunks(ObjChunks& chunks, const std::string& name,
+                                      const ObjMaterialLookup& material, const SourceLoc& at,
+                                      Diagnostics& diags) {
+    ObjAttributes attributes;
+    if (!join_chunks(chunks, attributes)) return std::nullopt;
+    std::vector<std::vector<int>> global_of;
+    std::vector<std::string> materials = join_materials(chunks, global_of);
+    std::size_t faces = 0;
+    for (const ObjChunk& c : chunks)
+        faces += c.counts.size();
+    ObjMeshBuilder builder(attributes, std::move(materials), faces, name, material, diags);
+    int current = -1;
+    const auto global = [&](std::size_t chunk, int local) {
+        return local == kInherited ? current : local < 0 ? -1 : global_of[chunk][local];
+    };
+    for (std::size_t ci = 0; ci < chunks.size(); ++ci) {
+        const ObjChunk& c = chunks[ci];
+        std::size_t offset = 0;
+        for (std::size_t f = 0; f < c.counts.size(); ++f) {
+            if (!builder.add_face(c.refs.data() + offset, c.counts[f], nullptr,
+                                  global(ci, c.face_materials[f])))
+                return std::nullopt;
+            offset += c.counts[f];
+        }
+        current = global(ci, c.final_material);
+    }
+    return builder.finish(at);
+}
+
+// The file read whole by tinyobjloader's LoadObj after our scan, which gives every face its
+// line for messages: the reference path, and the one for files the chunked parse declines.
+std::optional<Mesh> load_sequential(std::string_view text, const std::string& name,
+                                    const ObjMaterialLookup& material, const SourceLoc& at,
+                                    Diagnostics& diags) {
     Scan scan;
-    if (!scan_obj(*text, name, diags, scan)) {
+    if (!scan_obj(text, name, diags, scan)) {
         diags.note(at, "in the OBJ file loaded here");
         return std::nullopt;
     }
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
-    if (!parse_obj(*text, name, at, diags, attrib, shapes)) return std::nullopt;
+    if (!parse_obj(text, name, at, diags, attrib, shapes)) return std::nullopt;
+    ObjAttributes attributes;
+    attributes.positions.add(attrib.vertices.data(), static_cast<int>(attrib.vertices.size() / 3));
+    attributes.texcoords.add(attrib.texcoords.data(),
+                             static_cast<int>(attrib.texcoords.size() / 2));
+    attributes.normals.add(attrib.normals.data(), static_cast<int>(attrib.normals.size() / 3));
     const int errors_before = diags.error_count();
-    ObjMeshBuilder builder(attrib, scan, name, material, diags);
-    for (const tinyobj::shape_t& shape : shapes)
-        if (!builder.add_shape(shape, at)) return std::nullopt;
+    ObjMeshBuilder builder(attributes, scan.materials, scan.faces.size(), name, material, diags);
+    std::size_t face_index = 0;
+    for (const tinyobj::shape_t& shape : shapes) {
+        std::size_t offset = 0;
+        for (unsigned char count : shape.mesh.num_face_vertices) {
+            if (face_index >= scan.faces.size() || scan.faces[face_index].count != count) {
+                diags.error(at, "OBJ file \"" + name + "\": faces could not be matched to lines");
+                return std::nullopt;
+            }
+            const FaceLine& line = scan.faces[face_index++];
+            const FaceText face_text{line.line, scan.cols.data() + line.first_col};
+            builder.add_face(shape.mesh.indices.data() + offset, count, &face_text, line.material);
+            offset += count;
+        }
+    }
     if (diags.error_count() > errors_before) {
         diags.note(at, "in the OBJ file loaded here");
         return std::nullopt;
     }
     return builder.finish(at);
+}
+
+}  // namespace
+
+std::optional<Mesh> load_obj(const std::filesystem::path& path, const ObjMaterialLookup& material,
+                             const SourceLoc& at, Diagnostics& diags,
+                             const ObjReadSettings& settings) {
+    const std::string name = path.string();
+    std::optional<MappedText> mapped = MappedText::map(path);
+    std::optional<std::string> read;
+    if (!mapped) {
+        std::string reason;
+        read = read_text_file(path, reason);
+        if (!read) {
+            diags.error(at, "cannot read OBJ file \"" + name + "\": " + reason);
+            return std::nullopt;
+        }
+    }
+    const std::string_view text = mapped ? mapped->text() : std::string_view(*read);
+    if (!settings.sequential) {
+        ObjChunks chunks = parse_chunks(text, settings.chunk_bytes);
+        if (std::optional<Mesh> mesh = build_from_chunks(chunks, name, material, at, diags))
+            return mesh;
+    }
+    return load_sequential(text, name, material, at, diags);
 }
 
 }  // namespace fbtrace::render

@@ -7,6 +7,11 @@
 #include <memory>
 #include <system_error>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 namespace fbtrace::render {
 
 std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string& reason) {
@@ -40,6 +45,29 @@ std::optional<std::string> read_text_file(const std::filesystem::path& path, std
         return std::nullopt;
     }
     return text;
+}
+
+std::optional<MappedText> MappedText::map(const std::filesystem::path& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return std::nullopt;
+    struct stat st {};
+    void* data = MAP_FAILED;
+    // An empty file cannot be mapped: read_text_file handles it.
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+        data = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ,
+                      MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    ::close(fd);
+    if (data == MAP_FAILED) return std::nullopt;
+    return MappedText(static_cast<const char*>(data), static_cast<std::size_t>(st.st_size));
+}
+
+MappedText::MappedText(MappedText&& other) noexcept : data_(other.data_), size_(other.size_) {
+    other.data_ = nullptr;
+    other.size_ = 0;
+}
+
+MappedText::~MappedText() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
 }
 
 }  // namespace fbtrace::render

@@ -8,6 +8,8 @@
 //   fbbench --resolve  resolve cost per sample for each buffer kind on a synthetic tile
 //   fbbench --write    write throughput (MB/s of pixel data) of every format's default type
 //                      on a 1920×1080 image, into a file in --dir
+//   fbbench --load     parse, build and peak RSS of the 1M-triangle OBJ and trilist scenes
+//                      (tools/bench_load.cpp)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -27,6 +29,7 @@
 #include "output/formats/format.h"
 #include "renderer/sampler.h"
 #include "renderer/session.h"
+#include "tools/bench_load.h"
 #include "tools/mesh_gen.h"
 
 namespace {
@@ -423,6 +426,8 @@ int main(int argc, char** argv) {
             mode = "resolve";
         } else if (a == "--write") {
             mode = "write";
+        } else if (a == "--load") {
+            mode = "load";
         } else if (a == "--memory-child" && i + 2 < argc) {
             return memory_child(argv[i + 1], std::atoi(argv[i + 2]));
         } else {
@@ -436,5 +441,6 @@ int main(int argc, char** argv) {
     if (mode == "memory") return memory(dir, "/proc/self/exe");
     if (mode == "resolve") return resolve_costs();
     if (mode == "write") return write_throughput(dir, repeats);
+    if (mode == "load") return fbtrace::tools::bench_load(dir, repeats);
     return throughput(dir, threads, repeats, big);
 }
