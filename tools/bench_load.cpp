@@ -62,6 +62,7 @@ std::vector<std::pair<std::string, fs::path>> load_scenes(const fs::path& dir) {
 // Peak RSS in MB of `fbtrace ARGS` (the executable beside this one), or -1.
 double child_peak_mb(const std::vector<std::string>& args) {
     const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path() / "fbtrace";
+    std::fflush(stdout);  // the child must not write this process's buffered lines again
     const pid_t pid = fork();
     if (pid == 0) {
         std::vector<char*> argv;
