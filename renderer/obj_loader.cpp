@@ -761,10 +761,13 @@ std::optional<Mesh> load_obj(const std::filesystem::path& path, const ObjMateria
         }
     }
     const std::string_view text = mapped ? mapped->text() : std::string_view(*read);
+    if (settings.chunked) *settings.chunked = false;
     if (!settings.sequential) {
         ObjChunks chunks = parse_chunks(text, settings.chunk_bytes);
-        if (std::optional<Mesh> mesh = build_from_chunks(chunks, name, material, at, diags))
+        if (std::optional<Mesh> mesh = build_from_chunks(chunks, name, material, at, diags)) {
+            if (settings.chunked) *settings.chunked = true;
             return mesh;
+        }
     }
     return load_sequential(text, name, material, at, diags);
 }

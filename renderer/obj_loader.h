@@ -20,6 +20,7 @@ using ObjMaterialLookup = std::function<std::int32_t(const std::string&)>;
 struct ObjReadSettings {
     std::size_t chunk_bytes = std::size_t(1) << 20;  // chunks of the parallel parse
     bool sequential = false;                         // one tinyobjloader pass, as before
+    bool* chunked = nullptr;  // if given: set to whether the chunked parse built the mesh
 };
 
 /// Loads an OBJ as a triangle mesh: faces triangulated by triangulate_polygon(), vertices

@@ -1,9 +1,13 @@
 // Lexer of the .mi scene language: comments, strings, numbers, punctuation, $include.
 #include "renderer/mi/lexer.h"
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 
 #include "renderer/text_file.h"
 
@@ -27,6 +31,136 @@ std::string printable(char c) {
     return std::string("\\x") + kHex[u >> 4] + kHex[u & 15];
 }
 
+bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+}
+
+// Characters of a run of numbers and blanks (anything else ends Lexer::numbers' fast path), as
+// a table: the run is found by one pass over megabytes.
+struct NumberTextTable {
+    bool member[256] = {};
+    NumberTextTable() {
+        for (const char c : std::string_view("0123456789.+-eE \t\r\n\f\v"))
+            member[static_cast<unsigned char>(c)] = true;
+    }
+};
+
+bool is_number_text(char c) {
+    static const NumberTextTable table;
+    return table.member[static_cast<unsigned char>(c)];
+}
+
+// `word`'s value when lex() would read the whole of it as one good number token: the same
+// start rule and grammar as lex_number, the same from_chars call, finite.
+bool plain_number(std::string_view word, double& value) {
+    const auto at = [&](std::size_t i) { return i < word.size() ? word[i] : '\0'; };
+    const bool sign = at(0) == '+' || at(0) == '-';
+    if (!(is_digit(at(0)) || (at(0) == '.' && is_digit(at(1))) ||
+          (sign && (is_digit(at(1)) || (at(1) == '.' && is_digit(at(2)))))))
+        return false;
+    std::size_t i = sign ? 1 : 0;
+    while (is_digit(at(i)))
+        ++i;
+    if (at(i) == '.') {
+        ++i;
+        while (is_digit(at(i)))
+            ++i;
+    }
+    if ((at(i) == 'e' || at(i) == 'E') &&
+        (is_digit(at(i + 1)) || ((at(i + 1) == '+' || at(i + 1) == '-') && is_digit(at(i + 2))))) {
+        i += 2;
+        while (is_digit(at(i)))
+            ++i;
+    }
+    if (i != word.size()) return false;
+    const char* first = word.data() + (word[0] == '+' ? 1 : 0);
+    const char* last = word.data() + word.size();
+    const auto [ptr, ec] = std::from_chars(first, last, value);
+    return ec == std::errc() && ptr == last && std::isfinite(value);
+}
+
+// How many words `text` (numbers and blanks only) holds.
+std::size_t count_words(std::string_view text) {
+    std::size_t words = 0;
+    bool in_word = false;
+    for (char c : text) {
+        const bool blank = is_space(c);
+        words += !blank && !in_word;
+        in_word = !blank;
+    }
+    return words;
+}
+
+// A piece of a run of numbers parsed on its own, into out[first, first + words).
+struct NumberPiece {
+    std::string_view text;
+    std::size_t first = 0, words = 0;
+    std::size_t parsed = 0;    // words that are plain numbers before the first that is not
+    std::size_t bad = 0;       // offset of that word (text.size() if none)
+    std::size_t last_end = 0;  // end of the last plain number
+};
+
+// The piece's plain numbers in order into `out`, up to the first word that is not one.
+void parse_piece(NumberPiece& piece, double* out) {
+    const std::string_view text = piece.text;
+    piece.bad = text.size();
+    std::size_t p = 0;
+    for (;;) {
+        while (p < text.size() && is_space(text[p]))
+            ++p;
+        if (p >= text.size()) return;
+        std::size_t q = p;
+        while (q < text.size() && !is_space(text[q]))
+            ++q;
+        if (!plain_number(text.substr(p, q - p), out[piece.parsed])) {
+            piece.bad = p;
+            return;
+        }
+        ++piece.parsed;
+        piece.last_end = q;
+        p = q;
+    }
+}
+
+// `run` cut after a blank at or past every kPieceBytes; the pieces' words counted, then parsed
+// straight into `out` after what it holds (in parallel, both), up to the first word that is
+// not a plain number.
+std::vector<NumberPiece> parse_pieces(std::string_view run, std::vector<double>& out) {
+    constexpr std::size_t kPieceBytes = std::size_t(1) << 20;
+    std::vector<NumberPiece> pieces;
+    for (std::size_t start = 0; start < run.size();) {
+        std::size_t end = std::min(run.size(), start + kPieceBytes);
+        while (end < run.size() && !is_space(run[end - 1]))
+            ++end;
+        pieces.emplace_back().text = run.substr(start, end - start);
+        start = end;
+    }
+    tbb::parallel_for(std::size_t(0), pieces.size(),
+                      [&](std::size_t i) { pieces[i].words = count_words(pieces[i].text); });
+    std::size_t total = out.size();
+    for (NumberPiece& piece : pieces) {
+        piece.first = total;
+        total += piece.words;
+    }
+    out.resize(total);
+    tbb::parallel_for(std::size_t(0), pieces.size(),
+                      [&](std::size_t i) { parse_piece(pieces[i], out.data() + pieces[i].first); });
+    return pieces;
+}
+
+// Moves `s` (its line and column as advance() counts them) over `count` characters.
+void advance_over(const char* text, std::size_t count, int& line, int& col) {
+    const char* last_newline = nullptr;
+    for (const char* p = text; (p = static_cast<const char*>(std::memchr(
+                                    p, '\n', count - static_cast<std::size_t>(p - text))));
+         ++p) {
+        ++line;
+        last_newline = p;
+    }
+    col = last_newline ? static_cast<int>(text + count - last_newline)
+                       : col + static_cast<int>(count);
+}
+
 }  // namespace
 
 Lexer::Lexer(LexerOptions options, Diagnostics& diags)
@@ -36,7 +170,8 @@ void Lexer::start(std::string text, std::string name, std::filesystem::path dir,
                   std::filesystem::path canonical) {
     files_.push_back({std::move(name), std::move(dir), std::move(canonical)});
     Source s;
-    s.text = std::move(text);
+    s.owned = std::make_shared<const std::string>(std::move(text));
+    s.text = *s.owned;
     s.file = static_cast<std::uint32_t>(files_.size() - 1);
     push(std::move(s));
 }
@@ -219,15 +354,21 @@ void Lexer::include(Source& s, const SourceLoc& at) {
                              std::to_string(options_.max_include_depth) + " levels");
         return;
     }
-    std::string reason;
-    std::optional<std::string> text = render::read_text_file(path, reason);
-    if (!text) {
-        diags_.error(at, "cannot read include file \"" + path.string() + "\": " + reason);
-        return;
+    Source inc;
+    if (std::optional<render::MappedText> mapped = render::MappedText::map(path)) {
+        inc.mapped = std::make_shared<const render::MappedText>(std::move(*mapped));
+        inc.text = inc.mapped->text();
+    } else {
+        std::string reason;
+        std::optional<std::string> text = render::read_text_file(path, reason);
+        if (!text) {
+            diags_.error(at, "cannot read include file \"" + path.string() + "\": " + reason);
+            return;
+        }
+        inc.owned = std::make_shared<const std::string>(std::move(*text));
+        inc.text = *inc.owned;
     }
     files_.push_back({path.string(), path.parent_path(), canonical});
-    Source inc;
-    inc.text = std::move(*text);
     inc.file = static_cast<std::uint32_t>(files_.size() - 1);
     push(std::move(inc));
 }
@@ -372,6 +513,40 @@ void Lexer::lex_number(Source& s, Token& t) {
     const auto [ptr, ec] = std::from_chars(first, last, t.number);
     if (ec != std::errc() || ptr != last || !std::isfinite(t.number))
         diags_.error(loc(t), "number \"" + t.text + "\" is out of range");
+}
+
+std::size_t Lexer::numbers(std::vector<double>& out, std::uint32_t& file, int& last_line) {
+    if (stack_.empty()) return 0;
+    Source& s = stack_.back();
+    std::size_t stop = s.pos;
+    while (stop < s.text.size() && is_number_text(s.text[stop]))
+        ++stop;
+    // A word touching what ends the run (`12abc`, `3]`) is left to next().
+    while (stop > s.pos && stop < s.text.size() && !is_space(s.text[stop - 1]))
+        --stop;
+    const std::string_view run(s.text.data() + s.pos, stop - s.pos);
+    const std::size_t before = out.size();
+    const std::vector<NumberPiece> pieces = parse_pieces(run, out);
+    std::size_t count = 0, offset = 0, consumed = 0, last_end = 0;
+    for (const NumberPiece& piece : pieces) {
+        count += piece.parsed;
+        if (piece.parsed > 0) last_end = offset + piece.last_end;
+        consumed = offset + piece.bad;
+        if (piece.bad < piece.text.size()) break;
+        offset += piece.text.size();
+    }
+    out.resize(before + count);  // the numbers of the pieces after a word next() must read
+    if (count == 0) return 0;
+    // Up to the last number, then the blanks after it (the next token starts at `consumed`).
+    int line = s.line, col = s.col;
+    advance_over(s.text.data() + s.pos, last_end, line, col);
+    file = s.file;
+    last_line = line;
+    advance_over(s.text.data() + s.pos + last_end, consumed - last_end, line, col);
+    s.pos += consumed;
+    s.line = line;
+    s.col = col;
+    return count;
 }
 
 std::string describe(const Token& t) {

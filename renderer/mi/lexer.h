@@ -3,10 +3,12 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "framebuffers/base/diagnostics.h"
+#include "renderer/text_file.h"
 
 namespace fbtrace::mi {
 
@@ -56,6 +58,11 @@ class Lexer {
                std::filesystem::path canonical);
     /// The next token; kEnd (located at the end of the main text) once everything is read.
     Token next();
+    /// Reads the numbers that follow in the current file straight into `out`, without tokens,
+    /// as next() would give them, up to the first text that is not a plain number (which next()
+    /// then reads as ever). Returns how many; `file` and `last_line` get the last one's file
+    /// and line. For big trilists: the text is cut at blanks and parsed in parallel.
+    std::size_t numbers(std::vector<double>& out, std::uint32_t& file, int& last_line);
     /// The location of a token.
     SourceLoc loc(const Token& t) const;
     /// The folder of the file a token came from.
@@ -68,7 +75,10 @@ class Lexer {
         std::filesystem::path canonical;
     };
     struct Source {
-        std::string text;
+        // The bytes: owned, or a mapped include file (big trilists: no zero-filled copy).
+        std::shared_ptr<const std::string> owned;
+        std::shared_ptr<const render::MappedText> mapped;
+        std::string_view text;
         std::size_t pos = 0;
         int line = 1;
         int col = 1;

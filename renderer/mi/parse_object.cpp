@@ -132,6 +132,11 @@ bool trilist_vertices(const TrilistHeader& header, const std::vector<double>& da
         }
     }
     const TrilistOffsets at = trilist_offsets(header.parts, bump_counts_vectors);
+    // One extra place: Embree may read 4 bytes past the last position (shared buffers).
+    mesh.positions.reserve(n + 1);
+    if (at.normal >= 0) mesh.normals.reserve(n);
+    if (at.motion >= 0) mesh.motion.reserve(n);
+    if (at.uv >= 0) mesh.uvs.reserve(n);
     for (std::size_t v = 0; v < n; ++v) {
         const double* line = data.data() + v * stride;
         auto vec = [&](int at_offset) {
@@ -161,6 +166,8 @@ bool trilist_triangles(bool tagged, const TrilistHeader& header, const std::vect
                                           : " (3 vertices each)"));
         return false;
     }
+    mesh.triangles.reserve(m);
+    mesh.materials.reserve(m);
     for (std::size_t t = 0; t < m; ++t) {
         const double* ix = indices.data() + t * per;
         std::int32_t material = render::Mesh::kInstanceMaterial;
@@ -531,6 +538,7 @@ bool Parser::trilist_numbers(std::vector<double>& out, const char* what) {
         return false;
     }
     take();
+    read_numbers(out);
     while (at(TokenKind::kNumber))
         out.push_back(take().number);
     if (!at(TokenKind::kRBracket)) {

@@ -121,6 +121,15 @@ Token Parser::take() {
     return t;
 }
 
+void Parser::read_numbers(std::vector<double>& out) {
+    if (!ahead_.empty()) return;  // tokens already lexed come first
+    std::uint32_t file = 0;
+    int line = 0;
+    if (lexer_.numbers(out, file, line) == 0) return;
+    last_file_ = file;
+    last_line_ = line;
+}
+
 bool Parser::at(TokenKind kind, std::size_t ahead) {
     return peek(ahead).kind == kind;
 }

@@ -47,6 +47,9 @@ class Parser {
     // Tokens (parser.cpp).
     const Token& peek(std::size_t ahead = 0);
     Token take();
+    /// Appends the plain numbers that follow straight from the lexer (trilist data), as
+    /// taking their tokens would.
+    void read_numbers(std::vector<double>& out);
     bool at(TokenKind kind, std::size_t ahead = 0);
     bool at_ident(std::string_view word, std::size_t ahead = 0);
     bool accept_ident(std::string_view word);
