@@ -278,8 +278,10 @@ class ObjMeshBuilder {
           diags_(diags),
           material_slot_(materials_.size(), kUnresolved),
           first_combo_(static_cast<std::size_t>(attributes.positions.count)) {
+        // One place more than needed: Embree then reads the arrays in place (its 16-byte load
+        // of the last element).
         mesh_.positions.reserve(static_cast<std::size_t>(attributes.positions.count) + 1);
-        mesh_.triangles.reserve(face_count);
+        mesh_.triangles.reserve(face_count + 1);  // + 1: see mesh_.positions
         mesh_.materials.reserve(face_count);
     }
 

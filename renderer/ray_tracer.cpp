@@ -316,7 +316,15 @@ RTCScene RayTracer::Impl::object_scene(const Mesh& mesh, bool two_steps) {
     RTCScene s = rtcNewScene(device);
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetGeometryTimeStepCount(g, two_steps ? 2 : 1);
-    for (unsigned step = 0; step < (two_steps ? 2u : 1u); ++step) {
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float) && sizeof(glm::uvec3) == 12);
+    // Embree reads the mesh's own arrays when they have room for its 16-byte load of the last
+    // element (the loaders reserve it): the vertex data is not copied again.
+    const bool share_positions = mesh.positions.capacity() > mesh.positions.size();
+    if (share_positions)
+        rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                   mesh.positions.data(), 0, sizeof(glm::vec3),
+                                   mesh.positions.size());
+    for (unsigned step = share_positions ? 1u : 0u; step < (two_steps ? 2u : 1u); ++step) {
         auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, step,
                                                               RTC_FORMAT_FLOAT3, 3 * sizeof(float),
                                                               mesh.positions.size()));
@@ -329,10 +337,13 @@ RTCScene RayTracer::Impl::object_scene(const Mesh& mesh, bool two_steps) {
             v[3 * i + 2] = p.z;
         }
     }
-    auto* idx = static_cast<unsigned*>(
-        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                mesh.triangles.size()));
-    if (idx) {
+    if (mesh.triangles.capacity() > mesh.triangles.size()) {
+        rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                   mesh.triangles.data(), 0, sizeof(glm::uvec3),
+                                   mesh.triangles.size());
+    } else if (auto* idx = static_cast<unsigned*>(
+                   rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                           3 * sizeof(unsigned), mesh.triangles.size()))) {
         for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
             idx[3 * t] = mesh.triangles[t].x;
             idx[3 * t + 1] = mesh.triangles[t].y;
@@ -677,6 +688,33 @@ UserValue RayTracer::Impl::user_value(int buffer, int i, const SampleRequest& re
     return value;
 }
 
+namespace {
+
+// Whether the plan asks for lit colour or a lighting-dependent user buffer.
+bool plan_lights(const fb::Plan& plan) {
+    const fb::SampleChannels ch = plan.channels();
+    bool lighting = ch.color;
+    for (int b = 0; b < fb::kUserBufferCount; ++b) {
+        using C = fb::UserContent;
+        const C c = plan.user[b].content;
+        if (ch.user[b] && (c == C::kDiffuse || c == C::kSpecular || c == C::kShadow))
+            lighting = true;
+    }
+    return lighting;
+}
+
+}  // namespace
+
+MeshNeeds RayTracer::mesh_needs(const World& world, const fb::Plan& plan) {
+    MeshNeeds needs;
+    const fb::SampleChannels ch = plan.channels();
+    needs.normals = ch.n || plan_lights(plan);  // as need_shading_normal in create()
+    for (int b = 0; b < fb::kUserBufferCount; ++b)
+        needs.uvs = needs.uvs || (ch.user[b] && plan.user[b].content == fb::UserContent::kUv);
+    needs.motion = world.motion;  // vertex motion moves the BVH's second time step
+    return needs;
+}
+
 RayTracer::RayTracer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RayTracer::~RayTracer() = default;
 
@@ -702,7 +740,7 @@ std::unique_ptr<RayTracer> RayTracer::create(const World& world, const fb::Plan&
     if (impl->lighting) impl->need_surface = impl->need_material = true;
     for (int b = 0; b < fb::kUserBufferCount; ++b)
         if (impl->ch.user[b]) impl->active_user_.push_back(b);
-    impl->need_shading_normal = impl->ch.n || impl->lighting;
+    impl->need_shading_normal = mesh_needs(world, plan).normals;
     impl->need_positions = !fb::PixelFilter(plan.filter).is_pixel_box();
     if (!impl->build(diags)) return nullptr;
     return std::unique_ptr<RayTracer>(new RayTracer(std::move(impl)));

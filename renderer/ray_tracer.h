@@ -27,6 +27,9 @@ class RayTracer {
     /// Returns nullptr with an error in `diags` if Embree fails.
     static std::unique_ptr<RayTracer> create(const World& world, const fb::Plan& plan,
                                              Diagnostics& diags);
+    /// The per-vertex mesh arrays a tracer for `world` and `plan` reads (the rest may be
+    /// dropped before create: drop_unused_vertex_data).
+    static MeshNeeds mesh_needs(const World& world, const fb::Plan& plan);
     ~RayTracer();
     RayTracer(const RayTracer&) = delete;
     RayTracer& operator=(const RayTracer&) = delete;

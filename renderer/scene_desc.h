@@ -11,8 +11,8 @@
 
 #include <glm/glm.hpp>
 
-#include "framebuffers/convert.h"
 #include "framebuffers/base/diagnostics.h"
+#include "framebuffers/convert.h"
 #include "framebuffers/plan.h"
 #include "output/param.h"
 #include "output/statement.h"
@@ -141,6 +141,22 @@ struct Mesh {
     static constexpr std::int32_t kInstanceMaterial = -1;
     static constexpr std::int32_t kNamedMaterialBase = -2;
 };
+
+/// Which per-vertex arrays of the meshes some frame reads (RayTracer::mesh_needs).
+struct MeshNeeds {
+    bool normals = false;  // shading normals: lighting or the n buffer
+    bool uvs = false;      // a user buffer of `uv` content
+    bool motion = false;   // motion on
+    MeshNeeds& operator|=(const MeshNeeds& o) {
+        normals = normals || o.normals;
+        uvs = uvs || o.uvs;
+        motion = motion || o.motion;
+        return *this;
+    }
+};
+
+/// Frees the per-vertex arrays of `mesh` that `needs` says nothing reads.
+void drop_unused_vertex_data(Mesh& mesh, const MeshNeeds& needs);
 
 /// An object (`group` polygons, `trilist`, or an OBJ `file`).
 struct Object {

@@ -135,6 +135,12 @@ std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
         p.frames.push_back(std::move(*f));
     }
     if (!ok || diags.has_errors()) return std::nullopt;
+    // Vertex data no frame reads is freed before the BVH builds.
+    MeshNeeds needs;
+    for (const PreparedFrame& f : p.frames)
+        needs |= RayTracer::mesh_needs(f.world, f.plan);
+    for (Object& object : p.scene->objects)
+        drop_unused_vertex_data(object.mesh, needs);
     // Every folder a file goes to exists and takes files before anything renders.
     for (const PreparedFrame& f : p.frames)
         ok = output::prepare_folders(f.statements, options.outdir, diags) && ok;

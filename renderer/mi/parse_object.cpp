@@ -166,7 +166,7 @@ bool trilist_triangles(bool tagged, const TrilistHeader& header, const std::vect
                                           : " (3 vertices each)"));
         return false;
     }
-    mesh.triangles.reserve(m);
+    mesh.triangles.reserve(m + 1);  // + 1: see trilist_vertices
     mesh.materials.reserve(m);
     for (std::size_t t = 0; t < m; ++t) {
         const double* ix = indices.data() + t * per;
