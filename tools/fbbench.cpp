@@ -12,6 +12,8 @@
 //                      alternately, best of --repeats: the times and the speed-up
 //   fbbench --startup  start-up of fbtrace, fbinfo, fbdiff (ct, and exr through the module) in
 //                      fresh processes beside a trivial C program (tools/bench_startup.cpp)
+//   fbbench --load     parse, build and peak RSS of the 1M-triangle OBJ and trilist scenes
+//                      (tools/bench_load.cpp)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -34,6 +36,7 @@
 #include "tools/bench_scaling.h"
 #include "tools/bench_scene.h"
 #include "tools/bench_startup.h"
+#include "tools/bench_load.h"
 #include "tools/mesh_gen.h"
 
 namespace {
@@ -368,6 +371,8 @@ int main(int argc, char** argv) {
             mode = "scaling";
         } else if (a == "--startup") {
             mode = "startup";
+        } else if (a == "--load") {
+            mode = "load";
         } else if (a == "--memory-child" && i + 2 < argc) {
             return memory_child(argv[i + 1], std::atoi(argv[i + 2]));
         } else {
@@ -384,5 +389,6 @@ int main(int argc, char** argv) {
     if (mode == "write") return write_throughput(dir, repeats);
     if (mode == "scaling") return fbtrace::tools::scaling_bench(dir, repeats);
     if (mode == "startup") return fbtrace::bench::startup(dir, "/proc/self/exe", 10 * repeats);
+    if (mode == "load") return fbtrace::tools::bench_load(dir, repeats);
     return throughput(dir, threads, repeats, big);
 }
