@@ -12,8 +12,6 @@
 namespace fbtrace::output {
 namespace {
 
-constexpr std::size_t kFlushSize = 1u << 20;
-
 std::string system_reason() {
     return std::strerror(errno);
 }
@@ -61,35 +59,6 @@ void ByteSink::fail(std::string message) {
     if (error_.empty()) error_ = std::move(message);
 }
 
-void ByteSink::put_u8(std::uint8_t v) {
-    buffer_.push_back(v);
-    flush_if_needed();
-}
-
-void ByteSink::put_u16_be(std::uint16_t v) {
-    buffer_.push_back(static_cast<std::uint8_t>(v >> 8));
-    buffer_.push_back(static_cast<std::uint8_t>(v));
-    flush_if_needed();
-}
-
-void ByteSink::put_u16_le(std::uint16_t v) {
-    buffer_.push_back(static_cast<std::uint8_t>(v));
-    buffer_.push_back(static_cast<std::uint8_t>(v >> 8));
-    flush_if_needed();
-}
-
-void ByteSink::put_u32_be(std::uint32_t v) {
-    for (int s = 24; s >= 0; s -= 8)
-        buffer_.push_back(static_cast<std::uint8_t>(v >> s));
-    flush_if_needed();
-}
-
-void ByteSink::put_u32_le(std::uint32_t v) {
-    for (int s = 0; s <= 24; s += 8)
-        buffer_.push_back(static_cast<std::uint8_t>(v >> s));
-    flush_if_needed();
-}
-
 void ByteSink::put_f32_be(float v) {
     put_u32_be(std::bit_cast<std::uint32_t>(v));
 }
@@ -107,10 +76,6 @@ void ByteSink::put_bytes(const void* data, std::size_t n) {
 void ByteSink::put_zeros(std::size_t n) {
     buffer_.insert(buffer_.end(), n, 0);
     flush_if_needed();
-}
-
-void ByteSink::flush_if_needed() {
-    if (file_ && buffer_.size() >= kFlushSize) flush();
 }
 
 bool ByteSink::flush() {

@@ -26,11 +26,40 @@ class ByteSink {
     /// ok() is false and error() names the path, the operation and the system's reason.
     bool open_file(const std::filesystem::path& path);
 
-    void put_u8(std::uint8_t v);
-    void put_u16_be(std::uint16_t v);
-    void put_u16_le(std::uint16_t v);
-    void put_u32_be(std::uint32_t v);
-    void put_u32_le(std::uint32_t v);
+    // The small puts are inline: writers call them per value, and a call per byte into
+    // another translation unit cost more than the encoding (issue 13).
+    void put_u8(std::uint8_t v) {
+        buffer_.push_back(v);
+        flush_if_needed();
+    }
+    void put_u16_be(std::uint16_t v) {
+        std::uint8_t* out = extend(2);
+        out[0] = static_cast<std::uint8_t>(v >> 8);
+        out[1] = static_cast<std::uint8_t>(v);
+    }
+    void put_u16_le(std::uint16_t v) {
+        std::uint8_t* out = extend(2);
+        out[0] = static_cast<std::uint8_t>(v);
+        out[1] = static_cast<std::uint8_t>(v >> 8);
+    }
+    void put_u32_be(std::uint32_t v) {
+        std::uint8_t* out = extend(4);
+        for (int i = 0; i < 4; ++i)
+            out[i] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
+    }
+    void put_u32_le(std::uint32_t v) {
+        std::uint8_t* out = extend(4);
+        for (int i = 0; i < 4; ++i)
+            out[i] = static_cast<std::uint8_t>(v >> (8 * i));
+    }
+    /// Appends `n` bytes for the caller to fill in place (whole rows without a call per
+    /// byte); the pointer is valid until the next put.
+    std::uint8_t* extend(std::size_t n) {
+        flush_if_needed();
+        const std::size_t at = buffer_.size();
+        buffer_.resize(at + n);
+        return buffer_.data() + at;
+    }
     void put_f32_be(float v);
     void put_bytes(std::span<const std::uint8_t> bytes);
     void put_bytes(const void* data, std::size_t n);
@@ -53,7 +82,10 @@ class ByteSink {
     void abandon();
 
   private:
-    void flush_if_needed();
+    static constexpr std::size_t kFlushSize = std::size_t{1} << 20;
+    void flush_if_needed() {
+        if (file_ && buffer_.size() >= kFlushSize) flush();
+    }
     bool flush();
 
     std::vector<std::uint8_t> buffer_;

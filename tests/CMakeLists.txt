@@ -142,6 +142,8 @@ target_compile_options(fbtrace_formats_asan_tests PRIVATE
 target_link_options(fbtrace_formats_asan_tests PRIVATE -fsanitize=address,undefined)
 target_link_libraries(fbtrace_formats_asan_tests PRIVATE GTest::gtest GTest::gtest_main
                       fbtrace_framebuffers fbtrace_base OpenImageIO::OpenImageIO fbtrace_warnings)
+# The run-length writers encode rows in parallel (output/formats/rle.h).
+target_link_libraries(fbtrace_formats_asan_tests PRIVATE TBB::tbb)
 set_target_properties(fbtrace_formats_asan_tests PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES LABELS format

@@ -10,8 +10,9 @@ target_link_libraries(fbtrace_mesh_gen PRIVATE fbtrace_warnings)
 add_executable(fbgen-mesh fbgen_mesh.cpp)
 target_link_libraries(fbgen-mesh PRIVATE fbtrace_mesh_gen fbtrace_warnings)
 
-add_executable(fbbench fbbench.cpp)
+add_executable(fbbench fbbench.cpp bench_write.cpp)
 target_link_libraries(fbbench PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)
+target_link_libraries(fbbench PRIVATE OpenImageIO::OpenImageIO)
 
 add_executable(fbspeed fbspeed.cpp)
 target_link_libraries(fbspeed PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)

@@ -7,7 +7,9 @@
 //                      in a fresh process
 //   fbbench --resolve  resolve cost per sample for each buffer kind on a synthetic tile
 //   fbbench --write    write throughput (MB/s of pixel data) of every format's default type
-//                      on a 1920×1080 image, into a file in --dir
+//                      on a 1920×1080 image, into a file in --dir, beside OpenImageIO's own
+//                      writer of the same format and pixels (tools/bench_write.cpp)
+//   fbbench --compress exr at each compression and png at several qualities: size and time
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -27,6 +29,7 @@
 #include "output/formats/format.h"
 #include "renderer/sampler.h"
 #include "renderer/session.h"
+#include "tools/bench_write.h"
 #include "tools/mesh_gen.h"
 
 namespace {
@@ -305,100 +308,6 @@ int resolve_costs() {
     return 0;
 }
 
-// A render-like plane of `components` floats (or labels) per pixel: gradients, a few flat
-// regions and a little deterministic noise.
-fbtrace::fb::Plane bench_plane(int components, bool integer, int w, int h) {
-    fbtrace::fb::Plane p;
-    p.components = components;
-    p.integer = integer;
-    const std::size_t n = static_cast<std::size_t>(w) * h * components;
-    if (integer)
-        p.labels.resize(n);
-    else
-        p.values.resize(n);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const bool object = (x / 240 + y / 270) % 3 != 0;
-            const std::uint64_t r = fbtrace::render::mix64(static_cast<std::uint64_t>(y) * w + x);
-            for (int c = 0; c < components; ++c) {
-                const std::size_t i = p.index(w, x, y) + static_cast<std::size_t>(c);
-                if (integer) {
-                    p.labels[i] =
-                        object ? static_cast<std::uint32_t>(x / 240 * 7 + y / 270 + 1) : 0;
-                    continue;
-                }
-                const float noise = static_cast<float>(r >> (8 * c) & 255) / 255.0f * 0.02f;
-                const float v = object ? 0.2f + 0.6f * x / w + 0.1f * c + noise : 0.0f;
-                p.values[i] = components == 4 && c == 3 ? (object ? 1.0f : 0.0f) : v;
-            }
-        }
-    return p;
-}
-
-// Write throughput of every format's default type: converted once, then written to a file
-// (temporary name, renamed) repeatedly; the best run counts. MB = 10^6 bytes of the converted
-// pixels handed to the writer.
-int write_throughput(const fs::path& dir, int repeats) {
-    using namespace fbtrace;
-    constexpr int kW = 1920, kH = 1080;
-    std::map<std::pair<int, bool>, fb::Plane> planes;  // (components, labels) -> plane
-    for (auto [components, label] : {std::pair{4, false}, {3, false}, {1, false}, {1, true}})
-        planes[{components, label}] = bench_plane(components, label, kW, kH);
-    std::printf(
-        "fbbench --write: %dx%d (Quantel: its own frame), default type of each format, "
-        "best of %d\n",
-        kW, kH, repeats);
-    std::printf("%-7s %-8s %10s %10s %9s %10s\n", "format", "type", "pixel MB", "file MB", "ms",
-                "MB/s");
-    for (const output::FormatDesc& f : output::formats()) {
-        if (!f.lasting) continue;
-        const fb::DataTypeId t = output::default_type(f);
-        const fb::DataTypeDesc& d = fb::data_type(t);
-        // A format of one frame size (Quantel) is written at that size.
-        const auto [w, h] = f.frame_size.first ? f.frame_size : std::pair{kW, kH};
-        // A format that cannot hold the image (picture refuses every one) says so and is skipped.
-        if (std::string why; !output::fits_size(f, w, h, t, why)) {
-            std::printf("%-7s %-8s not written: %s\n", std::string(f.keyword).c_str(),
-                        std::string(d.name).c_str(), why.c_str());
-            continue;
-        }
-        const bool label = d.semantic == fb::Semantic::kLabel;
-        const int components = d.buffer == fb::BufferId::kRgba ? 4
-                               : d.components == 3 && !label   ? 3
-                                                               : 1;
-        // The planes of the default size are made once; another size gets its own.
-        fb::Plane own;
-        const fb::Plane* plane = &planes.at({components, label});
-        if (w != kW || h != kH) plane = &(own = bench_plane(components, label, w, h));
-        std::string error;
-        const std::optional<fb::TypedImage> image = fb::convert(*plane, w, h, t, {}, error);
-        if (!image) {
-            std::fprintf(stderr, "fbbench: %s: %s\n", std::string(f.keyword).c_str(),
-                         error.c_str());
-            return 1;
-        }
-        const fs::path path = dir / ("bench." + std::string(f.keyword));
-        double best = 1e30;
-        for (int r = 0; r < repeats; ++r) {
-            const auto start = std::chrono::steady_clock::now();
-            output::ByteSink sink;
-            if (!sink.open_file(path) || !f.write(*image, {}, sink) || !sink.commit()) {
-                std::fprintf(stderr, "fbbench: %s\n", sink.error().c_str());
-                return 1;
-            }
-            best = std::min(
-                best,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-        }
-        const double mb = static_cast<double>(image->bytes.size()) / 1e6;
-        std::printf("%-7s %-8s %10.2f %10.2f %9.2f %10.1f\n", std::string(f.keyword).c_str(),
-                    std::string(d.name).c_str(), mb, static_cast<double>(fs::file_size(path)) / 1e6,
-                    best * 1e3, mb / best);
-        fs::remove(path);
-    }
-    return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -407,6 +316,7 @@ int main(int argc, char** argv) {
     int repeats = 3;
     bool big = true;
     std::string mode = "throughput";
+    std::string only;  // --write --format KW: that format alone
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--dir" && i + 1 < argc) {
@@ -415,6 +325,8 @@ int main(int argc, char** argv) {
             threads = std::atoi(argv[++i]);
         } else if (a == "--repeats" && i + 1 < argc) {
             repeats = std::max(1, std::atoi(argv[++i]));
+        } else if (a == "--format" && i + 1 < argc) {
+            only = argv[++i];
         } else if (a == "--small") {
             big = false;
         } else if (a == "--memory") {
@@ -423,18 +335,22 @@ int main(int argc, char** argv) {
             mode = "resolve";
         } else if (a == "--write") {
             mode = "write";
+        } else if (a == "--compress") {
+            mode = "compress";
         } else if (a == "--memory-child" && i + 2 < argc) {
             return memory_child(argv[i + 1], std::atoi(argv[i + 2]));
         } else {
             std::fprintf(stderr,
                          "usage: fbbench [--dir DIR] [--threads N] [--repeats N] [--small]\n"
-                         "       fbbench --memory | --resolve | --write [--repeats N]\n");
+                         "       fbbench --memory | --resolve | --write [--format KW] | --compress "
+                         "[--repeats N]\n");
             return 2;
         }
     }
     fs::create_directories(dir);
     if (mode == "memory") return memory(dir, "/proc/self/exe");
     if (mode == "resolve") return resolve_costs();
-    if (mode == "write") return write_throughput(dir, repeats);
+    if (mode == "write") return fbtrace::tools::write_throughput(dir, repeats, only);
+    if (mode == "compress") return fbtrace::tools::compress_table(dir, repeats);
     return throughput(dir, threads, repeats, big);
 }

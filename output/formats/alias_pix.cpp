@@ -34,25 +34,33 @@ bool write_alias_pix(const fb::TypedImage& image, const WriteOptions&, ByteSink&
     sink.put_u16_be(0);
     sink.put_u16_be(0);
     sink.put_u16_be(24);
-    std::vector<RlePacket> packets;
-    for (int y = image.height - 1; y >= 0 && sink.ok(); --y) {
-        const auto same = [&](std::size_t i, std::size_t j) {
-            for (int c = 0; c < 3; ++c)
-                if (image.uint_at(static_cast<int>(i), y, c) !=
-                    image.uint_at(static_cast<int>(j), y, c))
-                    return false;
-            return true;
-        };
-        plan_rle(static_cast<std::size_t>(image.width), kMaxCount, kMaxCount, same, packets);
-        // Every packet is a run: a literal stretch is a packet of count 1 per pixel.
-        for (const RlePacket& p : packets)
-            for (std::size_t x = p.start; x < p.start + p.length; x += p.run ? p.length : 1) {
-                sink.put_u8(static_cast<std::uint8_t>(p.run ? p.length : 1));
-                for (int c = 2; c >= 0; --c)
-                    sink.put_u8(
-                        static_cast<std::uint8_t>(image.uint_at(static_cast<int>(x), y, c)));
+    // Scanlines top to bottom, each coded in parallel into its own buffer; a pixel's three
+    // components packed into one key make a run test one compare.
+    const std::size_t w = static_cast<std::size_t>(image.width);
+    const std::vector<std::vector<std::uint8_t>> lines = encode_items(
+        static_cast<std::size_t>(image.height), [&](std::size_t i, std::vector<std::uint8_t>& out) {
+            thread_local std::vector<std::uint32_t> keys, values;
+            thread_local std::vector<RlePacket> packets;
+            const int y = image.height - 1 - static_cast<int>(i);
+            keys.assign(w, 0);
+            values.resize(w);
+            for (int c = 0; c < 3; ++c) {
+                gather_channel(image, y, c, 0, w, values.data());
+                for (std::size_t x = 0; x < w; ++x)
+                    keys[x] |= (values[x] & 0xffu) << (8 * c);
             }
-    }
+            plan_rle_values(keys.data(), w, kMaxCount, kMaxCount, packets);
+            // Every packet is a run: a literal stretch is a packet of count 1 per pixel.
+            for (const RlePacket& p : packets)
+                for (std::size_t x = p.start; x < p.start + p.length; x += p.run ? p.length : 1) {
+                    out.push_back(static_cast<std::uint8_t>(p.run ? p.length : 1));
+                    for (int c = 2; c >= 0; --c)
+                        out.push_back(static_cast<std::uint8_t>(keys[x] >> (8 * c)));
+                }
+            return true;
+        });
+    for (const std::vector<std::uint8_t>& line : lines)
+        sink.put_bytes(line);
     return sink.ok();
 }
 

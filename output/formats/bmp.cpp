@@ -29,6 +29,7 @@
 #include "output/formats/bmp.h"
 
 #include "output/formats/oiio_formats.h"
+#include "output/formats/rle.h"
 
 #include <algorithm>
 #include <array>
@@ -165,23 +166,39 @@ void put_headers(ByteSink& sink, const fb::TypedImage& image, std::uint16_t bits
 
 bool write_rle8(const fb::TypedImage& image, Palette& palette, std::uint32_t ppm, ByteSink& sink) {
     palette.sort();
-    std::vector<std::uint8_t> data;
-    std::vector<std::uint8_t> row(static_cast<std::size_t>(image.width));
-    for (int y = 0; y < image.height; ++y) {
-        const std::uint8_t* in = image.bytes.data() + static_cast<std::size_t>(y) * image.width * 3;
-        for (int x = 0; x < image.width; ++x)
-            row[static_cast<std::size_t>(x)] = palette.index(packed(in + 3 * x));
-        encode_rle8_row(row, y == image.height - 1, data);
-    }
+    // Rows are coded in parallel, each into its own buffer, then concatenated.
+    const std::size_t w = static_cast<std::size_t>(image.width);
+    const std::vector<std::vector<std::uint8_t>> rows = encode_items(
+        static_cast<std::size_t>(image.height), [&](std::size_t y, std::vector<std::uint8_t>& out) {
+            thread_local std::vector<std::uint8_t> row;
+            row.resize(w);
+            const std::uint8_t* in = image.bytes.data() + y * w * 3;
+            std::uint32_t last_colour = packed(in);
+            std::uint8_t last_index = palette.index(last_colour);
+            for (std::size_t x = 0; x < w; ++x) {
+                const std::uint32_t c = packed(in + 3 * x);
+                if (c != last_colour) {
+                    last_colour = c;
+                    last_index = palette.index(c);
+                }
+                row[x] = last_index;
+            }
+            encode_rle8_row(row, y + 1 == static_cast<std::size_t>(image.height), out);
+            return true;
+        });
+    std::size_t data_size = 0;
+    for (const std::vector<std::uint8_t>& r : rows)
+        data_size += r.size();
     const auto entries = static_cast<std::uint32_t>(palette.colours().size());
-    put_headers(sink, image, 8, 1, entries, static_cast<std::uint32_t>(data.size()), ppm);
+    put_headers(sink, image, 8, 1, entries, static_cast<std::uint32_t>(data_size), ppm);
     for (std::uint32_t c : palette.colours()) {
         sink.put_u8(static_cast<std::uint8_t>(c));
         sink.put_u8(static_cast<std::uint8_t>(c >> 8));
         sink.put_u8(static_cast<std::uint8_t>(c >> 16));
         sink.put_u8(0);
     }
-    sink.put_bytes(data);
+    for (const std::vector<std::uint8_t>& r : rows)
+        sink.put_bytes(r);
     return sink.ok();
 }
 
@@ -241,8 +258,13 @@ bool write_bmp(const fb::TypedImage& image, const WriteOptions& options, ByteSin
     Palette palette;
     const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
     bool few = true;
-    for (std::size_t i = 0; i < pixels && few; ++i)
-        few = palette.add(packed(&image.bytes[3 * i]));
+    std::uint32_t previous = 0x1000000;  // no colour: the first pixel is always added
+    for (std::size_t i = 0; i < pixels && few; ++i) {
+        // A repeat of the previous pixel's colour is in the palette already.
+        const std::uint32_t c = packed(&image.bytes[3 * i]);
+        if (c != previous) few = palette.add(c);
+        previous = c;
+    }
     const std::uint32_t ppm = pixels_per_metre(options);
     return few ? write_rle8(image, palette, ppm, sink) : write_rgb24(image, ppm, sink);
 }

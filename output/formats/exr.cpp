@@ -32,6 +32,7 @@
 
 #include "framebuffers/convert.h"
 #include "framebuffers/half.h"
+#include "output/formats/format_io.h"
 #include "output/formats/oiio_common.h"
 
 namespace fbtrace::output {
@@ -96,29 +97,36 @@ OIIO::TypeDesc stored_type(ComponentType c) {
     }
 }
 
-/// Value `c` of pixel (x, y) of `im` as the file's pixel type, into `out`.
-void put_value(const fb::TypedImage& im, int x, int y, int c, std::uint8_t* out) {
-    switch (im.component()) {
-        case ComponentType::kU8: {
-            const std::uint16_t h =
-                fb::float_to_half(static_cast<float>(im.uint_at(x, y, c)) / 255);
+/// The half of v / 255 for every 8-bit value: the conversion of 8-bit images, looked up.
+const std::array<std::uint16_t, 256>& half_of_byte() {
+    static const std::array<std::uint16_t, 256> kHalves = [] {
+        std::array<std::uint16_t, 256> t{};
+        for (std::size_t v = 0; v < t.size(); ++v)
+            t[v] = fb::float_to_half(static_cast<float>(v) / 255);
+        return t;
+    }();
+    return kHalves;
+}
+
+/// Component `c` of row `y` of `im` as the file's pixel type, one value every `stride` bytes
+/// from `out`: 8-bit as halves of v / 255, 16-bit as floats of v / 65535, the rest as stored.
+void put_row(const fb::TypedImage& im, int y, int c, std::uint8_t* out, std::size_t stride,
+             std::vector<std::uint32_t>& values) {
+    const std::size_t w = static_cast<std::size_t>(im.width);
+    values.resize(w);
+    gather_channel(im, y, c, 0, w, values.data());
+    const ComponentType type = im.component();
+    for (std::size_t x = 0; x < w; ++x, out += stride) {
+        if (type == ComponentType::kU8 || type == ComponentType::kHalf) {
+            const std::uint16_t h = type == ComponentType::kU8
+                                        ? half_of_byte()[values[x]]
+                                        : static_cast<std::uint16_t>(values[x]);
             std::memcpy(out, &h, 2);
-            return;
-        }
-        case ComponentType::kHalf: {
-            const auto h = static_cast<std::uint16_t>(im.uint_at(x, y, c));
-            std::memcpy(out, &h, 2);
-            return;
-        }
-        case ComponentType::kU16: {
-            const float f = static_cast<float>(im.uint_at(x, y, c)) / 65535;
+        } else if (type == ComponentType::kU16) {
+            const float f = static_cast<float>(values[x]) / 65535;
             std::memcpy(out, &f, 4);
-            return;
-        }
-        default: {
-            const std::uint32_t v = im.uint_at(x, y, c);  // float bits or the label
-            std::memcpy(out, &v, 4);
-            return;
+        } else {
+            std::memcpy(out, &values[x], 4);  // float bits or the label
         }
     }
 }
@@ -246,6 +254,16 @@ std::vector<std::string> exr_channel_names(BufferId buffer, DataTypeId type,
 
 namespace {
 
+/// OpenImageIO's `compression` value for a statement's `compress` mode ("" = zip). zip and
+/// zips use zlib level 3: about half the time of OpenEXR's default level 4 for a file 2-3%
+/// larger (fbbench --compress); the header still says zip, and the values are the same.
+std::string oiio_compression(const std::string& mode) {
+    static const std::map<std::string, std::string, std::less<>> kLevels = {
+        {"", "zip:3"}, {"zip", "zip:3"}, {"zips", "zips:3"}};
+    const auto it = kLevels.find(mode);
+    return it == kLevels.end() ? mode : it->second;
+}
+
 bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink) {
     if (layers.empty() || !layers.front().image) {
         sink.fail("internal error: no layer to write");
@@ -291,16 +309,16 @@ bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options
         key += label_of(prefix_of(l.buffer, l.content), suffix);
         spec.attribute(key, metadata(l));
     }
-    spec.attribute("compression", options.compress.empty() ? "zip" : options.compress);
+    spec.attribute("compression", oiio_compression(options.compress));
     spec.attribute("DateTime", "");
     // Pixels interleaved in the file's types, top row first.
     std::vector<std::uint8_t> data(static_cast<std::size_t>(width) * height * pixel_bytes);
+    std::vector<std::uint32_t> values;
     for (int row = 0; row < height; ++row) {
         const int y = height - 1 - row;
         std::uint8_t* line = data.data() + static_cast<std::size_t>(row) * width * pixel_bytes;
         for (const Out& o : outs)
-            for (int x = 0; x < width; ++x)
-                put_value(*o.layer->image, x, y, o.component, line + x * pixel_bytes + o.offset);
+            put_row(*o.layer->image, y, o.component, line + o.offset, pixel_bytes, values);
     }
     return oiio::write_memory(
         kPlugin, spec,

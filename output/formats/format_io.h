@@ -6,6 +6,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <span>
 #include <string>
@@ -148,6 +149,28 @@ inline bool check_write_size(const fb::TypedImage& image, std::string_view keywo
         return false;
     }
     return true;
+}
+
+/// Component `c` of the pixels [x0, x0 + n) of row `y` as unsigned integers (the bits of 8-,
+/// 16- and 32-bit components, floats included): the writers' bulk form of uint_at().
+template <typename T>
+void gather_channel(const fb::TypedImage& image, int y, int c, int x0, std::size_t n, T* out) {
+    const std::size_t size = static_cast<std::size_t>(fb::component_bytes(image.component()));
+    const std::size_t stride = static_cast<std::size_t>(image.components()) * size;
+    const std::uint8_t* at = image.bytes.data() + image.value_index(x0, y, c) * size;
+    const auto load = [&]<typename V>(V) {
+        for (std::size_t x = 0; x < n; ++x, at += stride) {
+            V v;
+            std::memcpy(&v, at, sizeof v);
+            out[x] = static_cast<T>(v);
+        }
+    };
+    if (size == 1)
+        load(std::uint8_t{});
+    else if (size == 2)
+        load(std::uint16_t{});
+    else
+        load(std::uint32_t{});
 }
 
 /// Scales an integer of `bits` bits (1 to 16) to 8 or 16 bits (`out_bits`), rounding to

@@ -103,15 +103,23 @@ void encode_tile(const fb::TypedImage& image, const Layout& l, const Tile& t,
     for (int v : {t.x1, t.y1, t.x2, t.y2})
         put_u16(out, static_cast<std::uint32_t>(v));
     const std::size_t raw = t.pixels() * static_cast<std::size_t>(l.planes());
+    const std::size_t tw = static_cast<std::size_t>(t.x2 - t.x1 + 1);
+    // Every channel of the tile, row by row from its bottom row: values[c][i].
+    std::vector<std::vector<std::uint32_t>> values(static_cast<std::size_t>(l.channels));
+    for (int c = 0; c < l.channels; ++c) {
+        std::vector<std::uint32_t>& v = values[static_cast<std::size_t>(c)];
+        v.resize(t.pixels());
+        for (int y = t.y1; y <= t.y2; ++y)
+            gather_channel(image, y, c, t.x1, tw,
+                           v.data() + static_cast<std::size_t>(y - t.y1) * tw);
+    }
     for (int p = 0; p < l.planes(); ++p) {
         const auto [c, shift] = l.plane(p);
-        plane.clear();
-        for (int y = t.y1; y <= t.y2; ++y)
-            for (int x = t.x1; x <= t.x2; ++x)
-                plane.push_back(static_cast<std::uint8_t>(image.uint_at(x, y, c) >> shift));
-        plan_rle(
-            plane.size(), kMaxPacket, kMaxPacket,
-            [&](std::size_t i, std::size_t j) { return plane[i] == plane[j]; }, packets);
+        const std::vector<std::uint32_t>& v = values[static_cast<std::size_t>(c)];
+        plane.resize(v.size());
+        for (std::size_t i = 0; i < v.size(); ++i)
+            plane[i] = static_cast<std::uint8_t>(v[i] >> shift);
+        plan_rle_values(plane.data(), plane.size(), kMaxPacket, kMaxPacket, packets);
         for (const RlePacket& k : packets) {
             out.push_back(static_cast<std::uint8_t>((k.run ? 0x80u : 0u) | (k.length - 1)));
             if (k.run)
@@ -124,13 +132,12 @@ void encode_tile(const fb::TypedImage& image, const Layout& l, const Tile& t,
     }
     if (out.size() - 8 < raw) return;
     out.resize(8);
-    for (int y = t.y1; y <= t.y2; ++y)
-        for (int x = t.x1; x <= t.x2; ++x)
-            for (int c = l.channels - 1; c >= 0; --c) {
-                const std::uint32_t v = image.uint_at(x, y, c);
-                for (int k = l.bytes - 1; k >= 0; --k)
-                    out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
-            }
+    for (std::size_t i = 0; i < t.pixels(); ++i)
+        for (int c = l.channels - 1; c >= 0; --c) {
+            const std::uint32_t v = values[static_cast<std::size_t>(c)][i];
+            for (int k = l.bytes - 1; k >= 0; --k)
+                out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+        }
 }
 
 /// Stores byte `v` of plane `p` at pixel `i` of tile `t` (row by row from its bottom row).
@@ -276,9 +283,8 @@ bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSin
                               std::bit_cast<std::uint32_t>(stored_depth(depth->float_at(x, y, 0))));
     }
     const Layout l{image.components(), fb::component_bytes(image.component())};
-    std::vector<std::uint8_t> tbmp, tile, plane;
-    std::vector<RlePacket> packets;
-    const auto put_chunk = [&](const char* id) {
+    std::vector<std::uint8_t> tbmp;
+    const auto put_chunk = [&](const char* id, const std::vector<std::uint8_t>& tile) {
         put_id(tbmp, id);
         put_u32(tbmp, static_cast<std::uint32_t>(tile.size()));
         tbmp.insert(tbmp.end(), tile.begin(), tile.end());
@@ -290,20 +296,27 @@ bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSin
     // absolute offset); after the last RGBA chunk it never looks.
     for (const bool zpass : {false, true}) {
         if (zpass && !depth) break;
-        for (int ty = 0; ty < rows; ++ty)
-            for (int tx = 0; tx < columns; ++tx) {
+        // The tiles are coded in parallel, each into its own buffer, then chunked in order.
+        const std::vector<std::vector<std::uint8_t>> coded =
+            encode_items(tiles, [&](std::size_t i, std::vector<std::uint8_t>& out) {
+                thread_local std::vector<std::uint8_t> plane;
+                thread_local std::vector<RlePacket> packets;
+                const int tx = static_cast<int>(i % static_cast<std::size_t>(columns));
+                const int ty = static_cast<int>(i / static_cast<std::size_t>(columns));
                 const Tile r{tx * kTile, ty * kTile, std::min(image.width, (tx + 1) * kTile) - 1,
                              std::min(image.height, (ty + 1) * kTile) - 1};
-                encode_tile(zpass ? zbuf : image, zpass ? kDepthLayout : l, r, packets, plane,
-                            tile);
-                put_chunk(zpass ? "ZBUF" : "RGBA");
-                if (tbmp.size() > UINT32_MAX - 64) {
-                    sink.fail(
-                        "cannot write the image as \"iff\": its tiles pass the 4 GiB an IFF "
-                        "chunk size holds");
-                    return false;
-                }
+                encode_tile(zpass ? zbuf : image, zpass ? kDepthLayout : l, r, packets, plane, out);
+                return true;
+            });
+        for (const std::vector<std::uint8_t>& tile : coded) {
+            put_chunk(zpass ? "ZBUF" : "RGBA", tile);
+            if (tbmp.size() > UINT32_MAX - 64) {
+                sink.fail(
+                    "cannot write the image as \"iff\": its tiles pass the 4 GiB an IFF "
+                    "chunk size holds");
+                return false;
             }
+        }
     }
     sink.put_bytes("FOR4", 4);
     sink.put_u32_be(static_cast<std::uint32_t>(4 + 8 + kTbhdSize + 8 + tbmp.size()));

@@ -206,6 +206,15 @@ fb::TypedImage rgbe_of(const std::vector<std::uint8_t>& raw, int width, int heig
     return out;
 }
 
+/// The zlib level of a png statement's `quality`: 1 to 100 map evenly onto levels 0 (stored)
+/// to 9 (smallest), rounded; without one, level 3, which writes in about 40% of the time of
+/// libpng's default 6 for a file about 15% larger (fbbench --compress).
+int png_level(std::optional<int> quality) {
+    constexpr int kDefaultPngLevel = 3;
+    if (!quality) return kDefaultPngLevel;
+    return std::clamp((9 * (*quality - 1) + 49) / 99, 0, 9);
+}
+
 bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& options,
                 ByteSink& sink) {
     const OiioDesc& d = desc(f);
@@ -232,7 +241,10 @@ bool write_oiio(OiioFormat f, const fb::TypedImage& image, const WriteOptions& o
     if (f == OiioFormat::kPpm) spec.attribute("pnm:binary", 1);
     // PNG stores straight alpha; the executor already un-premultiplied (AlphaStore). RGBE bytes
     // go as they are (colour type 6, the exponent in the alpha sample).
-    if (f == OiioFormat::kPng) spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (f == OiioFormat::kPng) {
+        spec.attribute("oiio:UnassociatedAlpha", 1);
+        spec.attribute("png:compressionLevel", png_level(options.quality));
+    }
     return oiio::write_memory(
         d.plugin, spec, [&](OIIO::ImageOutput& out) { return oiio::write_rows(out, image); }, sink);
 }
@@ -397,6 +409,7 @@ const FormatDesc& png_format() {
         .line_order = LineOrder::kTopDown,
         .description = "PNG, 8-bit or 16-bit RGB or RGBA (beyond the seed)",
         .alpha = AlphaStore::kUnassociated,
+        .takes_quality = true,
         .takes_dpi = true,
     });
     return kRow;

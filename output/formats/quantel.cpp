@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "output/formats/format_io.h"
+#include "output/formats/rle.h"
 
 namespace fbtrace::output {
 namespace {
@@ -50,28 +51,43 @@ bool write_frame(const fb::TypedImage& image, int height, std::string_view keywo
     }
     if (!check_write_size(image, keyword, kQuantelWidth, height, "", sink)) return false;
     const std::size_t w = static_cast<std::size_t>(kQuantelWidth);
-    std::vector<double> luma(w), cb(w), cr(w);
-    for (int y = height - 1; y >= 0 && sink.ok(); --y) {
-        for (std::size_t x = 0; x < w; ++x) {
-            const double r = image.uint_at(static_cast<int>(x), y, 0) / 255.0;
-            const double g = image.uint_at(static_cast<int>(x), y, 1) / 255.0;
-            const double b = image.uint_at(static_cast<int>(x), y, 2) / 255.0;
-            const double l = 0.299 * r + 0.587 * g + 0.114 * b;
-            luma[x] = 16.0 + 219.0 * l;
-            cb[x] = 128.0 + 224.0 * (b - l) / 1.772;
-            cr[x] = 128.0 + 224.0 * (r - l) / 1.402;
-        }
-        for (std::size_t x = 0; x < w; x += 2) {
-            const std::size_t left = x == 0 ? 0 : x - 1;
-            const auto filtered = [&](const std::vector<double>& c) {
-                return (c[left] + 2.0 * c[x] + c[x + 1]) / 4.0;
-            };
-            sink.put_u8(to_byte(filtered(cb)));
-            sink.put_u8(to_byte(luma[x]));
-            sink.put_u8(to_byte(filtered(cr)));
-            sink.put_u8(to_byte(luma[x + 1]));
-        }
-    }
+    // Rows top to bottom, each converted in parallel into its own buffer.
+    const std::vector<std::vector<std::uint8_t>> rows = encode_items(
+        static_cast<std::size_t>(height), [&](std::size_t i, std::vector<std::uint8_t>& out) {
+            thread_local std::vector<double> luma, cb, cr;
+            thread_local std::vector<std::uint32_t> rgb[3];
+            const int y = height - 1 - static_cast<int>(i);
+            luma.resize(w);
+            cb.resize(w);
+            cr.resize(w);
+            for (int c = 0; c < 3; ++c) {
+                rgb[c].resize(w);
+                gather_channel(image, y, c, 0, w, rgb[c].data());
+            }
+            for (std::size_t x = 0; x < w; ++x) {
+                const double r = rgb[0][x] / 255.0;
+                const double g = rgb[1][x] / 255.0;
+                const double b = rgb[2][x] / 255.0;
+                const double l = 0.299 * r + 0.587 * g + 0.114 * b;
+                luma[x] = 16.0 + 219.0 * l;
+                cb[x] = 128.0 + 224.0 * (b - l) / 1.772;
+                cr[x] = 128.0 + 224.0 * (r - l) / 1.402;
+            }
+            out.resize(2 * w);
+            for (std::size_t x = 0; x < w; x += 2) {
+                const std::size_t left = x == 0 ? 0 : x - 1;
+                const auto filtered = [&](const std::vector<double>& c) {
+                    return (c[left] + 2.0 * c[x] + c[x + 1]) / 4.0;
+                };
+                out[2 * x] = to_byte(filtered(cb));
+                out[2 * x + 1] = to_byte(luma[x]);
+                out[2 * x + 2] = to_byte(filtered(cr));
+                out[2 * x + 3] = to_byte(luma[x + 1]);
+            }
+            return true;
+        });
+    for (const std::vector<std::uint8_t>& row : rows)
+        sink.put_bytes(row);
     return sink.ok();
 }
 

@@ -74,9 +74,7 @@ void set_text(Header& h, std::size_t at, std::string_view s) {
 /// Appends one byte plane of `n` values, run-length coded.
 void encode_plane(const std::vector<std::uint8_t>& plane, std::vector<RlePacket>& packets,
                   std::vector<std::uint8_t>& out) {
-    plan_rle(
-        plane.size(), kMaxPacket, kMaxPacket,
-        [&](std::size_t i, std::size_t j) { return plane[i] == plane[j]; }, packets);
+    plan_rle_values(plane.data(), plane.size(), kMaxPacket, kMaxPacket, packets);
     for (const RlePacket& p : packets) {
         if (p.run) {
             out.push_back(static_cast<std::uint8_t>(p.length - 1));
@@ -89,61 +87,100 @@ void encode_plane(const std::vector<std::uint8_t>& plane, std::vector<RlePacket>
     }
 }
 
+/// What one scanline's encoder reuses from row to row.
+struct Scratch {
+    std::vector<std::uint32_t> values;
+    std::vector<std::uint8_t> plane;
+    std::vector<RlePacket> packets;
+};
+
 /// Appends one channel of row `y` as its record's bytes: raw little-endian floats, or each
 /// byte plane of the integers, most significant first, run-length coded.
-void encode_channel(const fb::TypedImage& image, int y, int c, std::vector<std::uint8_t>& plane,
-                    std::vector<RlePacket>& packets, std::vector<std::uint8_t>& record) {
+void encode_channel(const fb::TypedImage& image, int y, int c, Scratch& s,
+                    std::vector<std::uint8_t>& record) {
+    const std::size_t w = static_cast<std::size_t>(image.width);
+    s.plane.resize(w);
+    if (fb::component_bytes(image.component()) == 1) {
+        gather_channel(image, y, c, 0, w, s.plane.data());
+        encode_plane(s.plane, s.packets, record);
+        return;
+    }
+    s.values.resize(w);
+    gather_channel(image, y, c, 0, w, s.values.data());
     if (image.component() == fb::ComponentType::kFloat) {
-        for (int x = 0; x < image.width; ++x) {
-            const std::uint32_t bits = std::bit_cast<std::uint32_t>(image.float_at(x, y, c));
+        for (std::uint32_t bits : s.values)
             for (int b = 0; b < 4; ++b)
                 record.push_back(static_cast<std::uint8_t>(bits >> (8 * b)));
-        }
         return;
     }
     for (int p = fb::component_bytes(image.component()) - 1; p >= 0; --p) {
-        for (int x = 0; x < image.width; ++x)
-            plane[static_cast<std::size_t>(x)] =
-                static_cast<std::uint8_t>(image.uint_at(x, y, c) >> (8 * p));
-        encode_plane(plane, packets, record);
+        for (std::size_t x = 0; x < w; ++x)
+            s.plane[x] = static_cast<std::uint8_t>(s.values[x] >> (8 * p));
+        encode_plane(s.plane, s.packets, record);
     }
 }
 
+/// Scanline `y`: each channel's u16 byte count and record. False with `error` set if a record
+/// passes what its count holds.
+bool encode_scanline(const fb::TypedImage& image, int y, std::string_view keyword, Scratch& s,
+                     std::vector<std::uint8_t>& out, std::string& error) {
+    // Room for the raw row and the counts: most rows then code without a reallocation.
+    out.reserve(image.bytes.size() / static_cast<std::size_t>(image.height) +
+                4 * static_cast<std::size_t>(image.components()));
+    for (int c = 0; c < image.components(); ++c) {
+        // The record goes straight after its byte count, which is filled in once known.
+        const std::size_t count_at = out.size();
+        out.resize(count_at + 2);
+        encode_channel(image, y, c, s, out);
+        const std::size_t size = out.size() - count_at - 2;
+        if (size > 0xffff) {
+            error = cat("cannot write the image as ", in_quotes(keyword), ": scanline ", y,
+                        " channel ", c, " codes to ", size,
+                        " bytes, more than the 65535 its length field holds");
+            return false;
+        }
+        out[count_at] = static_cast<std::uint8_t>(size >> 8);
+        out[count_at + 1] = static_cast<std::uint8_t>(size);
+    }
+    return true;
+}
+
 /// Writes `image` (rgb or rgba, 8-bit, 16-bit or float) with `header`'s first 740 bytes.
+/// Scanlines are coded in parallel, each into its own buffer; the offset table then places
+/// them in order.
 bool write_family(const fb::TypedImage& image, const Header& header, std::string_view keyword,
                   ByteSink& sink) {
     if (!check_write_size(image, keyword, kRlaMaxDimension, kRlaMaxDimension,
                           "RLA and RLB windows hold 1 to 32767 pixels in each direction", sink))
         return false;
-    const std::size_t table = kHeaderSize + 4 * static_cast<std::size_t>(image.height);
-    std::vector<std::uint32_t> offsets(static_cast<std::size_t>(image.height));
-    std::vector<std::uint8_t> data, record, plane(static_cast<std::size_t>(image.width));
-    std::vector<RlePacket> packets;
-    for (int y = 0; y < image.height; ++y) {
-        offsets[static_cast<std::size_t>(y)] = static_cast<std::uint32_t>(table + data.size());
-        for (int c = 0; c < image.components(); ++c) {
-            record.clear();
-            encode_channel(image, y, c, plane, packets, record);
-            if (record.size() > 0xffff) {
-                sink.fail(cat("cannot write the image as ", in_quotes(keyword), ": scanline ", y,
-                              " channel ", c, " codes to ", record.size(),
-                              " bytes, more than the 65535 its length field holds"));
-                return false;
+    const std::size_t height = static_cast<std::size_t>(image.height);
+    std::vector<std::string> errors(height);
+    const std::vector<std::vector<std::uint8_t>> lines =
+        encode_items(height, [&](std::size_t y, std::vector<std::uint8_t>& out) {
+            thread_local Scratch scratch;
+            return encode_scanline(image, static_cast<int>(y), keyword, scratch, out, errors[y]);
+        });
+    if (lines.empty()) {
+        for (const std::string& e : errors)
+            if (!e.empty()) {
+                sink.fail(e);
+                break;
             }
-            data.push_back(static_cast<std::uint8_t>(record.size() >> 8));
-            data.push_back(static_cast<std::uint8_t>(record.size()));
-            data.insert(data.end(), record.begin(), record.end());
-        }
-        if (table + data.size() > INT32_MAX) {
+        return false;
+    }
+    std::size_t at = kHeaderSize + 4 * height;
+    sink.put_bytes(header);
+    for (const std::vector<std::uint8_t>& line : lines) {
+        if (at + line.size() > INT32_MAX) {
             sink.fail(cat("cannot write the image as ", in_quotes(keyword),
                           ": it passes the 2 GiB its scanline offsets address"));
             return false;
         }
+        sink.put_u32_be(static_cast<std::uint32_t>(at));
+        at += line.size();
     }
-    sink.put_bytes(header);
-    for (std::uint32_t o : offsets)
-        sink.put_u32_be(o);
-    sink.put_bytes(data);
+    for (const std::vector<std::uint8_t>& line : lines)
+        sink.put_bytes(line);
     return sink.ok();
 }
 

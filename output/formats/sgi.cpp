@@ -48,11 +48,10 @@ void put_unit(std::vector<std::uint8_t>& out, std::uint32_t v, int bpc) {
 }
 
 /// One row of one channel, run-length coded, appended to `out`.
-void encode_row(const std::vector<std::uint32_t>& row, int bpc, std::vector<RlePacket>& packets,
+template <typename T>
+void encode_row(const std::vector<T>& row, int bpc, std::vector<RlePacket>& packets,
                 std::vector<std::uint8_t>& out) {
-    plan_rle(
-        row.size(), kMaxCount, kMaxCount,
-        [&](std::size_t i, std::size_t j) { return row[i] == row[j]; }, packets);
+    plan_rle_values(row.data(), row.size(), kMaxCount, kMaxCount, packets);
     for (const RlePacket& p : packets) {
         if (p.run) {
             put_unit(out, static_cast<std::uint32_t>(p.length), bpc);
@@ -60,10 +59,26 @@ void encode_row(const std::vector<std::uint32_t>& row, int bpc, std::vector<RleP
             continue;
         }
         put_unit(out, 0x80u | static_cast<std::uint32_t>(p.length), bpc);
+        if (bpc == 1) {
+            out.insert(out.end(), row.begin() + static_cast<std::ptrdiff_t>(p.start),
+                       row.begin() + static_cast<std::ptrdiff_t>(p.start + p.length));
+            continue;
+        }
         for (std::size_t i = p.start; i < p.start + p.length; ++i)
             put_unit(out, row[i], bpc);
     }
     put_unit(out, 0, bpc);
+}
+
+/// Row `y` of channel `c` coded into `out`, its values gathered as `T` (bpc bytes).
+template <typename T>
+void encode_channel_row(const fb::TypedImage& image, int y, int c, int bpc,
+                        std::vector<std::uint8_t>& out) {
+    thread_local std::vector<T> row;
+    thread_local std::vector<RlePacket> packets;
+    row.resize(static_cast<std::size_t>(image.width));
+    gather_channel(image, y, c, 0, row.size(), row.data());
+    encode_row(row, bpc, packets, out);
 }
 
 std::string row_name(int row, int channel) {
@@ -132,29 +147,31 @@ bool write_sgi(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
     const std::size_t rows =
         static_cast<std::size_t>(image.height) * static_cast<std::size_t>(zsize);
     const std::size_t data_start = kHeaderSize + rows * 8;
+    // Table order: every row of channel 0, then channel 1, ...; each coded in parallel.
+    const std::vector<std::vector<std::uint8_t>> coded =
+        encode_items(rows, [&](std::size_t i, std::vector<std::uint8_t>& out) {
+            const std::size_t h = static_cast<std::size_t>(image.height);
+            const int y = static_cast<int>(i % h), c = static_cast<int>(i / h);
+            if (bpc == 1)
+                encode_channel_row<std::uint8_t>(image, y, c, bpc, out);
+            else
+                encode_channel_row<std::uint16_t>(image, y, c, bpc, out);
+            return true;
+        });
     std::vector<std::uint32_t> starts(rows), lengths(rows);
-    std::vector<std::uint8_t> data;
-    std::vector<std::uint32_t> row(static_cast<std::size_t>(image.width));
-    std::vector<RlePacket> packets;
-    for (int c = 0; c < zsize; ++c)
-        for (int y = 0; y < image.height; ++y) {
-            for (int x = 0; x < image.width; ++x)
-                row[static_cast<std::size_t>(x)] = image.uint_at(x, y, c);
-            const std::size_t before = data.size();
-            encode_row(row, bpc, packets, data);
-            const std::size_t i =
-                static_cast<std::size_t>(y) +
-                static_cast<std::size_t>(c) * static_cast<std::size_t>(image.height);
-            // The tables hold 32-bit offsets: the file must stay below 4 GiB.
-            if (data_start + data.size() > UINT32_MAX) {
-                sink.fail(
-                    "cannot write the image as \"rgb\": the run-length data passes the 4 GiB "
-                    "an SGI offset table can address");
-                return false;
-            }
-            starts[i] = static_cast<std::uint32_t>(data_start + before);
-            lengths[i] = static_cast<std::uint32_t>(data.size() - before);
+    std::size_t at = data_start;
+    for (std::size_t i = 0; i < rows; ++i) {
+        // The tables hold 32-bit offsets: the file must stay below 4 GiB.
+        if (at + coded[i].size() > UINT32_MAX) {
+            sink.fail(
+                "cannot write the image as \"rgb\": the run-length data passes the 4 GiB "
+                "an SGI offset table can address");
+            return false;
         }
+        starts[i] = static_cast<std::uint32_t>(at);
+        lengths[i] = static_cast<std::uint32_t>(coded[i].size());
+        at += coded[i].size();
+    }
     sink.put_u16_be(kMagic);
     sink.put_u8(1);
     sink.put_u8(static_cast<std::uint8_t>(bpc));
@@ -169,7 +186,8 @@ bool write_sgi(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
         sink.put_u32_be(s);
     for (std::uint32_t l : lengths)
         sink.put_u32_be(l);
-    sink.put_bytes(data);
+    for (const std::vector<std::uint8_t>& data : coded)
+        sink.put_bytes(data);
     return sink.ok();
 }
 

@@ -35,6 +35,7 @@
 // −depth (negative camera-space Z), −100000 where nothing was hit.
 #include "output/formats/softimage_pic.h"
 
+#include <bit>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -65,40 +66,40 @@ struct Packet {
     std::vector<int> components;
 };
 
-/// Appends one scanline of `components` of row `y`, mixed run-length coded.
-void encode_scanline(const fb::TypedImage& image, int y, const std::vector<int>& components,
-                     std::vector<RlePacket>& packets, ByteSink& sink) {
+/// Appends one scanline of `count` components from `first` of row `y`, mixed run-length
+/// coded. Each pixel's components are packed into one key, so a run test is one compare.
+void encode_scanline(const fb::TypedImage& image, int y, int first, int count,
+                     std::vector<std::uint64_t>& keys, std::vector<RlePacket>& packets,
+                     std::vector<std::uint8_t>& out) {
     const bool wide = image.component() == fb::ComponentType::kU16;
+    const std::size_t w = static_cast<std::size_t>(image.width);
+    keys.assign(w, 0);
+    std::vector<std::uint32_t> values(w);
+    for (int c = first; c < first + count; ++c) {
+        gather_channel(image, y, c, 0, w, values.data());
+        for (std::size_t x = 0; x < w; ++x)
+            keys[x] = keys[x] << 16 | values[x];
+    }
     const auto pixel = [&](std::size_t x) {
-        for (int c : components) {
-            const std::uint32_t v = image.uint_at(static_cast<int>(x), y, c);
-            if (wide)
-                sink.put_u16_be(static_cast<std::uint16_t>(v));
-            else
-                sink.put_u8(static_cast<std::uint8_t>(v));
+        for (int k = count - 1; k >= 0; --k) {
+            const auto v = static_cast<std::uint16_t>(keys[x] >> (16 * k));
+            if (wide) out.push_back(static_cast<std::uint8_t>(v >> 8));
+            out.push_back(static_cast<std::uint8_t>(v));
         }
     };
-    plan_rle(
-        static_cast<std::size_t>(image.width), kMaxRun, kMaxLiteral,
-        [&](std::size_t i, std::size_t j) {
-            for (int c : components)
-                if (image.uint_at(static_cast<int>(i), y, c) !=
-                    image.uint_at(static_cast<int>(j), y, c))
-                    return false;
-            return true;
-        },
-        packets);
+    plan_rle_values(keys.data(), w, kMaxRun, kMaxLiteral, packets);
     for (const RlePacket& p : packets) {
         if (!p.run) {
-            sink.put_u8(static_cast<std::uint8_t>(p.length - 1));
+            out.push_back(static_cast<std::uint8_t>(p.length - 1));
             for (std::size_t x = p.start; x < p.start + p.length; ++x)
                 pixel(x);
         } else if (p.length <= 128) {
-            sink.put_u8(static_cast<std::uint8_t>(p.length + 127));
+            out.push_back(static_cast<std::uint8_t>(p.length + 127));
             pixel(p.start);
         } else {
-            sink.put_u8(128);
-            sink.put_u16_be(static_cast<std::uint16_t>(p.length));
+            out.push_back(128);
+            out.push_back(static_cast<std::uint8_t>(p.length >> 8));
+            out.push_back(static_cast<std::uint8_t>(p.length));
             pixel(p.start);
         }
     }
@@ -225,12 +226,19 @@ bool write_pic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink)
     const std::uint8_t chained = alpha ? 1 : 0;
     const std::uint8_t packets[8] = {chained, bits, kMixedRle, 0xe0, 0, bits, kMixedRle, 0x10};
     sink.put_bytes(packets, alpha ? 8 : 4);
-    const std::vector<int> rgb = {0, 1, 2}, a = {3};
-    std::vector<RlePacket> plan;
-    for (int y = image.height - 1; y >= 0 && sink.ok(); --y) {
-        encode_scanline(image, y, rgb, plan, sink);
-        if (alpha) encode_scanline(image, y, a, plan, sink);
-    }
+    // Scanlines top to bottom, each coded in parallel into its own buffer.
+    const std::size_t height = static_cast<std::size_t>(image.height);
+    const std::vector<std::vector<std::uint8_t>> lines =
+        encode_items(height, [&](std::size_t i, std::vector<std::uint8_t>& out) {
+            thread_local std::vector<std::uint64_t> keys;
+            thread_local std::vector<RlePacket> plan;
+            const int y = image.height - 1 - static_cast<int>(i);
+            encode_scanline(image, y, 0, 3, keys, plan, out);
+            if (alpha) encode_scanline(image, y, 3, 1, keys, plan, out);
+            return true;
+        });
+    for (const std::vector<std::uint8_t>& line : lines)
+        sink.put_bytes(line);
     return sink.ok();
 }
 
@@ -240,11 +248,20 @@ bool write_zpic(const fb::TypedImage& image, const WriteOptions&, ByteSink& sink
                           "direction",
                           sink))
         return false;
-    for (int y = image.height - 1; y >= 0 && sink.ok(); --y)
-        for (int x = 0; x < image.width; ++x) {
-            const float depth = image.float_at(x, y, 0);
-            sink.put_f32_be(depth == 0.0f ? kZpicNoHit : -depth);
+    const std::size_t w = static_cast<std::size_t>(image.width);
+    std::vector<std::uint32_t> depths(w);
+    for (int y = image.height - 1; y >= 0 && sink.ok(); --y) {
+        gather_channel(image, y, 0, 0, w, depths.data());
+        std::uint8_t* out = sink.extend(4 * w);
+        for (std::size_t x = 0; x < w; ++x) {
+            const float depth = std::bit_cast<float>(depths[x]);
+            const float v = depth == 0.0f ? kZpicNoHit : -depth;
+            const auto bits = std::bit_cast<std::uint32_t>(v);
+            for (int b = 0; b < 4; ++b)
+                out[4 * x + static_cast<std::size_t>(b)] =
+                    static_cast<std::uint8_t>(bits >> (24 - 8 * b));
         }
+    }
     return sink.ok();
 }
 
