@@ -23,6 +23,13 @@ struct RlePacket {
     std::size_t length;
 };
 
+/// Literal packets of at most `max_literal` values for [from, to).
+inline void push_literals(std::size_t from, std::size_t to, std::size_t max_literal,
+                          std::vector<RlePacket>& packets) {
+    for (std::size_t at = from; at < to; at += max_literal)
+        packets.push_back({false, at, std::min(max_literal, to - at)});
+}
+
 /// Splits values 0 … n−1 into packets. Every stretch of two or more equal values becomes runs
 /// of at most `max_run` (a remainder of one value joins the literal that follows); everything
 /// else goes into literals of at most `max_literal`. `equal(i, j)` compares values i and j.
@@ -31,8 +38,7 @@ void plan_rle(std::size_t n, std::size_t max_run, std::size_t max_literal, Equal
               std::vector<RlePacket>& packets) {
     packets.clear();
     const auto flush_literal = [&](std::size_t from, std::size_t to) {
-        for (std::size_t at = from; at < to; at += max_literal)
-            packets.push_back({false, at, std::min(max_literal, to - at)});
+        push_literals(from, to, max_literal, packets);
     };
     std::size_t literal_start = 0;
     std::size_t i = 0;
@@ -114,8 +120,7 @@ void plan_rle_values(const T* v, std::size_t n, std::size_t max_run, std::size_t
                      std::vector<RlePacket>& packets) {
     packets.clear();
     const auto flush_literal = [&](std::size_t from, std::size_t to) {
-        for (std::size_t at = from; at < to; at += max_literal)
-            packets.push_back({false, at, std::min(max_literal, to - at)});
+        push_literals(from, to, max_literal, packets);
     };
     std::size_t literal_start = 0;
     std::size_t i = 0;
