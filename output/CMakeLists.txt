@@ -17,7 +17,8 @@ list(REMOVE_ITEM OUT_SOURCES ${FB_OIIO_MODULE_SOURCES})
 add_library(fbtrace_output STATIC ${OUT_SOURCES})
 target_link_libraries(fbtrace_output PUBLIC fbtrace_base fbtrace_framebuffers ${CMAKE_DL_LIBS}
                       PRIVATE fbtrace_warnings)
-# The executor writes independent statements in parallel.
+# The executor writes independent statements in parallel; the run-length writers encode
+# rows and tiles in parallel (output/formats/rle.h).
 target_link_libraries(fbtrace_output PRIVATE TBB::tbb)
 # The module's last place to look: test binaries run from build/tests.
 target_compile_definitions(fbtrace_output PRIVATE FBTRACE_OIIO_BUILD_DIR="${CMAKE_BINARY_DIR}")

@@ -146,6 +146,8 @@ target_link_options(fbtrace_formats_asan_tests PRIVATE -fsanitize=address,undefi
 target_link_libraries(fbtrace_formats_asan_tests PRIVATE GTest::gtest GTest::gtest_main
                       fbtrace_framebuffers fbtrace_base ${CMAKE_DL_LIBS} fbtrace_warnings)
 add_dependencies(fbtrace_formats_asan_tests fbtrace_oiio)
+# The run-length writers encode rows in parallel (output/formats/rle.h).
+target_link_libraries(fbtrace_formats_asan_tests PRIVATE TBB::tbb)
 set_target_properties(fbtrace_formats_asan_tests PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES LABELS format

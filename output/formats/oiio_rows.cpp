@@ -194,6 +194,7 @@ const FormatDesc& png_format() {
         .line_order = LineOrder::kTopDown,
         .description = "PNG, 8-bit or 16-bit RGB or RGBA (beyond the seed)",
         .alpha = AlphaStore::kUnassociated,
+        .takes_quality = true,
         .takes_dpi = true,
     });
     return kRow;
