@@ -3,14 +3,7 @@
 // OpenImageIO-backed cases (an exr render, fbinfo of an exr) load libfbtrace_oiio.so; the
 // others must not (issue 13: at most 40 ms each).
 #include "tools/bench_startup.h"
-
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -34,30 +27,20 @@ struct Run {
     bool ok = false;
 };
 
-/// fork + exec + wait4, stdout and stderr to /dev/null.
-Run run_once(const std::vector<std::string>& argv) {
-    std::vector<char*> args;
-    for (const std::string& a : argv)
-        args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    std::fflush(stdout);  // else the child's copy of our buffer would be written twice
-    const auto start = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int null = open("/dev/null", O_WRONLY);
-        dup2(null, STDOUT_FILENO);
-        dup2(null, STDERR_FILENO);
-        execv(args[0], args.data());
-        _exit(127);
-    }
+/// One fresh process, forked by the small launcher `fbbench-true --spawn` (why: bench_true.c):
+/// its wall time, peak RSS and exit status.
+Run run_once(const fs::path& launcher, const std::vector<std::string>& argv) {
     Run r;
-    int status = 0;
-    rusage usage{};
-    if (pid < 0 || wait4(pid, &status, 0, &usage) != pid) return r;
-    r.ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    r.peak_kb = usage.ru_maxrss;
-    r.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    std::string command = launcher.string() + " --spawn";
+    for (const std::string& a : argv) {
+        if (a.find('\'') != std::string::npos) return r;  // the words are quoted for the shell
+        command += " '" + a + "'";
+    }
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return r;
+    int status = -1;
+    const int got = std::fscanf(pipe, "%lf %ld %d", &r.ms, &r.peak_kb, &status);
+    r.ok = pclose(pipe) == 0 && got == 3 && status == 0;
     return r;
 }
 
@@ -114,18 +97,20 @@ int startup(const fs::path& dir, const fs::path& self, int runs) {
     fs::create_directories(dir, ec);
     const fs::path bin = fs::canonical(self).parent_path();
     const std::vector<Case> all = cases(bin, dir);
-    std::printf("start-up, %d fresh processes each (fork + exec + wait), in %s\n", runs,
+    const fs::path launcher = bin / "fbbench-true";
+    std::printf("start-up, %d fresh processes each (forked by fbbench-true --spawn), in %s\n", runs,
                 dir.string().c_str());
     std::printf("%-34s %9s %9s %8s %9s\n", "case", "best ms", "median", "x trivial", "peak MB");
     double trivial = 0;
     int failed = 0;
     for (const Case& c : all) {
-        run_once(c.argv);  // the renders write the files the later cases read; page cache warm
+        run_once(launcher,
+                 c.argv);  // the renders write the files the later cases read; page cache warm
         std::vector<double> ms;
         long peak_kb = 0;
         bool ok = true;
         for (int i = 0; i < runs; ++i) {
-            const Run r = run_once(c.argv);
+            const Run r = run_once(launcher, c.argv);
             ok = ok && r.ok;
             ms.push_back(r.ms);
             peak_kb = std::max(peak_kb, r.peak_kb);
