@@ -3,6 +3,7 @@
 // OpenImageIO-backed cases (an exr render, fbinfo of an exr) load libfbtrace_oiio.so; the
 // others must not (issue 13: at most 40 ms each).
 #include "tools/bench_startup.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
