@@ -204,12 +204,14 @@ bool read_layer(OIIO::ImageInput& in, const std::vector<Channel>& ch, DataTypeId
     return true;
 }
 
-/// OpenImageIO's `compression` value for a statement's `compress` mode ("" = zip). zip and
-/// zips use zlib level 3: about half the time of OpenEXR's default level 4 for a file 2-3%
-/// larger (fbbench --compress); the header still says zip, and the values are the same.
+/// OpenImageIO's `compression` value for a statement's `compress` mode. The default is PIZ:
+/// lossless like zip, with smaller files of render data and about half zip's time
+/// (fbbench --compress). zip and zips use zlib level 3: about half the time of OpenEXR's
+/// default level 4 for a file 2-3% larger; the header still says zip, and the values are the
+/// same.
 std::string oiio_compression(const std::string& mode) {
     static const std::map<std::string, std::string, std::less<>> kLevels = {
-        {"", "zip:3"}, {"zip", "zip:3"}, {"zips", "zips:3"}};
+        {"", "piz"}, {"zip", "zip:3"}, {"zips", "zips:3"}};
     const auto it = kLevels.find(mode);
     return it == kLevels.end() ? mode : it->second;
 }

@@ -12,7 +12,7 @@
 
 namespace fbtrace::output {
 
-/// The `compress` keywords exr accepts, the default ("zip") first.
+/// The `compress` keywords exr accepts, the default ("piz") first.
 const std::vector<std::string_view>& exr_compress_modes();
 
 /// The channels one item gets (the registry's ChannelNamesFn): R G B A for colour, A, Y, Z,

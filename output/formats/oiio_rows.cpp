@@ -209,7 +209,7 @@ const FormatDesc& exr_format() {
                   DataTypeId::kRgbe, DataTypeId::kA, DataTypeId::kA16, DataTypeId::kAFp,
                   DataTypeId::kZ, DataTypeId::kN, DataTypeId::kM, DataTypeId::kTag,
                   DataTypeId::kCoverage},
-        .compression = "ZIP",
+        .compression = "PIZ",
         .line_order = LineOrder::kTopDown,
         .description = "OpenEXR, several buffers a file (beyond the seed)",
         .max_dimension = INT_MAX,

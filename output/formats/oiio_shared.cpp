@@ -80,7 +80,7 @@ std::string label_of(const std::string& prefix, const std::vector<std::string>& 
 }  // namespace exr_naming
 
 const std::vector<std::string_view>& exr_compress_modes() {
-    static const std::vector<std::string_view> kModes = {"zip",   "none", "rle",  "zips", "piz",
+    static const std::vector<std::string_view> kModes = {"piz",   "zip",  "none", "rle",  "zips",
                                                          "pxr24", "b44",  "b44a", "dwaa", "dwab"};
     return kModes;
 }

@@ -54,10 +54,10 @@ TEST(ExrCompress, EveryModeRoundTripsAndNamesItself) {
     }
 }
 
-TEST(ExrCompress, TheDefaultIsZipAndLossless) {
+TEST(ExrCompress, TheDefaultIsPizAndLossless) {
     const fb::TypedImage image = test::rle_edge_image(fb::DataTypeId::kRgbaFp, 200, 30);
     const std::vector<std::uint8_t> bytes = written("exr", image, {});
-    EXPECT_EQ(file_layout(*find_format("exr"), bytes).compression, "zip");
+    EXPECT_EQ(file_layout(*find_format("exr"), bytes).compression, "piz");
     EXPECT_EQ(read_back("exr", bytes).bytes, image.bytes);
 }
 

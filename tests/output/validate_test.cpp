@@ -378,8 +378,8 @@ TEST(Validate, QualityAndCompressAreCheckedAgainstTheFormat) {
     EXPECT_TRUE(validate({exr}).ok);
     exr.compress = "lzw";
     EXPECT_EQ(error_of({exr}),
-              "a.mi:3:5: error: \"exr\" does not know compression \"lzw\" (known: zip, none, "
-              "rle, zips, piz, pxr24, b44, b44a, dwaa, dwab)\n");
+              "a.mi:3:5: error: \"exr\" does not know compression \"lzw\" (known: piz, zip, "
+              "none, rle, zips, pxr24, b44, b44a, dwaa, dwab)\n");
     // Settings a format has no use for are warned about, not refused.
     OutputStatement ct = file("", "ct", "a.ct");
     ct.quality = 90;
