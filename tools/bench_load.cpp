@@ -3,10 +3,6 @@
 // process that loads each and renders 8×8.
 #include "tools/bench_load.h"
 
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +10,7 @@
 #include <vector>
 
 #include "renderer/session.h"
+#include "tools/bench_startup.h"
 #include "tools/mesh_gen.h"
 
 namespace fbtrace::tools {
@@ -61,28 +58,11 @@ std::vector<std::pair<std::string, fs::path>> load_scenes(const fs::path& dir) {
 
 // Peak RSS in MB of `fbtrace ARGS` (the executable beside this one), or -1.
 double child_peak_mb(const std::vector<std::string>& args) {
-    const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path() / "fbtrace";
-    std::fflush(stdout);  // the child must not write this process's buffered lines again
-    const pid_t pid = fork();
-    if (pid == 0) {
-        std::vector<char*> argv;
-        std::string program = exe.string();
-        argv.push_back(program.data());
-        std::vector<std::string> copy = args;
-        for (std::string& a : copy)
-            argv.push_back(a.data());
-        argv.push_back(nullptr);
-        std::freopen("/dev/null", "w", stdout);
-        std::freopen("/dev/null", "w", stderr);
-        execv(program.c_str(), argv.data());
-        _exit(127);
-    }
-    int status = 0;
-    rusage usage{};
-    if (pid < 0 || wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) ||
-        WEXITSTATUS(status) != 0)
-        return -1;
-    return static_cast<double>(usage.ru_maxrss) / 1024.0;
+    const fs::path bin = fs::read_symlink("/proc/self/exe").parent_path();
+    std::vector<std::string> argv = {(bin / "fbtrace").string()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const bench::FreshRun r = bench::run_fresh(bin / "fbbench-true", argv);
+    return r.ok ? static_cast<double>(r.peak_kb) / 1024.0 : -1;
 }
 
 }  // namespace

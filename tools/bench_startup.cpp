@@ -21,30 +21,6 @@ struct Case {
     std::vector<std::string> argv;
 };
 
-/// Wall time and peak RSS of one fresh process.
-struct Run {
-    double ms = 0;
-    long peak_kb = 0;
-    bool ok = false;
-};
-
-/// One fresh process, forked by the small launcher `fbbench-true --spawn` (why: bench_true.c):
-/// its wall time, peak RSS and exit status.
-Run run_once(const fs::path& launcher, const std::vector<std::string>& argv) {
-    Run r;
-    std::string command = launcher.string() + " --spawn";
-    for (const std::string& a : argv) {
-        if (a.find('\'') != std::string::npos) return r;  // the words are quoted for the shell
-        command += " '" + a + "'";
-    }
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return r;
-    int status = -1;
-    const int got = std::fscanf(pipe, "%lf %ld %d", &r.ms, &r.peak_kb, &status);
-    r.ok = pclose(pipe) == 0 && got == 3 && status == 0;
-    return r;
-}
-
 /// An 8 × 8 render of a plane writing `outputs` (output statements).
 std::string scene(const std::string& outputs) {
     return "options \"opt\"\n  samples 0 0\nend options\n"
@@ -93,6 +69,21 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+FreshRun run_fresh(const fs::path& launcher, const std::vector<std::string>& argv) {
+    FreshRun r;
+    std::string command = launcher.string() + " --spawn";
+    for (const std::string& a : argv) {
+        if (a.find('\'') != std::string::npos) return r;  // the words are quoted for the shell
+        command += " '" + a + "'";
+    }
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return r;
+    int status = -1;
+    const int got = std::fscanf(pipe, "%lf %ld %d", &r.ms, &r.peak_kb, &status);
+    r.ok = pclose(pipe) == 0 && got == 3 && status == 0;
+    return r;
+}
+
 int startup(const fs::path& dir, const fs::path& self, int runs) {
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -105,13 +96,13 @@ int startup(const fs::path& dir, const fs::path& self, int runs) {
     double trivial = 0;
     int failed = 0;
     for (const Case& c : all) {
-        run_once(launcher,
-                 c.argv);  // the renders write the files the later cases read; page cache warm
+        run_fresh(launcher,
+                  c.argv);  // the renders write the files the later cases read; page cache warm
         std::vector<double> ms;
         long peak_kb = 0;
         bool ok = true;
         for (int i = 0; i < runs; ++i) {
-            const Run r = run_once(launcher, c.argv);
+            const FreshRun r = run_fresh(launcher, c.argv);
             ok = ok && r.ok;
             ms.push_back(r.ms);
             peak_kb = std::max(peak_kb, r.peak_kb);
