@@ -1,10 +1,12 @@
 // fbtrace: renders a mental ray .mi scene and runs its output statements (DESIGN.md).
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <charconv>
 #include <chrono>
+#include <climits>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -382,6 +384,12 @@ void print_stats(const fbtrace::render::SessionReport& report) {
 int main(int argc, char** argv) {
     // A file-size limit must fail the write (EFBIG), not kill the process.
     std::signal(SIGXFSZ, SIG_IGN);
+    // The output stage allocates one converted image per statement and frees it once written.
+    // glibc would map each such block fresh and unmap it on free, so every conversion faulted
+    // its pages in again: about a third of demo.mi's output stage at 1920x1080 on this VM.
+    // Kept on the heap and never trimmed, freed images are reused; peak memory is unchanged.
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, INT_MAX);
 
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) return usage_error("no scene file given");
