@@ -81,18 +81,14 @@ struct Tile {
     }
 };
 
-void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-    for (int s = 24; s >= 0; s -= 8)
-        out.push_back(static_cast<std::uint8_t>(v >> s));
-}
-
 void put_u16(std::vector<std::uint8_t>& out, std::uint32_t v) {
     out.push_back(static_cast<std::uint8_t>(v >> 8));
     out.push_back(static_cast<std::uint8_t>(v));
 }
 
-void put_id(std::vector<std::uint8_t>& out, const char* id) {
-    out.insert(out.end(), id, id + 4);
+/// `n` rounded up to a multiple of 4 (IFF chunks are padded to 4 bytes).
+std::size_t padded4(std::size_t n) {
+    return (n + 3) & ~std::size_t{3};
 }
 
 /// The data of one RGBA chunk: coordinates, then run-length planes or raw pixels.
@@ -100,25 +96,32 @@ void encode_tile(const fb::TypedImage& image, const Layout& l, const Tile& t,
                  std::vector<RlePacket>& packets, std::vector<std::uint8_t>& plane,
                  std::vector<std::uint8_t>& out) {
     out.clear();
+    const std::size_t raw = t.pixels() * static_cast<std::size_t>(l.planes());
+    out.reserve(8 + raw + raw / 64 + 16);  // the coded planes, or the raw pixels, fit
     for (int v : {t.x1, t.y1, t.x2, t.y2})
         put_u16(out, static_cast<std::uint32_t>(v));
-    const std::size_t raw = t.pixels() * static_cast<std::size_t>(l.planes());
     const std::size_t tw = static_cast<std::size_t>(t.x2 - t.x1 + 1);
-    // Every channel of the tile, row by row from its bottom row: values[c][i].
-    std::vector<std::vector<std::uint32_t>> values(static_cast<std::size_t>(l.channels));
-    for (int c = 0; c < l.channels; ++c) {
-        std::vector<std::uint32_t>& v = values[static_cast<std::size_t>(c)];
-        v.resize(t.pixels());
+    // Every channel of the tile, row by row from its bottom row: channel c at c * pixels.
+    thread_local std::vector<std::uint32_t> values;
+    values.resize(t.pixels() * static_cast<std::size_t>(l.channels));
+    const auto channel = [&](int c) {
+        return values.data() + static_cast<std::size_t>(c) * t.pixels();
+    };
+    for (int c = 0; c < l.channels; ++c)
         for (int y = t.y1; y <= t.y2; ++y)
             gather_channel(image, y, c, t.x1, tw,
-                           v.data() + static_cast<std::size_t>(y - t.y1) * tw);
-    }
+                           channel(c) + static_cast<std::size_t>(y - t.y1) * tw);
+    const std::size_t n = t.pixels();
+    plane.resize(n);
     for (int p = 0; p < l.planes(); ++p) {
         const auto [c, shift] = l.plane(p);
-        const std::vector<std::uint32_t>& v = values[static_cast<std::size_t>(c)];
-        plane.resize(v.size());
-        for (std::size_t i = 0; i < v.size(); ++i)
-            plane[i] = static_cast<std::uint8_t>(v[i] >> shift);
+        // Locals: a store through a byte pointer may alias anything, so GCC would reload
+        // every bound and pointer of the loop after each byte.
+        const std::uint32_t* const from = channel(c);
+        std::uint8_t* const to = plane.data();
+        const int bits = shift;
+        for (std::size_t i = 0; i < n; ++i)
+            to[i] = static_cast<std::uint8_t>(from[i] >> bits);
         plan_rle_values(plane.data(), plane.size(), kMaxPacket, kMaxPacket, packets);
         for (const RlePacket& k : packets) {
             out.push_back(static_cast<std::uint8_t>((k.run ? 0x80u : 0u) | (k.length - 1)));
@@ -134,7 +137,7 @@ void encode_tile(const fb::TypedImage& image, const Layout& l, const Tile& t,
     out.resize(8);
     for (std::size_t i = 0; i < t.pixels(); ++i)
         for (int c = l.channels - 1; c >= 0; --c) {
-            const std::uint32_t v = values[static_cast<std::size_t>(c)][i];
+            const std::uint32_t v = channel(c)[i];
             for (int k = l.bytes - 1; k >= 0; --k)
                 out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
         }
@@ -283,21 +286,16 @@ bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSin
                               std::bit_cast<std::uint32_t>(stored_depth(depth->float_at(x, y, 0))));
     }
     const Layout l{image.components(), fb::component_bytes(image.component())};
-    std::vector<std::uint8_t> tbmp;
-    const auto put_chunk = [&](const char* id, const std::vector<std::uint8_t>& tile) {
-        put_id(tbmp, id);
-        put_u32(tbmp, static_cast<std::uint32_t>(tile.size()));
-        tbmp.insert(tbmp.end(), tile.begin(), tile.end());
-        tbmp.resize((tbmp.size() + 3) & ~std::size_t{3}, 0);
-    };
-    put_id(tbmp, "TBMP");
     // Every RGBA chunk, then every ZBUF chunk: OpenImageIO 2.4 misreads the colour when a
     // ZBUF chunk comes between RGBA chunks (skipping it, it seeks to the chunk's size as an
-    // absolute offset); after the last RGBA chunk it never looks.
+    // absolute offset); after the last RGBA chunk it never looks. The tiles are coded in
+    // parallel, each into its own buffer; the chunks then go to the sink in order, without a
+    // copy of the whole TBMP form (its size is known once every tile is coded).
+    std::vector<std::vector<std::uint8_t>> coded[2];
+    std::size_t tbmp_size = 4;  // "TBMP"
     for (const bool zpass : {false, true}) {
         if (zpass && !depth) break;
-        // The tiles are coded in parallel, each into its own buffer, then chunked in order.
-        const std::vector<std::vector<std::uint8_t>> coded =
+        coded[zpass] =
             encode_items(tiles, [&](std::size_t i, std::vector<std::uint8_t>& out) {
                 thread_local std::vector<std::uint8_t> plane;
                 thread_local std::vector<RlePacket> packets;
@@ -308,18 +306,17 @@ bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSin
                 encode_tile(zpass ? zbuf : image, zpass ? kDepthLayout : l, r, packets, plane, out);
                 return true;
             });
-        for (const std::vector<std::uint8_t>& tile : coded) {
-            put_chunk(zpass ? "ZBUF" : "RGBA", tile);
-            if (tbmp.size() > UINT32_MAX - 64) {
-                sink.fail(
-                    "cannot write the image as \"iff\": its tiles pass the 4 GiB an IFF "
-                    "chunk size holds");
-                return false;
-            }
-        }
+        for (const std::vector<std::uint8_t>& tile : coded[zpass])
+            tbmp_size += 8 + padded4(tile.size());
+    }
+    if (tbmp_size > UINT32_MAX - 64) {
+        sink.fail(
+            "cannot write the image as \"iff\": its tiles pass the 4 GiB an IFF chunk size "
+            "holds");
+        return false;
     }
     sink.put_bytes("FOR4", 4);
-    sink.put_u32_be(static_cast<std::uint32_t>(4 + 8 + kTbhdSize + 8 + tbmp.size()));
+    sink.put_u32_be(static_cast<std::uint32_t>(4 + 8 + kTbhdSize + 8 + tbmp_size));
     sink.put_bytes("CIMGTBHD", 8);
     sink.put_u32_be(kTbhdSize);
     sink.put_u32_be(static_cast<std::uint32_t>(image.width));
@@ -331,8 +328,16 @@ bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSin
     sink.put_u16_be(static_cast<std::uint16_t>(tiles));
     sink.put_u32_be(1);
     sink.put_bytes("FOR4", 4);
-    sink.put_u32_be(static_cast<std::uint32_t>(tbmp.size()));
-    sink.put_bytes(tbmp);
+    sink.put_u32_be(static_cast<std::uint32_t>(tbmp_size));
+    sink.put_bytes("TBMP", 4);
+    for (const bool zpass : {false, true})
+        for (const std::vector<std::uint8_t>& tile : coded[zpass]) {
+            sink.put_bytes(zpass ? "ZBUF" : "RGBA", 4);
+            sink.put_u32_be(static_cast<std::uint32_t>(tile.size()));
+            sink.put_bytes(tile);
+            for (std::size_t pad = tile.size(); pad < padded4(tile.size()); ++pad)
+                sink.put_u8(0);
+        }
     return sink.ok();
 }
 

@@ -15,6 +15,7 @@
 #include "output/formats/quantel.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -51,6 +52,14 @@ bool write_frame(const fb::TypedImage& image, int height, std::string_view keywo
     }
     if (!check_write_size(image, keyword, kQuantelWidth, height, "", sink)) return false;
     const std::size_t w = static_cast<std::size_t>(kQuantelWidth);
+    // v / 255.0 for every 8-bit value: the same doubles as dividing, three divisions a pixel
+    // fewer.
+    static const std::array<double, 256> kUnit = [] {
+        std::array<double, 256> unit{};
+        for (std::size_t v = 0; v < unit.size(); ++v)
+            unit[v] = static_cast<double>(v) / 255.0;
+        return unit;
+    }();
     // Rows top to bottom, each converted in parallel into its own buffer.
     const std::vector<std::vector<std::uint8_t>> rows = encode_items(
         static_cast<std::size_t>(height), [&](std::size_t i, std::vector<std::uint8_t>& out) {
@@ -65,9 +74,9 @@ bool write_frame(const fb::TypedImage& image, int height, std::string_view keywo
                 gather_channel(image, y, c, 0, w, rgb[c].data());
             }
             for (std::size_t x = 0; x < w; ++x) {
-                const double r = rgb[0][x] / 255.0;
-                const double g = rgb[1][x] / 255.0;
-                const double b = rgb[2][x] / 255.0;
+                const double r = kUnit[rgb[0][x] & 255u];
+                const double g = kUnit[rgb[1][x] & 255u];
+                const double b = kUnit[rgb[2][x] & 255u];
                 const double l = 0.299 * r + 0.587 * g + 0.114 * b;
                 luma[x] = 16.0 + 219.0 * l;
                 cb[x] = 128.0 + 224.0 * (b - l) / 1.772;

@@ -355,22 +355,26 @@ void Lexer::include(Source& s, const SourceLoc& at) {
         return;
     }
     Source inc;
-    if (std::optional<render::MappedText> mapped = render::MappedText::map(path)) {
-        inc.mapped = std::make_shared<const render::MappedText>(std::move(*mapped));
-        inc.text = inc.mapped->text();
-    } else {
-        std::string reason;
-        std::optional<std::string> text = render::read_text_file(path, reason);
-        if (!text) {
-            diags_.error(at, "cannot read include file \"" + path.string() + "\": " + reason);
-            return;
-        }
-        inc.owned = std::make_shared<const std::string>(std::move(*text));
-        inc.text = *inc.owned;
+    if (std::string reason; !load_include(path, inc, reason)) {
+        diags_.error(at, "cannot read include file \"" + path.string() + "\": " + reason);
+        return;
     }
     files_.push_back({path.string(), path.parent_path(), canonical});
     inc.file = static_cast<std::uint32_t>(files_.size() - 1);
     push(std::move(inc));
+}
+
+bool Lexer::load_include(const std::filesystem::path& path, Source& inc, std::string& reason) {
+    if (std::optional<render::MappedText> mapped = render::MappedText::map(path)) {
+        inc.mapped = std::make_shared<const render::MappedText>(std::move(*mapped));
+        inc.text = inc.mapped->text();
+        return true;
+    }
+    std::optional<std::string> text = render::read_text_file(path, reason);
+    if (!text) return false;
+    inc.owned = std::make_shared<const std::string>(std::move(*text));
+    inc.text = *inc.owned;
+    return true;
 }
 
 bool Lexer::lex(Source& s, Token& t) {

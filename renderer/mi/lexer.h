@@ -89,6 +89,8 @@ class Lexer {
     bool skip_space_and_directives();
     void directive(Source& s);
     void include(Source& s, const SourceLoc& at);
+    /// The bytes of include file `path` into `inc` (mapped, else read); false with `reason`.
+    static bool load_include(const std::filesystem::path& path, Source& inc, std::string& reason);
     void skip_line(Source& s);
     bool lex(Source& s, Token& t);
     void lex_string(Source& s, Token& t);
