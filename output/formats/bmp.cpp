@@ -287,7 +287,6 @@ const FormatDesc& bmp_format() {
         .layout = bmp_layout,
         .takes_dpi = true,
         .library_reads = true,
-        .needs_oiio = OiioUse::kReads,
     };
     return kRow;
 }

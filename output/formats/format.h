@@ -148,7 +148,6 @@ struct FormatDesc {
     // The format of the file of the same name that must lie beside one of ours for the reader
     // (Zpic: its size comes from the "pic" beside it); empty if none.
     std::string_view sidecar = {};
-    OiioUse needs_oiio = OiioUse::kNone;  // which of its paths load libfbtrace_oiio.so
 
     /// Refuses an image of a type the row does not accept ("format "kw" cannot hold type "t"
     /// (accepted: ...)"), else runs the format's writer. Every write goes through here.
@@ -181,6 +180,9 @@ std::string multi_type_formats();
 
 /// The format that can read a file: by content first, then by extension; nullptr if none.
 const FormatDesc* detect_format(std::span<const std::uint8_t> head, const std::string& path);
+
+/// Which of `f`'s paths load libfbtrace_oiio.so: what library_bytes and library_reads say.
+OiioUse oiio_use(const FormatDesc& f);
 
 /// The layout of a file of format `f` with these bytes: what its header says where `f` has a
 /// LayoutFn and the header says it, else the row's line order and compression.

@@ -96,7 +96,6 @@ FormatDesc oiio_row(FormatDesc row) {
     row.sniff = sniff_oiio_image<F>;
     row.library_bytes = true;
     row.library_reads = true;
-    row.needs_oiio = OiioUse::kAll;
     return row;
 }
 
@@ -225,7 +224,6 @@ const FormatDesc& exr_format() {
         .layout = exr_layout_via_module,
         .library_bytes = true,
         .library_reads = true,
-        .needs_oiio = OiioUse::kAll,
     };
     return kRow;
 }

@@ -109,6 +109,11 @@ void pad_to(std::string& line, std::size_t width) {
 
 }  // namespace
 
+OiioUse oiio_use(const FormatDesc& f) {
+    if (f.library_bytes) return OiioUse::kAll;
+    return f.library_reads ? OiioUse::kReads : OiioUse::kNone;
+}
+
 bool FormatDesc::write(const fb::TypedImage& image, const WriteOptions& options,
                        ByteSink& sink) const {
     if (!accepts(*this, image.type))
@@ -247,7 +252,7 @@ std::string format_table() {
     std::string out = line("format", "types", "compress", "oiio", "description");
     for (std::size_t i = 0; i < table().size(); ++i) {
         const FormatDesc& f = table()[i];
-        out += line(f.keyword, types[i].front(), f.compression, oiio_column(f.needs_oiio),
+        out += line(f.keyword, types[i].front(), f.compression, oiio_column(oiio_use(f)),
                     f.description);
         for (std::size_t k = 1; k < types[i].size(); ++k)
             out += line("", types[i][k], "", "", "");

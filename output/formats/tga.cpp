@@ -157,7 +157,6 @@ const FormatDesc& tga_format() {
         .fits = tga_fits,
         .layout = tga_layout,
         .library_reads = true,
-        .needs_oiio = OiioUse::kReads,
     };
     return kRow;
 }

@@ -100,9 +100,9 @@ TEST(OiioModule, ListFormatsShowsWhichFormatsNeedIt) {
     ASSERT_LT(column, r.out.find('\n')) << r.out;
     EXPECT_NE(r.out.find("libfbtrace_oiio.so"), std::string::npos) << r.out;
     for (const output::FormatDesc& f : output::formats()) {
-        const std::string want = f.needs_oiio == output::OiioUse::kAll     ? "yes"
-                                 : f.needs_oiio == output::OiioUse::kReads ? "read"
-                                                                           : "--";
+        const std::string want = output::oiio_use(f) == output::OiioUse::kAll     ? "yes"
+                                 : output::oiio_use(f) == output::OiioUse::kReads ? "read"
+                                                                                  : "--";
         std::string row = "\n";
         row += f.keyword;
         row += ' ';

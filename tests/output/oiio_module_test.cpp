@@ -22,13 +22,13 @@ TEST(OiioModule, RowsSayWhatNeedsOpenImageIo) {
     for (const FormatDesc& f : formats()) {
         SCOPED_TRACE(std::string(f.keyword));
         // OpenImageIO's bytes and OpenImageIO's reader: exactly the rows that load the module.
-        EXPECT_EQ(f.needs_oiio == OiioUse::kAll, f.library_bytes);
-        EXPECT_EQ(f.needs_oiio != OiioUse::kNone, f.library_reads);
+        EXPECT_EQ(oiio_use(f) == OiioUse::kAll, f.library_bytes);
+        EXPECT_EQ(oiio_use(f) != OiioUse::kNone, f.library_reads);
     }
-    EXPECT_EQ(find_format("exr")->needs_oiio, OiioUse::kAll);
-    EXPECT_EQ(find_format("png")->needs_oiio, OiioUse::kAll);
-    EXPECT_EQ(find_format("tga")->needs_oiio, OiioUse::kReads);
-    EXPECT_EQ(find_format("ct")->needs_oiio, OiioUse::kNone);
+    EXPECT_EQ(oiio_use(*find_format("exr")), OiioUse::kAll);
+    EXPECT_EQ(oiio_use(*find_format("png")), OiioUse::kAll);
+    EXPECT_EQ(oiio_use(*find_format("tga")), OiioUse::kReads);
+    EXPECT_EQ(oiio_use(*find_format("ct")), OiioUse::kNone);
 }
 
 TEST(OiioModule, SignaturesNeedNoModule) {
