@@ -157,8 +157,11 @@ template <typename T>
 void gather_channel(const fb::TypedImage& image, int y, int c, int x0, std::size_t n, T* out) {
     const std::size_t size = static_cast<std::size_t>(fb::component_bytes(image.component()));
     const std::size_t stride = static_cast<std::size_t>(image.components()) * size;
-    const std::uint8_t* at = image.bytes.data() + image.value_index(x0, y, c) * size;
-    const auto load = [&]<typename V>(V) {
+    const std::uint8_t* const first = image.bytes.data() + image.value_index(x0, y, c) * size;
+    // By value: a store through a byte `out` may alias anything captured by reference, so GCC
+    // would reload the pointer, the stride and the count after every value.
+    const auto load = [first, stride, n, out]<typename V>(V) {
+        const std::uint8_t* at = first;
         for (std::size_t x = 0; x < n; ++x, at += stride) {
             V v;
             std::memcpy(&v, at, sizeof v);

@@ -81,66 +81,128 @@ struct Tile {
     }
 };
 
-void put_u16(std::vector<std::uint8_t>& out, std::uint32_t v) {
-    out.push_back(static_cast<std::uint8_t>(v >> 8));
-    out.push_back(static_cast<std::uint8_t>(v));
-}
-
 /// `n` rounded up to a multiple of 4 (IFF chunks are padded to 4 bytes).
 std::size_t padded4(std::size_t n) {
     return (n + 3) & ~std::size_t{3};
 }
 
-/// The data of one RGBA chunk: coordinates, then run-length planes or raw pixels.
-void encode_tile(const fb::TypedImage& image, const Layout& l, const Tile& t,
-                 std::vector<RlePacket>& packets, std::vector<std::uint8_t>& plane,
-                 std::vector<std::uint8_t>& out) {
-    out.clear();
-    const std::size_t raw = t.pixels() * static_cast<std::size_t>(l.planes());
-    out.reserve(8 + raw + raw / 64 + 16);  // the coded planes, or the raw pixels, fit
-    for (int v : {t.x1, t.y1, t.x2, t.y2})
-        put_u16(out, static_cast<std::uint32_t>(v));
-    const std::size_t tw = static_cast<std::size_t>(t.x2 - t.x1 + 1);
-    // Every channel of the tile, row by row from its bottom row: channel c at c * pixels.
-    thread_local std::vector<std::uint32_t> values;
-    values.resize(t.pixels() * static_cast<std::size_t>(l.channels));
-    const auto channel = [&](int c) {
-        return values.data() + static_cast<std::size_t>(c) * t.pixels();
-    };
-    for (int c = 0; c < l.channels; ++c)
-        for (int y = t.y1; y <= t.y2; ++y)
-            gather_channel(image, y, c, t.x1, tw,
-                           channel(c) + static_cast<std::size_t>(y - t.y1) * tw);
+/// Pixels [0, w) of `row`, `C` bytes each, into the planes at `to`, `stride` bytes apart, in
+/// reverse channel order: byte c of pixel x to to[(C − 1 − c) × stride + x].
+template <std::size_t C>
+void split_row(const std::uint8_t* row, std::size_t w, std::uint8_t* to, std::size_t stride) {
+    for (std::size_t x = 0; x < w; ++x)
+        for (std::size_t c = 0; c < C; ++c)
+            to[(C - 1 - c) * stride + x] = row[x * C + c];
+}
+
+/// The inverse of split_row for whole tiles: `n` pixels of `C` planes `stride` apart at
+/// `from`, pixel by pixel (planes in the order they are stored) into `to`.
+template <std::size_t C>
+void join_planes(const std::uint8_t* from, std::size_t n, std::size_t stride, std::uint8_t* to) {
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t c = 0; c < C; ++c)
+            to[i * C + c] = from[c * stride + i];
+}
+
+/// The tile's planes, each its pixels row by row from the tile's bottom row, plane p at
+/// p × pixels (Layout::plane), into `planes`.
+void gather_planes(const fb::TypedImage& image, const Layout& l, const Tile& t,
+                   std::vector<std::uint8_t>& planes) {
     const std::size_t n = t.pixels();
-    plane.resize(n);
-    for (int p = 0; p < l.planes(); ++p) {
-        const auto [c, shift] = l.plane(p);
-        // Locals: a store through a byte pointer may alias anything, so GCC would reload
-        // every bound and pointer of the loop after each byte.
-        const std::uint32_t* const from = channel(c);
-        std::uint8_t* const to = plane.data();
-        const int bits = shift;
-        for (std::size_t i = 0; i < n; ++i)
-            to[i] = static_cast<std::uint8_t>(from[i] >> bits);
-        plan_rle_values(plane.data(), plane.size(), kMaxPacket, kMaxPacket, packets);
-        for (const RlePacket& k : packets) {
-            out.push_back(static_cast<std::uint8_t>((k.run ? 0x80u : 0u) | (k.length - 1)));
-            if (k.run)
-                out.push_back(plane[k.start]);
+    const std::size_t tw = static_cast<std::size_t>(t.x2 - t.x1 + 1);
+    planes.resize(n * static_cast<std::size_t>(l.planes()));
+    // Channel c's byte of shift 8 j is plane (bytes − 1 − j) × channels + channels − 1 − c.
+    const auto plane = [&](int c, int j) {
+        return planes.data() +
+               static_cast<std::size_t>((l.bytes - 1 - j) * l.channels + l.channels - 1 - c) * n;
+    };
+    if (l.bytes == 1 && (l.channels == 3 || l.channels == 4)) {
+        // 8-bit RGB(A), the common case: each row split into its planes in one pass.
+        for (int y = t.y1; y <= t.y2; ++y) {
+            const std::size_t at = static_cast<std::size_t>(y - t.y1) * tw;
+            const std::uint8_t* const row = image.bytes.data() + image.value_index(t.x1, y, 0);
+            if (l.channels == 3)
+                split_row<3>(row, tw, planes.data() + at, n);
             else
-                out.insert(out.end(), plane.begin() + static_cast<std::ptrdiff_t>(k.start),
-                           plane.begin() + static_cast<std::ptrdiff_t>(k.start + k.length));
+                split_row<4>(row, tw, planes.data() + at, n);
         }
-        if (out.size() - 8 >= raw) break;
+        return;
     }
-    if (out.size() - 8 < raw) return;
-    out.resize(8);
-    for (std::size_t i = 0; i < t.pixels(); ++i)
-        for (int c = l.channels - 1; c >= 0; --c) {
-            const std::uint32_t v = channel(c)[i];
-            for (int k = l.bytes - 1; k >= 0; --k)
-                out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+    std::uint32_t row[kTile];
+    for (int c = 0; c < l.channels; ++c)
+        for (int y = t.y1; y <= t.y2; ++y) {
+            const std::size_t at = static_cast<std::size_t>(y - t.y1) * tw;
+            if (l.bytes == 1) {
+                gather_channel(image, y, c, t.x1, tw, plane(c, 0) + at);
+                continue;
+            }
+            gather_channel(image, y, c, t.x1, tw, row);
+            for (int j = 0; j < l.bytes; ++j) {
+                std::uint8_t* const to = plane(c, j) + at;
+                const int shift = 8 * j;
+                for (std::size_t x = 0; x < tw; ++x)
+                    to[x] = static_cast<std::uint8_t>(row[x] >> shift);
+            }
         }
+}
+
+/// The size of plane `v` of `n` bytes run-length coded.
+std::size_t coded_size(const std::uint8_t* v, std::size_t n) {
+    std::size_t size = 0;
+    for_each_rle_packet(v, n, kMaxPacket, kMaxPacket,
+                        [&](const RlePacket& k) { size += 1 + (k.run ? 1 : k.length); });
+    return size;
+}
+
+/// Codes plane `v` of `n` bytes into `to` (room for coded_size()); the end of the code.
+std::uint8_t* code_plane(const std::uint8_t* v, std::size_t n, std::uint8_t* to) {
+    for_each_rle_packet(v, n, kMaxPacket, kMaxPacket, [&](const RlePacket& k) {
+        *to++ = static_cast<std::uint8_t>((k.run ? 0x80u : 0u) | (k.length - 1));
+        if (k.run) {
+            *to++ = v[k.start];
+            return;
+        }
+        std::memcpy(to, v + k.start, k.length);
+        to += k.length;
+    });
+    return to;
+}
+
+/// The data of one RGBA chunk: coordinates, then run-length planes or, where their code is
+/// not smaller, the raw pixels. The planes' sizes are counted first (no bytes are copied for
+/// a tile that ends up raw).
+void encode_tile(const fb::TypedImage& image, const Layout& l, const Tile& t,
+                 std::vector<std::uint8_t>& planes, std::vector<std::uint8_t>& out) {
+    gather_planes(image, l, t, planes);
+    const std::size_t n = t.pixels();
+    const std::size_t count = static_cast<std::size_t>(l.planes());
+    const std::size_t raw = n * count;
+    std::size_t coded = 0;
+    for (std::size_t p = 0; p < count && coded < raw; ++p)
+        coded += coded_size(planes.data() + p * n, n);
+    const bool rle = coded < raw;
+    out.resize(8 + (rle ? coded : raw));
+    std::uint8_t* to = out.data();
+    for (int v : {t.x1, t.y1, t.x2, t.y2}) {
+        *to++ = static_cast<std::uint8_t>(v >> 8);
+        *to++ = static_cast<std::uint8_t>(v);
+    }
+    if (rle) {
+        for (std::size_t p = 0; p < count; ++p)
+            to = code_plane(planes.data() + p * n, n, to);
+        return;
+    }
+    // Raw: each pixel's channels in reverse order, each value's bytes high first, which is
+    // plane (bytes − 1 − j) × channels + c' for channel c' of the reverse order and byte j.
+    const std::uint8_t* const from = planes.data();
+    if (count == 3) return join_planes<3>(from, n, n, to);
+    if (count == 4) return join_planes<4>(from, n, n, to);
+    const std::size_t channels = static_cast<std::size_t>(l.channels);
+    const std::size_t bytes = static_cast<std::size_t>(l.bytes);
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t c = 0; c < channels; ++c)
+            for (std::size_t j = 0; j < bytes; ++j)
+                *to++ = from[(j * channels + c) * n + i];
 }
 
 /// Stores byte `v` of plane `p` at pixel `i` of tile `t` (row by row from its bottom row).
@@ -297,13 +359,12 @@ bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSin
         if (zpass && !depth) break;
         coded[zpass] =
             encode_items(tiles, [&](std::size_t i, std::vector<std::uint8_t>& out) {
-                thread_local std::vector<std::uint8_t> plane;
-                thread_local std::vector<RlePacket> packets;
+                thread_local std::vector<std::uint8_t> planes;
                 const int tx = static_cast<int>(i % static_cast<std::size_t>(columns));
                 const int ty = static_cast<int>(i / static_cast<std::size_t>(columns));
                 const Tile r{tx * kTile, ty * kTile, std::min(image.width, (tx + 1) * kTile) - 1,
                              std::min(image.height, (ty + 1) * kTile) - 1};
-                encode_tile(zpass ? zbuf : image, zpass ? kDepthLayout : l, r, packets, plane, out);
+                encode_tile(zpass ? zbuf : image, zpass ? kDepthLayout : l, r, planes, out);
                 return true;
             });
         for (const std::vector<std::uint8_t>& tile : coded[zpass])

@@ -16,7 +16,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <vector>
 
 #include "output/formats/format_io.h"
@@ -29,8 +28,14 @@ constexpr std::size_t frame_bytes(int height) {
     return static_cast<std::size_t>(kQuantelWidth) * static_cast<std::size_t>(height) * 2;
 }
 
+/// v rounded half up and clamped to 0 … 255: clamp(floor(v + 0.5), 0, 255), with the floor
+/// of the values in between as a truncation (they are positive), a third of the writer's
+/// time less. NaN gives 0.
 std::uint8_t to_byte(double v) {
-    return static_cast<std::uint8_t>(std::clamp(std::floor(v + 0.5), 0.0, 255.0));
+    const double t = v + 0.5;
+    if (!(t > 0.0)) return 0;
+    if (t >= 255.0) return 255;
+    return static_cast<std::uint8_t>(static_cast<int>(t));
 }
 
 // Empty if a width × height image is a frame of this standard, else why not.
@@ -51,6 +56,10 @@ bool write_frame(const fb::TypedImage& image, int height, std::string_view keywo
         return false;
     }
     if (!check_write_size(image, keyword, kQuantelWidth, height, "", sink)) return false;
+    if (image.type != fb::DataTypeId::kRgb) {
+        sink.fail(cat("internal error: ", in_quotes(keyword), " writes 8-bit RGB images only"));
+        return false;
+    }
     const std::size_t w = static_cast<std::size_t>(kQuantelWidth);
     // v / 255.0 for every 8-bit value: the same doubles as dividing, three divisions a pixel
     // fewer.
@@ -64,19 +73,16 @@ bool write_frame(const fb::TypedImage& image, int height, std::string_view keywo
     const std::vector<std::vector<std::uint8_t>> rows = encode_items(
         static_cast<std::size_t>(height), [&](std::size_t i, std::vector<std::uint8_t>& out) {
             thread_local std::vector<double> luma, cb, cr;
-            thread_local std::vector<std::uint32_t> rgb[3];
             const int y = height - 1 - static_cast<int>(i);
             luma.resize(w);
             cb.resize(w);
             cr.resize(w);
-            for (int c = 0; c < 3; ++c) {
-                rgb[c].resize(w);
-                gather_channel(image, y, c, 0, w, rgb[c].data());
-            }
+            // The row's 8-bit R, G, B (the format's one type).
+            const std::uint8_t* const rgb = image.bytes.data() + image.value_index(0, y, 0);
             for (std::size_t x = 0; x < w; ++x) {
-                const double r = kUnit[rgb[0][x] & 255u];
-                const double g = kUnit[rgb[1][x] & 255u];
-                const double b = kUnit[rgb[2][x] & 255u];
+                const double r = kUnit[rgb[3 * x]];
+                const double g = kUnit[rgb[3 * x + 1]];
+                const double b = kUnit[rgb[3 * x + 2]];
                 const double l = 0.299 * r + 0.587 * g + 0.114 * b;
                 luma[x] = 16.0 + 219.0 * l;
                 cb[x] = 128.0 + 224.0 * (b - l) / 1.772;

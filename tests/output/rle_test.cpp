@@ -44,7 +44,8 @@ void expect_same_plan(const std::vector<T>& v, const std::string& what) {
 template <typename T>
 void check_type() {
     std::mt19937 rng(13);
-    for (int length : {0, 1, 2, 3, 7, 8, 9, 15, 16, 17, 127, 128, 129, 130, 255, 256, 257, 1000}) {
+    for (int length : {0,   1,   2,   3,   7,   8,   9,   15,  16,   17,  63,
+                       64,  65,  127, 128, 129, 130, 255, 256, 257, 1000, 4096}) {
         for (int p = 0; p < test::kRlePatterns; ++p) {
             std::vector<T> v(static_cast<std::size_t>(length));
             for (int x = 0; x < length; ++x)
@@ -60,8 +61,9 @@ void check_type() {
                 v, "random " + std::to_string(alphabet) + " length " + std::to_string(length));
         }
     }
-    // A long run that crosses the 8-byte steps at every offset.
-    for (std::size_t offset = 0; offset < 9; ++offset) {
+    // A long run that crosses the 8-byte steps and the 64-bit words of equal pairs at every
+    // offset.
+    for (std::size_t offset = 0; offset < 66; ++offset) {
         std::vector<T> v(300, 5);
         for (std::size_t i = 0; i < offset; ++i)
             v[i] = static_cast<T>(i);
