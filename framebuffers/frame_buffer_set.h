@@ -46,8 +46,15 @@ class FrameBufferSet {
 
     /// Bytes held by all planes (memory tests and benchmarks).
     std::size_t bytes() const;
+    /// Bytes the planes of `plan` take at `width` x `height`, computed without allocating
+    /// (the memory check before a frame); `planes` gets their count.
+    static std::uint64_t planned_bytes(const Plan& plan, int width, int height,
+                                       std::size_t* planes = nullptr);
 
   private:
+    /// The planes of `plan`, described but empty.
+    static std::vector<Plane> planned_planes(const Plan& plan);
+
     int width_ = 0;
     int height_ = 0;
     std::vector<Plane> planes_;

@@ -7,6 +7,14 @@ namespace fbtrace::fb {
 
 void SampleBlock::configure(const SampleChannels& channels, const Plan& plan) {
     channels_ = channels;
+    choose_columns(plan);
+    size_ = 0;
+    capacity_ = 0;
+    grow(1024);
+}
+
+void SampleBlock::choose_columns(const Plan& plan) {
+    const SampleChannels& channels = channels_;
     for (const BufferKind& kind : kBufferKinds) {
         const int b = index_of(kind.id);
         const bool column = kind.sampled && channels.wants(kind.id);
@@ -14,9 +22,6 @@ void SampleBlock::configure(const SampleChannels& channels, const Plan& plan) {
         // A label column holds one uint32 per sample whatever the type's component count.
         components_[b] = !column ? 0 : labels_of_[b] ? 1 : buffer_components(kind.id, plan.user);
     }
-    size_ = 0;
-    capacity_ = 0;
-    grow(1024);
 }
 
 void SampleBlock::grow(std::size_t n) {
@@ -30,6 +35,16 @@ void SampleBlock::grow(std::size_t n) {
         else
             values_[b].resize(static_cast<std::size_t>(components_[b]) * n);
     }
+}
+
+std::size_t SampleBlock::bytes_per_sample(const SampleChannels& channels, const Plan& plan) {
+    SampleBlock shape;  // columns chosen, nothing reserved
+    shape.channels_ = channels;
+    shape.choose_columns(plan);
+    std::size_t bytes = 2 * sizeof(float);  // x, y
+    for (int b = 0; b < kBufferCount; ++b)
+        bytes += static_cast<std::size_t>(shape.components_[b]) * 4;  // float or uint32
+    return bytes;
 }
 
 std::size_t SampleBlock::capacity_bytes() const {

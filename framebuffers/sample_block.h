@@ -73,11 +73,16 @@ class SampleBlock {
     std::uint32_t& user_u(int b, std::size_t i) { return label(user_buffer(b), i); }
     std::uint32_t user_u(int b, std::size_t i) const { return label(user_buffer(b), i); }
 
+    /// Bytes one sample takes in the columns `configure(channels, plan)` would choose.
+    static std::size_t bytes_per_sample(const SampleChannels& channels, const Plan& plan);
+
     /// Bytes reserved by all columns (memory benchmarks).
     std::size_t capacity_bytes() const;
 
   private:
     void grow(std::size_t n);
+    /// components_ and labels_of_ from channels_ and the plan's user buffers.
+    void choose_columns(const Plan& plan);
 
     SampleChannels channels_;
     std::size_t size_ = 0;

@@ -18,6 +18,7 @@
 #include <streambuf>
 #include <unordered_map>
 
+#include "renderer/limits.h"
 #include "renderer/text_file.h"
 #include "renderer/triangulate.h"
 
@@ -752,6 +753,14 @@ std::optional<Mesh> load_obj(const std::filesystem::path& path, const ObjMateria
                              const SourceLoc& at, Diagnostics& diags,
                              const ObjReadSettings& settings) {
     const std::string name = path.string();
+    std::error_code ec;
+    if (const std::uintmax_t size = std::filesystem::file_size(path, ec);
+        !ec && size > settings.max_bytes) {
+        diags.error(at, "OBJ file \"" + name + "\" is " + readable_bytes(size) +
+                            ", more than the limit of " + readable_bytes(settings.max_bytes) +
+                            settings.limit_note);
+        return std::nullopt;
+    }
     std::optional<MappedText> mapped = MappedText::map(path);
     std::optional<std::string> read;
     if (!mapped) {

@@ -21,6 +21,10 @@ struct ObjReadSettings {
     std::size_t chunk_bytes = std::size_t(1) << 20;  // chunks of the parallel parse
     bool sequential = false;                         // one tinyobjloader pass, as before
     bool* chunked = nullptr;  // if given: set to whether the chunked parse built the mesh
+    /// Larger files are refused before a byte is read; `limit_note` ends that message (how
+    /// the limit was set).
+    std::uint64_t max_bytes = UINT64_MAX;
+    std::string limit_note;
 };
 
 /// Loads an OBJ as a triangle mesh: faces triangulated by triangulate_polygon(), vertices

@@ -2,10 +2,13 @@
 #include "renderer/session.h"
 
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
+#include <new>
 #include <optional>
 
 #include "output/executor.h"
@@ -15,6 +18,7 @@
 #include "output/validate.h"
 #include "renderer/camera_model.h"
 #include "renderer/camera_outputs.h"
+#include "renderer/confine.h"
 #include "renderer/mi/parser.h"
 #include "renderer/ray_tracer.h"
 #include "renderer/world.h"
@@ -51,11 +55,80 @@ fb::PixelRect scaled_window(const Camera& c, int w, int h) {
     return r;
 }
 
+// What a frame's buffers and its threads' sample blocks take, estimated before allocating.
+struct FrameMemory {
+    std::uint64_t bytes = 0;
+    std::size_t planes = 0;
+    int threads = 0;
+};
+
+FrameMemory frame_memory(const PreparedFrame& f, int threads) {
+    FrameMemory m;
+    m.threads = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
+    m.bytes = fb::FrameBufferSet::planned_bytes(f.plan, f.width, f.height, &m.planes);
+    // A tile's samples at the densest level, over its pixels and the border the sparsest
+    // lattice and the filter reach; tiles are halved from level 3 (FrameRenderer::render).
+    const SamplerSettings& s = f.sampler;
+    const int tile = s.max_level >= 3 ? std::max(8, s.tile_size / 2) : s.tile_size;
+    const int spacing = s.min_level < 0 ? 1 << -s.min_level : 1;
+    const std::uint64_t extent =
+        static_cast<std::uint64_t>(tile) + 4 * static_cast<std::uint64_t>(spacing) +
+        2 * static_cast<std::uint64_t>(std::ceil(std::max(f.plan.filter.width,
+                                                          f.plan.filter.height)));
+    const std::uint64_t per_pixel = std::uint64_t(1) << (2 * std::clamp(s.max_level, 0, 16));
+    m.bytes += static_cast<std::uint64_t>(m.threads) * extent * extent * per_pixel *
+               fb::SampleBlock::bytes_per_sample(f.plan.channels(), f.plan);
+    return m;
+}
+
+// The frame's memory against the limit; false (reported at the resolution) if it exceeds it.
+bool fits_in_memory(const PreparedFrame& f, const Camera& cam, const SessionOptions& options,
+                    Diagnostics& diags) {
+    const FrameMemory m = frame_memory(f, options.threads);
+    const Limits& limits = options.limits;
+    if (m.bytes <= limits.memory) return true;
+    const std::string size = std::to_string(f.width) + " x " + std::to_string(f.height);
+    const std::string needs =
+        "the frame needs " + readable_bytes(m.bytes) + " for " + size + " pixels of " +
+        std::to_string(m.planes) + (m.planes == 1 ? " buffer" : " buffers") + " and " +
+        std::to_string(m.threads) + (m.threads == 1 ? " thread's" : " threads'") +
+        " sample blocks, more than the " + readable_bytes(limits.memory) + " available (" +
+        limits.memory_source + "); lower the resolution" +
+        (f.sampler.max_level > 0 ? " or the samples" : "") + ", or pass --max-memory";
+    if (options.resolution)
+        diags.error({}, "--resolution " + std::to_string(f.width) + " " +
+                            std::to_string(f.height) + ": " + needs);
+    else
+        diags.error(cam.resolution_loc.file.empty() ? cam.loc : cam.resolution_loc, needs);
+    return false;
+}
+
+// --safe: every file statement's file in the output folder, written by its name without `..`
+// (docs/security.md). False after reporting each one that is not.
+bool confine_outputs(std::vector<output::ResolvedStatement>& statements,
+                     const std::filesystem::path& outdir, Diagnostics& diags) {
+    bool ok = true;
+    for (output::ResolvedStatement& rs : statements) {
+        output::OutputStatement& st = rs.statement;
+        if (st.kind != output::StatementKind::kFile) continue;
+        std::string problem;
+        if (std::optional<std::string> name = confined_output(st.file, outdir, problem)) {
+            st.file = *name;
+            continue;
+        }
+        diags.error(st.loc, "--safe: output file \"" + st.file + "\" " + problem +
+                                " (the output folder: " +
+                                (outdir.empty() ? "the current folder" : outdir.string()) + ")");
+        ok = false;
+    }
+    return ok;
+}
+
 std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
                                      const output::ShaderRegistry& shaders,
                                      const SessionOptions& options, Diagnostics& diags) {
     const RenderStatement& rs = scene.renders[index];
-    auto world = World::build(scene, rs, diags);
+    auto world = World::build(scene, rs, diags, options.limits);
     if (!world) return std::nullopt;
     PreparedFrame f;
     f.render_index = index;
@@ -75,6 +148,7 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
     if (!output::resolve_shader_calls(f.statements, shaders, f.user, options.strict, diags) ||
         !valid || !size_ok)
         return std::nullopt;
+    if (options.safe && !confine_outputs(f.statements, options.outdir, diags)) return std::nullopt;
     f.skipped = before - f.statements.size();
     f.plan = output::build_plan(f.statements, f.user, options.filter.value_or(opt.filter));
 
@@ -87,6 +161,7 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
     s.pattern = pattern_for(
         {opt.jitter, opt.motion, opt.shutter_delay, opt.shutter_close, opt.samplelock, cam.frame});
     s.window = scaled_window(cam, f.width, f.height);
+    if (!fits_in_memory(f, cam, options, diags)) return std::nullopt;
     world->camera.width = f.width;
     world->camera.height = f.height;
     f.world = std::move(*world);
@@ -145,14 +220,21 @@ std::optional<Prepared> prepare_frames(std::optional<SceneDesc> scene,
     return p;
 }
 
+// What the parser takes from the run's options.
+mi::ParseOptions parse_options(const SessionOptions& options) {
+    mi::ParseOptions po;
+    po.include_path = options.include_path;
+    po.limits = options.limits;
+    po.confine = options.safe;
+    return po;
+}
+
 // Parses and prepares every frame, timing both into `report` (if given).
 std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
                                           const SessionOptions& options, Diagnostics& diags,
                                           SessionReport* report) {
     const auto start = Clock::now();
-    mi::ParseOptions po;
-    po.include_path = options.include_path;
-    auto scene = mi::parse_scene_file(path, po, diags);
+    auto scene = mi::parse_scene_file(path, parse_options(options), diags);
     if (report) report->parse_seconds = seconds_since(start);
     const auto prepare_start = Clock::now();
     std::optional<Prepared> prepared = prepare_frames(std::move(scene), path, options, diags);
@@ -187,10 +269,9 @@ std::unique_ptr<tbb::global_control> thread_limit(int threads) {
                                                  static_cast<std::size_t>(threads));
 }
 
-}  // namespace
-
-ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptions& options,
-                     Diagnostics& diags, SessionReport* report) {
+// run_session's work, without its last resort.
+ExitCode run_frames(const std::filesystem::path& scene_path, const SessionOptions& options,
+                    Diagnostics& diags, SessionReport* report) {
     const auto run_start = Clock::now();
     const auto limit = thread_limit(options.threads);
     auto prepared = parse_and_prepare(scene_path, options, diags, report);
@@ -246,13 +327,30 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
     return code;
 }
 
+}  // namespace
+
+ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptions& options,
+                     Diagnostics& diags, SessionReport* report) {
+    // The memory check before each frame covers its buffers; what it cannot foresee (a huge
+    // mesh, the BVH, the output stage) still ends in a message rather than an abort. Files
+    // are written by temp-then-rename, so none is left half-written.
+    try {
+        return run_frames(scene_path, options, diags, report);
+    } catch (const std::bad_alloc&) {
+        diags.error({scene_path.string()},
+                    "out of memory (the limit checked before each frame is " +
+                        readable_bytes(options.limits.memory) + ", " +
+                        options.limits.memory_source +
+                        "); lower the resolution or the samples, or pass a lower --max-memory");
+        return ExitCode::kFailed;
+    }
+}
+
 std::string shader_table(const std::filesystem::path* scene, const SessionOptions& options,
                          Diagnostics& diags) {
     output::ShaderRegistry registry;
     if (scene) {
-        mi::ParseOptions po;
-        po.include_path = options.include_path;
-        auto desc = mi::parse_scene_file(*scene, po, diags);
+        auto desc = mi::parse_scene_file(*scene, parse_options(options), diags);
         if (desc) {
             const output::LinkPolicy policy{options.safe, options.strict};
             for (const Link& link : desc->links)

@@ -14,6 +14,7 @@
 #include "framebuffers/frame_buffer_set.h"
 #include "framebuffers/plan.h"
 #include "renderer/frame_renderer.h"
+#include "renderer/limits.h"
 
 namespace fbtrace::render {
 
@@ -25,9 +26,13 @@ struct SessionOptions {
     std::optional<std::array<float, 4>> contrast;
     std::optional<fb::FilterDesc> filter;
     std::optional<std::pair<int, int>> resolution;
-    bool safe = false;    // load no native library
+    /// Load no native library; keep files in their folders (docs/security.md). The tool also
+    /// lowers `limits` with it (Limits::for_run).
+    bool safe = false;
     bool strict = false;  // warnings about missing libraries and shaders become errors
     std::vector<std::filesystem::path> include_path;
+    /// Memory for a frame, sample level, nesting and mesh sizes: the machine's by default.
+    Limits limits = Limits::for_run(false, std::nullopt);
     /// Called after each tile: (frame index, tiles done, tiles in the frame).
     std::function<void(int, int, int)> progress;
     /// Keeps each frame's resolved buffers in the report (tests).

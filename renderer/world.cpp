@@ -22,16 +22,22 @@ struct Inherited {
 
 class Flattener {
   public:
-    Flattener(const SceneDesc& scene, World& world, Diagnostics& diags)
-        : scene_(scene), world_(world), diags_(diags) {
+    Flattener(const SceneDesc& scene, World& world, const Limits& limits, Diagnostics& diags)
+        : scene_(scene), world_(world), limits_(limits), diags_(diags) {
         for (std::size_t i = 0; i < scene.materials.size(); ++i)
             material_index_[scene.materials[i].name] = static_cast<int>(i);
     }
 
+    // `depth`: the instgroups above this one on its path.
     void visit_group(const InstGroup& group, const Inherited& in, int depth) {
-        if (depth > kMaxDepth) {
-            diags_.error(group.loc, "instance tree nested deeper than " +
-                                        std::to_string(kMaxDepth) + " levels (a cycle?)");
+        if (full_) return;
+        if (depth + 1 > limits_.max_instgroup_depth) {
+            diags_.error(group.loc,
+                         "instgroup \"" + group.name + "\" is nested " +
+                             std::to_string(depth + 1) + " levels deep, more than the limit of " +
+                             std::to_string(limits_.max_instgroup_depth) +
+                             limits_.lowered(std::to_string(Limits{}.max_instgroup_depth)));
+            full_ = true;  // one message, not one per path
             return;
         }
         for (std::size_t i = 0; i < group.members.size(); ++i) {
@@ -47,8 +53,10 @@ class Flattener {
         }
     }
 
+    // `depth`: the instgroups above the instance.
     void visit_instance(const Instance& inst, const Inherited& parent, int depth) {
-        if (inst.geometry_shader) return;  // warned about by the parser
+        if (inst.geometry_shader || full_) return;  // geometry shaders: warned about by the parser
+        if (!room_for_one_more(inst)) return;
         Inherited in = parent;
         const glm::dmat4 motion = inst.motion_transform.value_or(inst.transform);
         in.element_from_world[0] = inst.transform * parent.element_from_world[0];
@@ -69,7 +77,7 @@ class Flattener {
             cameras_.push_back({&inst, &scene_.cameras[c->index], in.element_from_world[0],
                                 in.element_from_world[1]});
         } else if (const auto* g = scene_.find(inst.element, Kind::kInstGroup)) {
-            visit_group(scene_.instgroups[g->index], in, depth + 1);
+            visit_group(scene_.instgroups[g->index], in, depth);
         } else {
             diags_.error(inst.element_loc, "instance \"" + inst.name +
                                                "\" refers to undefined element \"" + inst.element +
@@ -84,12 +92,26 @@ class Flattener {
         glm::dmat4 camera_from_world_at_end;
     };
     const std::vector<PlacedCamera>& cameras() const { return cameras_; }
+    /// Whether a limit stopped the flattening (reported): the tree is incomplete.
+    bool stopped() const { return full_; }
     const std::map<std::string, std::vector<int>, std::less<>>& light_instances() const {
         return light_instances_;
     }
 
   private:
-    static constexpr int kMaxDepth = 64;
+    // Instgroups that hold each other several times multiply: 40 lines of scene could place
+    // 2^40 instances. The count stops at what the memory limit holds.
+    bool room_for_one_more(const Instance& inst) {
+        if (++placed_ <= limits_.max_instances()) return true;
+        diags_.error(inst.loc, "the instance tree places more than " +
+                                   std::to_string(limits_.max_instances()) +
+                                   " instances, more than " + readable_bytes(limits_.memory) +
+                                   " (" + limits_.memory_source +
+                                   ") holds at about 1 KiB each; instgroups that hold each other "
+                                   "several times multiply their instances");
+        full_ = true;
+        return false;
+    }
 
     int resolve_material(const std::string& name, const SourceLoc& loc) {
         auto it = material_index_.find(name);
@@ -134,7 +156,10 @@ class Flattener {
 
     const SceneDesc& scene_;
     World& world_;
+    const Limits& limits_;
     Diagnostics& diags_;
+    std::uint64_t placed_ = 0;  // instances visited
+    bool full_ = false;         // a limit was reached (reported): visit nothing more
     std::map<std::string, int, std::less<>> material_index_;
     std::vector<PlacedCamera> cameras_;
     std::map<std::string, std::vector<int>, std::less<>> light_instances_;
@@ -230,7 +255,7 @@ void add_materials(const SceneDesc& scene, const Flattener& flat, World& world,
 }  // namespace
 
 std::optional<World> World::build(const SceneDesc& scene, const RenderStatement& render,
-                                  Diagnostics& diags) {
+                                  Diagnostics& diags, const Limits& limits) {
     World world;
     world.scene = &scene;
     const int errors_before = diags.error_count();
@@ -246,8 +271,8 @@ std::optional<World> World::build(const SceneDesc& scene, const RenderStatement&
     world.materials.resize(scene.materials.size() + 1);
     world.default_material = static_cast<int>(scene.materials.size());
 
-    Flattener flat(scene, world, diags);
-    if (!flatten_root(scene, render, flat, diags)) return std::nullopt;
+    Flattener flat(scene, world, limits, diags);
+    if (!flatten_root(scene, render, flat, diags) || flat.stopped()) return std::nullopt;
     const Flattener::PlacedCamera* placed = placed_camera(scene, render, flat, diags);
     if (!placed) return std::nullopt;
     world.motion = world.options->motion;

@@ -10,6 +10,7 @@
 #include <glm/glm.hpp>
 
 #include "framebuffers/base/diagnostics.h"
+#include "renderer/limits.h"
 #include "renderer/scene_desc.h"
 
 namespace fbtrace::render {
@@ -76,8 +77,9 @@ struct World {
 
     /// Flattens the instance tree of `render`. Errors (a camera that is not placed, a cycle
     /// in the instance tree) go to `diags`; nullopt if any.
+    /// `limits` bound the instgroup nesting and the instances placed.
     static std::optional<World> build(const SceneDesc& scene, const RenderStatement& render,
-                                      Diagnostics& diags);
+                                      Diagnostics& diags, const Limits& limits = Limits{});
 
     /// The material of triangle `prim` of instance `inst`.
     int material_of(const WorldInstance& inst, std::uint32_t prim) const;

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <new>
 #include <optional>
 #include <span>
 #include <string>
@@ -27,13 +28,14 @@ namespace {
 
 using fbtrace::Diagnostics;
 using fbtrace::render::ExitCode;
+using fbtrace::render::Limits;
 using fbtrace::render::SessionOptions;
 
 constexpr const char* kUsage =
     "usage: fbtrace SCENE.mi [--outdir DIR] [--threads N] [--samples MIN MAX]\n"
     "                        [--contrast R G B A] [--filter NAME W H] [--resolution W H]\n"
-    "                        [--include DIR] [--safe] [--strict] [--quiet] [--progress]\n"
-    "                        [--stats]\n"
+    "                        [--include DIR] [--safe] [--max-memory SIZE] [--strict]\n"
+    "                        [--quiet] [--progress] [--stats]\n"
     "       fbtrace --list-formats | --list-types | --list-shaders [SCENE.mi] | --version |\n"
     "               --help\n";
 
@@ -49,7 +51,13 @@ constexpr const char* kHelp =
     "  --filter NAME W H    override the pixel filter (box, triangle, gauss, mitchell, lanczos)\n"
     "  --resolution W H     override the camera's resolution\n"
     "  --include DIR        add DIR to the $include search path (repeatable)\n"
-    "  --safe               refuse every native shader library (`link`)\n"
+    "  --safe               for scenes from elsewhere: refuse every native shader library\n"
+    "                       (`link`), keep output files in the output folder and $include\n"
+    "                       and OBJ files in the scene's and the --include folders, lower\n"
+    "                       the limits (docs/security.md)\n"
+    "  --max-memory SIZE    the memory a frame may take (bytes, or with K, M, G, T: 512M,\n"
+    "                       2G; default: physical memory, 2G with --safe); checked before\n"
+    "                       allocating, a larger frame is an error (exit 2)\n"
     "  --strict             missing libraries and unknown shaders are errors (exit 2), not\n"
     "                       warnings that skip the statement\n"
     "  --quiet              print nothing but errors, warnings and the last line\n"
@@ -164,6 +172,7 @@ struct CommandLine {
     bool quiet = false;
     bool force_progress = false;
     bool stats = false;
+    std::optional<std::uint64_t> max_memory;
 };
 
 // The options that print something and end the run where they stand (the options before
@@ -278,6 +287,14 @@ std::string read_include(std::span<const std::string> values, CommandLine& line)
     return "";
 }
 
+std::string read_max_memory(std::span<const std::string> values, CommandLine& line) {
+    line.max_memory = fbtrace::render::parse_size(values[0]);
+    if (!line.max_memory)
+        return "--max-memory needs a size in bytes, or with K, M, G or T (512M, 2G), not \"" +
+               values[0] + "\"";
+    return "";
+}
+
 std::string set_safe(std::span<const std::string>, CommandLine& line) {
     line.options.safe = true;
     return "";
@@ -303,7 +320,7 @@ std::string set_stats(std::span<const std::string>, CommandLine& line) {
     return "";
 }
 
-constexpr std::array<CommandOption, 12> kOptions = {{
+constexpr std::array<CommandOption, 13> kOptions = {{
     {"--outdir", 1, "--outdir needs a folder", read_outdir},
     {"--threads", 1, "--threads needs a positive integer", read_threads},
     {"--samples", 2, "--samples needs two integers MIN MAX", read_samples},
@@ -312,6 +329,7 @@ constexpr std::array<CommandOption, 12> kOptions = {{
     {"--resolution", 2, "--resolution needs two positive integers W H", read_resolution},
     {"--include", 1, "--include needs a folder", read_include},
     {"--safe", 0, "", set_safe},
+    {"--max-memory", 1, "--max-memory needs a size (512M, 2G)", read_max_memory},
     {"--strict", 0, "", set_strict},
     {"--quiet", 0, "", set_quiet},
     {"--progress", 0, "", set_progress},
@@ -325,7 +343,10 @@ std::optional<int> read_command_line(const std::vector<std::string>& args, Comma
         const std::string& a = args[i];
         const auto action = std::find_if(kActions.begin(), kActions.end(),
                                          [&](const auto& row) { return row.first == a; });
-        if (action != kActions.end()) return action->second(args, i, line.options);
+        if (action != kActions.end()) {
+            line.options.limits = Limits::for_run(line.options.safe, line.max_memory);
+            return action->second(args, i, line.options);
+        }
         const auto option = std::find_if(kOptions.begin(), kOptions.end(),
                                          [&](const CommandOption& row) { return row.name == a; });
         if (option != kOptions.end()) {
@@ -343,6 +364,7 @@ std::optional<int> read_command_line(const std::vector<std::string>& args, Comma
         }
     }
     if (line.scene.empty()) return usage_error("no scene file given");
+    line.options.limits = Limits::for_run(line.options.safe, line.max_memory);
     return std::nullopt;
 }
 
@@ -379,6 +401,22 @@ void print_stats(const fbtrace::render::SessionReport& report) {
                  total, total > 0 ? 100.0 * output / total : 0.0);
 }
 
+// The run, with what the command line asks for.
+int run(CommandLine& line) {
+    Progress progress(!line.quiet && (line.force_progress || isatty(STDERR_FILENO)));
+    SessionOptions& options = line.options;
+    options.progress = [&](int frame, int done, int total) { progress.update(frame, done, total); };
+
+    Diagnostics diags;
+    fbtrace::render::SessionReport report;
+    const ExitCode code = fbtrace::render::run_session(line.scene, options, diags, &report);
+    std::cerr << diags.format();
+    if (!line.quiet) print_frames(report);
+    if (line.stats) print_stats(report);
+    std::fprintf(stderr, "%s\n", summary_line(report, code, diags).c_str());
+    return static_cast<int>(code);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -394,18 +432,14 @@ int main(int argc, char** argv) {
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) return usage_error("no scene file given");
     CommandLine line;
-    if (std::optional<int> done = read_command_line(args, line)) return *done;
-
-    Progress progress(!line.quiet && (line.force_progress || isatty(STDERR_FILENO)));
-    SessionOptions& options = line.options;
-    options.progress = [&](int frame, int done, int total) { progress.update(frame, done, total); };
-
-    Diagnostics diags;
-    fbtrace::render::SessionReport report;
-    const ExitCode code = fbtrace::render::run_session(line.scene, options, diags, &report);
-    std::cerr << diags.format();
-    if (!line.quiet) print_frames(report);
-    if (line.stats) print_stats(report);
-    std::fprintf(stderr, "%s\n", summary_line(report, code, diags).c_str());
-    return static_cast<int>(code);
+    // run_session turns an exhausted memory into a located error; this is the last resort
+    // for what lies outside it (reading the command line, printing the report).
+    try {
+        if (std::optional<int> done = read_command_line(args, line)) return *done;
+        return run(line);
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "fbtrace: error: out of memory; lower the resolution or the "
+                             "samples, or pass --max-memory (exit 1)\n");
+        return static_cast<int>(ExitCode::kFailed);
+    }
 }

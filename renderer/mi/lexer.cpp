@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "renderer/confine.h"
 #include "renderer/text_file.h"
 
 namespace fbtrace::mi {
@@ -351,7 +352,14 @@ void Lexer::include(Source& s, const SourceLoc& at) {
     }
     if (static_cast<int>(stack_.size()) > options_.max_include_depth) {
         diags_.error(at, "includes nested deeper than " +
-                             std::to_string(options_.max_include_depth) + " levels");
+                             std::to_string(options_.max_include_depth) + " levels" +
+                             options_.depth_note);
+        return;
+    }
+    if (!options_.confine_to.empty() && !render::inside_any(path, options_.confine_to)) {
+        diags_.error(at, "--safe: include file \"" + name + "\" (" +
+                             render::real_path(path).string() +
+                             ") is outside the scene's folder and the --include folders");
         return;
     }
     Source inc;

@@ -45,6 +45,9 @@ struct Token {
 struct LexerOptions {
     std::vector<std::filesystem::path> include_path;
     int max_include_depth = 32;
+    std::string depth_note;  // appended to the depth error: how the limit was set
+    /// Non-empty (--safe): include files must lie in one of these folders (real paths).
+    std::vector<std::filesystem::path> confine_to;
 };
 
 /// Turns scene text into tokens, following `$include` into other files. Errors and warnings
@@ -56,6 +59,8 @@ class Lexer {
     /// Starts on the main text; `name` appears in locations, includes resolve against `dir`.
     void start(std::string text, std::string name, std::filesystem::path dir,
                std::filesystem::path canonical);
+    /// Confines include files to `roots` (real paths; see LexerOptions::confine_to).
+    void confine(std::vector<std::filesystem::path> roots) { options_.confine_to = std::move(roots); }
     /// The next token; kEnd (located at the end of the main text) once everything is read.
     Token next();
     /// Reads the numbers that follow in the current file straight into `out`, without tokens,

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "renderer/confine.h"
 #include "renderer/mi/parser_impl.h"
 #include "renderer/obj_loader.h"
 #include "renderer/triangulate.h"
@@ -410,6 +411,10 @@ bool Parser::polygon(render::Object& o, const Token& kw, std::size_t vertex_coun
                      "a polygon needs at least 3 vertices, found " + std::to_string(outer.size()));
         ok = false;
     }
+    std::size_t vertices = outer.size();
+    for (const std::vector<std::uint32_t>& hole : holes)
+        vertices += hole.size();
+    if (ok && !polygon_within_limit(kw, vertices)) return false;
     if (!ok) return false;
     const std::vector<glm::uvec3> tris = render::triangulate_polygon(mesh.positions, outer, holes);
     if (tris.empty())
@@ -420,6 +425,18 @@ bool Parser::polygon(render::Object& o, const Token& kw, std::size_t vertex_coun
         mesh.materials.push_back(material);
     }
     return true;
+}
+
+// Triangulating a polygon takes time that grows faster than its size: the limit bounds it.
+bool Parser::polygon_within_limit(const Token& kw, std::size_t vertices) {
+    const render::Limits& limits = options_.limits;
+    if (vertices <= limits.max_polygon_vertices) return true;
+    diags_.error(loc(kw), "a polygon of " + std::to_string(vertices) +
+                              " vertices (its holes' included) is more than the limit of " +
+                              std::to_string(limits.max_polygon_vertices) +
+                              limits.lowered(std::to_string(render::Limits{}.max_polygon_vertices)) +
+                              "; split it, or give the mesh as a trilist");
+    return false;
 }
 
 // trilist vertex N p [n] [d] [d2] [b [count]] [m [count]] [t dim…] [u dim…] triangle M
@@ -557,10 +574,22 @@ bool Parser::obj_file(const Token& kw, render::Mesh& mesh) {
     if (!file) return false;
     std::filesystem::path path(*file);
     if (path.is_relative()) path = lexer_.dir_of(kw) / path;
+    if (options_.confine && !render::inside_any(path, roots_)) {
+        diags_.error(where, "--safe: OBJ file \"" + *file + "\" (" +
+                                render::real_path(path).string() +
+                                ") is outside the scene's folder and the --include folders");
+        return false;
+    }
+    const render::Limits& limits = options_.limits;
+    render::ObjReadSettings settings;
+    settings.max_bytes = limits.max_obj_bytes;
+    settings.limit_note = limits.safe ? " (--safe lowered it)"
+                                      : " (the memory limit, " + limits.memory_source +
+                                            "; --max-memory raises it)";
     std::optional<render::Mesh> loaded = render::load_obj(
         path.lexically_normal(),
         [&](const std::string& material) { return material_ref(material, where, false); }, where,
-        diags_);
+        diags_, settings);
     if (!loaded) return false;
     mesh = std::move(*loaded);
     return true;

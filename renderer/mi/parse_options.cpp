@@ -1,4 +1,5 @@
 // The .mi options block (SCENE.md "options"; semantics and defaults from SPEC.md §4).
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <utility>
@@ -114,7 +115,7 @@ bool Parser::option_samples(render::Options& o, const Token& kw) {
     if (!at(TokenKind::kNumber)) {
         o.samples_min = *first - 2;
         o.samples_max = *first;
-        return true;
+        return samples_within_limits(o, kw);
     }
     std::optional<int> second = integer(k);
     if (!second) return false;
@@ -125,6 +126,28 @@ bool Parser::option_samples(render::Options& o, const Token& kw) {
     }
     o.samples_min = *first;
     o.samples_max = *second;
+    return samples_within_limits(o, kw);
+}
+
+// The lattice spacing of a level is 2^-level pixels and a pixel holds up to 4^level samples:
+// both are bounded so that neither overflows nor outgrows the memory of a tile.
+bool Parser::samples_within_limits(render::Options& o, const Token& kw) {
+    const render::Limits& limits = options_.limits;
+    if (o.samples_min < render::kMinSampleLevel) {
+        diags_.error(loc(kw), "samples: level " + std::to_string(o.samples_min) +
+                                  " is below " + std::to_string(render::kMinSampleLevel) +
+                                  ", the sparsest level (one sample per 256 x 256 pixels)");
+        o.samples_min = render::kMinSampleLevel;
+    }
+    if (o.samples_max > limits.max_sample_level) {
+        diags_.error(loc(kw), "samples: level " + std::to_string(o.samples_max) +
+                                  " is more than the limit of level " +
+                                  std::to_string(limits.max_sample_level) + " (" +
+                                  std::to_string(1ull << (2 * limits.max_sample_level)) +
+                                  " samples per pixel)" +
+                                  limits.lowered(std::to_string(render::Limits{}.max_sample_level)));
+        o.samples_max = std::max(o.samples_min, limits.max_sample_level);
+    }
     return true;
 }
 

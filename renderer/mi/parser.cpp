@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "renderer/confine.h"
 #include "renderer/mi/parser_impl.h"
 #include "renderer/text_file.h"
 
@@ -83,12 +84,21 @@ std::string format_number(double v) {
 }
 
 Parser::Parser(const ParseOptions& options, Diagnostics& diags)
-    : diags_(diags), lexer_(LexerOptions{options.include_path, options.max_include_depth}, diags) {}
+    : diags_(diags),
+      lexer_(LexerOptions{options.include_path, options.limits.max_include_depth,
+                          options.limits.lowered(std::to_string(render::Limits{}.max_include_depth)),
+                          {}},
+             diags),
+      options_(options) {}
 
 std::optional<render::SceneDesc> Parser::parse(std::string text, std::string name,
                                                std::filesystem::path dir,
                                                std::filesystem::path canonical) {
     const int errors_before = diags_.error_count();
+    if (options_.confine) {
+        roots_ = render::read_roots(dir, options_.include_path);
+        lexer_.confine(roots_);
+    }
     lexer_.start(std::move(text), std::move(name), std::move(dir), std::move(canonical));
     while (!at(TokenKind::kEnd))
         statement();

@@ -8,14 +8,18 @@
 #include <vector>
 
 #include "framebuffers/base/diagnostics.h"
+#include "renderer/limits.h"
 #include "renderer/scene_desc.h"
 
 namespace fbtrace::mi {
 
-/// Where `$include` looks after the including file's folder, and how deep includes may nest.
+/// Where `$include` looks after the including file's folder, and the limits of the scene
+/// (include depth, sample level, polygon and OBJ size).
 struct ParseOptions {
     std::vector<std::filesystem::path> include_path;
-    int max_include_depth = 32;
+    render::Limits limits;
+    /// --safe: `$include` and OBJ files only from the scene's folder and `include_path`.
+    bool confine = false;
 };
 
 /// Parses a scene file; nullopt if any error was reported (all errors collected, not just the

@@ -117,6 +117,7 @@ class Parser {
     bool options_keyword(render::Options& o, const Token& kw);
     // One reader per options keyword (the table in options_keyword names them).
     bool option_samples(render::Options& o, const Token& kw);
+    bool samples_within_limits(render::Options& o, const Token& kw);
     bool option_contrast(render::Options& o, const Token& kw);
     bool option_filter(render::Options& o, const Token& kw);
     bool option_jitter(render::Options& o, const Token& kw);
@@ -183,6 +184,7 @@ class Parser {
     bool group_polygons(render::Object& o, const Token& kw, std::size_t vertex_count,
                         render::Mesh& mesh);
     bool polygon(render::Object& o, const Token& kw, std::size_t vertex_count, render::Mesh& mesh);
+    bool polygon_within_limit(const Token& kw, std::size_t vertices);
     bool trilist(render::Object& o, const Token& kw, render::Mesh& mesh);
     bool trilist_header(const SourceLoc& opened, TrilistHeader& header);
     bool trilist_component(const Token& component, TrilistHeader& header);
@@ -212,6 +214,8 @@ class Parser {
 
     Diagnostics& diags_;
     Lexer lexer_;
+    ParseOptions options_;
+    std::vector<std::filesystem::path> roots_;  // --safe: the folders OBJ files may come from
     std::deque<Token> ahead_;
     std::uint32_t last_file_ = 0;
     int last_line_ = 0;
