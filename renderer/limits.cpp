@@ -36,8 +36,8 @@ std::optional<std::uint64_t> cgroup_memory_max() {
 std::uint64_t available_memory(std::string& source) {
     const long pages = sysconf(_SC_PHYS_PAGES);
     const long page = sysconf(_SC_PAGE_SIZE);
-    std::uint64_t bytes = pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page)
-                                                : std::uint64_t(4) << 30;
+    std::uint64_t bytes =
+        pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : std::uint64_t(4) << 30;
     source = "physical memory";
     if (const std::optional<std::uint64_t> cg = cgroup_memory_max(); cg && *cg < bytes) {
         bytes = *cg;

@@ -73,8 +73,8 @@ FrameMemory frame_memory(const PreparedFrame& f, int threads) {
     const int spacing = s.min_level < 0 ? 1 << -s.min_level : 1;
     const std::uint64_t extent =
         static_cast<std::uint64_t>(tile) + 4 * static_cast<std::uint64_t>(spacing) +
-        2 * static_cast<std::uint64_t>(std::ceil(std::max(f.plan.filter.width,
-                                                          f.plan.filter.height)));
+        2 * static_cast<std::uint64_t>(
+                std::ceil(std::max(f.plan.filter.width, f.plan.filter.height)));
     const std::uint64_t per_pixel = std::uint64_t(1) << (2 * std::clamp(s.max_level, 0, 16));
     m.bytes += static_cast<std::uint64_t>(m.threads) * extent * extent * per_pixel *
                fb::SampleBlock::bytes_per_sample(f.plan.channels(), f.plan);
@@ -96,8 +96,8 @@ bool fits_in_memory(const PreparedFrame& f, const Camera& cam, const SessionOpti
         limits.memory_source + "); lower the resolution" +
         (f.sampler.max_level > 0 ? " or the samples" : "") + ", or pass --max-memory";
     if (options.resolution)
-        diags.error({}, "--resolution " + std::to_string(f.width) + " " +
-                            std::to_string(f.height) + ": " + needs);
+        diags.error({}, "--resolution " + std::to_string(f.width) + " " + std::to_string(f.height) +
+                            ": " + needs);
     else
         diags.error(cam.resolution_loc.file.empty() ? cam.loc : cam.resolution_loc, needs);
     return false;

@@ -33,8 +33,8 @@ class Flattener {
         if (full_) return;
         if (depth + 1 > limits_.max_instgroup_depth) {
             diags_.error(group.loc,
-                         "instgroup \"" + group.name + "\" is nested " +
-                             std::to_string(depth + 1) + " levels deep, more than the limit of " +
+                         "instgroup \"" + group.name + "\" is nested " + std::to_string(depth + 1) +
+                             " levels deep, more than the limit of " +
                              std::to_string(limits_.max_instgroup_depth) +
                              limits_.lowered(std::to_string(Limits{}.max_instgroup_depth)));
             full_ = true;  // one message, not one per path

@@ -438,8 +438,9 @@ int main(int argc, char** argv) {
         if (std::optional<int> done = read_command_line(args, line)) return *done;
         return run(line);
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "fbtrace: error: out of memory; lower the resolution or the "
-                             "samples, or pass --max-memory (exit 1)\n");
+        std::fprintf(stderr,
+                     "fbtrace: error: out of memory; lower the resolution or the "
+                     "samples, or pass --max-memory (exit 1)\n");
         return static_cast<int>(ExitCode::kFailed);
     }
 }

@@ -60,7 +60,9 @@ class Lexer {
     void start(std::string text, std::string name, std::filesystem::path dir,
                std::filesystem::path canonical);
     /// Confines include files to `roots` (real paths; see LexerOptions::confine_to).
-    void confine(std::vector<std::filesystem::path> roots) { options_.confine_to = std::move(roots); }
+    void confine(std::vector<std::filesystem::path> roots) {
+        options_.confine_to = std::move(roots);
+    }
     /// The next token; kEnd (located at the end of the main text) once everything is read.
     Token next();
     /// Reads the numbers that follow in the current file straight into `out`, without tokens,

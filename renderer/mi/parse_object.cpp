@@ -431,11 +431,12 @@ bool Parser::polygon(render::Object& o, const Token& kw, std::size_t vertex_coun
 bool Parser::polygon_within_limit(const Token& kw, std::size_t vertices) {
     const render::Limits& limits = options_.limits;
     if (vertices <= limits.max_polygon_vertices) return true;
-    diags_.error(loc(kw), "a polygon of " + std::to_string(vertices) +
-                              " vertices (its holes' included) is more than the limit of " +
-                              std::to_string(limits.max_polygon_vertices) +
-                              limits.lowered(std::to_string(render::Limits{}.max_polygon_vertices)) +
-                              "; split it, or give the mesh as a trilist");
+    diags_.error(loc(kw),
+                 "a polygon of " + std::to_string(vertices) +
+                     " vertices (its holes' included) is more than the limit of " +
+                     std::to_string(limits.max_polygon_vertices) +
+                     limits.lowered(std::to_string(render::Limits{}.max_polygon_vertices)) +
+                     "; split it, or give the mesh as a trilist");
     return false;
 }
 
@@ -583,9 +584,9 @@ bool Parser::obj_file(const Token& kw, render::Mesh& mesh) {
     const render::Limits& limits = options_.limits;
     render::ObjReadSettings settings;
     settings.max_bytes = limits.max_obj_bytes;
-    settings.limit_note = limits.safe ? " (--safe lowered it)"
-                                      : " (the memory limit, " + limits.memory_source +
-                                            "; --max-memory raises it)";
+    settings.limit_note =
+        limits.safe ? " (--safe lowered it)"
+                    : " (the memory limit, " + limits.memory_source + "; --max-memory raises it)";
     std::optional<render::Mesh> loaded = render::load_obj(
         path.lexically_normal(),
         [&](const std::string& material) { return material_ref(material, where, false); }, where,

@@ -134,18 +134,19 @@ bool Parser::option_samples(render::Options& o, const Token& kw) {
 bool Parser::samples_within_limits(render::Options& o, const Token& kw) {
     const render::Limits& limits = options_.limits;
     if (o.samples_min < render::kMinSampleLevel) {
-        diags_.error(loc(kw), "samples: level " + std::to_string(o.samples_min) +
-                                  " is below " + std::to_string(render::kMinSampleLevel) +
+        diags_.error(loc(kw), "samples: level " + std::to_string(o.samples_min) + " is below " +
+                                  std::to_string(render::kMinSampleLevel) +
                                   ", the sparsest level (one sample per 256 x 256 pixels)");
         o.samples_min = render::kMinSampleLevel;
     }
     if (o.samples_max > limits.max_sample_level) {
-        diags_.error(loc(kw), "samples: level " + std::to_string(o.samples_max) +
-                                  " is more than the limit of level " +
-                                  std::to_string(limits.max_sample_level) + " (" +
-                                  std::to_string(1ull << (2 * limits.max_sample_level)) +
-                                  " samples per pixel)" +
-                                  limits.lowered(std::to_string(render::Limits{}.max_sample_level)));
+        diags_.error(loc(kw),
+                     "samples: level " + std::to_string(o.samples_max) +
+                         " is more than the limit of level " +
+                         std::to_string(limits.max_sample_level) + " (" +
+                         std::to_string(1ull << (2 * limits.max_sample_level)) +
+                         " samples per pixel)" +
+                         limits.lowered(std::to_string(render::Limits{}.max_sample_level)));
         o.samples_max = std::max(o.samples_min, limits.max_sample_level);
     }
     return true;

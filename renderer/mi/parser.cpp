@@ -85,10 +85,12 @@ std::string format_number(double v) {
 
 Parser::Parser(const ParseOptions& options, Diagnostics& diags)
     : diags_(diags),
-      lexer_(LexerOptions{options.include_path, options.limits.max_include_depth,
-                          options.limits.lowered(std::to_string(render::Limits{}.max_include_depth)),
-                          {}},
-             diags),
+      lexer_(
+          LexerOptions{options.include_path,
+                       options.limits.max_include_depth,
+                       options.limits.lowered(std::to_string(render::Limits{}.max_include_depth)),
+                       {}},
+          diags),
       options_(options) {}
 
 std::optional<render::SceneDesc> Parser::parse(std::string text, std::string name,

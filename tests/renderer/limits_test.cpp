@@ -102,8 +102,9 @@ TEST(Limits, SampleLevelAboveTheLimitIsALocatedError) {
     limits.max_sample_level = 3;
     Diagnostics diags;
     EXPECT_FALSE(parse("options \"o\"\n  samples 0 4\nend options\n", limits, diags));
-    EXPECT_TRUE(has(diags, "t.mi:2:3: error: samples: level 4 is more than the limit of "
-                               "level 3 (64 samples per pixel)"))
+    EXPECT_TRUE(has(diags,
+                    "t.mi:2:3: error: samples: level 4 is more than the limit of "
+                    "level 3 (64 samples per pixel)"))
         << diags.format();
     Diagnostics one;  // `samples N` is N-2 .. N
     EXPECT_FALSE(parse("options \"o\" samples 9 end options\n", Limits{}, one));
@@ -134,8 +135,9 @@ TEST(Limits, PolygonWithMoreVerticesThanTheLimitIsALocatedError) {
     EXPECT_TRUE(parse(polygon_scene(5), limits, ok)) << ok.format();
     Diagnostics diags;
     EXPECT_FALSE(parse(polygon_scene(6), limits, diags));
-    EXPECT_TRUE(has(diags, "t.mi:14:1: error: a polygon of 6 vertices (its holes' included) "
-                               "is more than the limit of 5"))
+    EXPECT_TRUE(has(diags,
+                    "t.mi:14:1: error: a polygon of 6 vertices (its holes' included) "
+                    "is more than the limit of 5"))
         << diags.format();
     limits.safe = true;
     Diagnostics safe;
@@ -154,8 +156,9 @@ TEST(Limits, IncludeDepthFollowsTheLimits) {
     limits.safe = true;
     Diagnostics diags;
     EXPECT_FALSE(parse("$include \"f0.mi\"\n", limits, diags, dir.path()));
-    EXPECT_TRUE(has(diags, "error: includes nested deeper than 3 levels (--safe lowered it "
-                               "from 32)"))
+    EXPECT_TRUE(has(diags,
+                    "error: includes nested deeper than 3 levels (--safe lowered it "
+                    "from 32)"))
         << diags.format();
     limits.max_include_depth = 5;
     Diagnostics ok;
@@ -184,8 +187,9 @@ TEST(Limits, ObjLargerThanTheLimitIsRefusedBeforeReading) {
 // Instgroups g0 .. g<depth-1>, each holding the next `width` times; g<depth-1> holds the
 // camera instance.
 std::string nested_groups(int depth, int width) {
-    std::string s = "options \"opt\" end options\ncamera \"cam\" resolution 4 4 end camera\n"
-                    "instance \"cam_i\" \"cam\" end instance\n";
+    std::string s =
+        "options \"opt\" end options\ncamera \"cam\" resolution 4 4 end camera\n"
+        "instance \"cam_i\" \"cam\" end instance\n";
     s += "instgroup \"g" + std::to_string(depth - 1) + "\" \"cam_i\" end instgroup\n";
     for (int g = depth - 2; g >= 0; --g) {
         for (int k = 0; k < width; ++k)
@@ -207,8 +211,9 @@ TEST(Limits, InstgroupNestingDeeperThanTheLimitIsALocatedError) {
     ASSERT_TRUE(deep) << parsed.format();
     Diagnostics diags;
     EXPECT_FALSE(World::build(*deep, deep->renders[0], diags, limits));
-    EXPECT_TRUE(has(diags, "t.mi:4:1: error: instgroup \"g4\" is nested 5 levels deep, more "
-                               "than the limit of 4"))
+    EXPECT_TRUE(has(diags,
+                    "t.mi:4:1: error: instgroup \"g4\" is nested 5 levels deep, more "
+                    "than the limit of 4"))
         << diags.format();
     EXPECT_EQ(diags.error_count(), 1);
     Diagnostics ok;
@@ -227,8 +232,9 @@ TEST(Limits, InstancesThatMultiplyStopAtTheMemoryLimit) {
     limits.memory_source = "--max-memory";
     Diagnostics diags;
     EXPECT_FALSE(World::build(*scene, scene->renders[0], diags, limits));
-    EXPECT_TRUE(has(diags, "error: the instance tree places more than 65536 instances, more "
-                               "than 64.0 MiB (--max-memory) holds"))
+    EXPECT_TRUE(has(diags,
+                    "error: the instance tree places more than 65536 instances, more "
+                    "than 64.0 MiB (--max-memory) holds"))
         << diags.format();
     EXPECT_EQ(diags.error_count(), 1);
 }
