@@ -11,6 +11,9 @@ namespace fbtrace::render {
 
 /// The sparsest sample level: one sample per 256 x 256 pixels (scene and --samples alike).
 inline constexpr int kMinSampleLevel = -8;
+/// The widest pixel filter, in pixels (scene and --filter alike): its weights and the border
+/// of samples each tile takes grow with it, and past 2^31 its halo would not fit an int.
+inline constexpr float kMaxFilterWidth = 256;
 
 struct Limits {
     /// Bytes a frame's buffers and sample blocks may take, and where the figure comes from

@@ -75,8 +75,11 @@ FrameMemory frame_memory(const PreparedFrame& f, int threads) {
         static_cast<std::uint64_t>(tile) + 4 * static_cast<std::uint64_t>(spacing) +
         2 * static_cast<std::uint64_t>(
                 std::ceil(std::max(f.plan.filter.width, f.plan.filter.height)));
+    // The border stops at the image's edges.
+    const std::uint64_t extent_x = std::min<std::uint64_t>(extent, f.width);
+    const std::uint64_t extent_y = std::min<std::uint64_t>(extent, f.height);
     const std::uint64_t per_pixel = std::uint64_t(1) << (2 * std::clamp(s.max_level, 0, 16));
-    m.bytes += static_cast<std::uint64_t>(m.threads) * extent * extent * per_pixel *
+    m.bytes += static_cast<std::uint64_t>(m.threads) * extent_x * extent_y * per_pixel *
                fb::SampleBlock::bytes_per_sample(f.plan.channels(), f.plan);
     return m;
 }

@@ -270,6 +270,8 @@ std::string read_filter(std::span<const std::string> values, CommandLine& line) 
     if (!kind) return "unknown filter \"" + values[0] + "\"";
     if (!parse_float(values[1], w) || !parse_float(values[2], h) || w <= 0 || h <= 0)
         return "--filter needs positive widths";
+    if (!(w <= fbtrace::render::kMaxFilterWidth && h <= fbtrace::render::kMaxFilterWidth))
+        return "--filter: widths must not exceed 256 pixels";
     line.options.filter = fbtrace::fb::FilterDesc{*kind, w, h};
     return "";
 }

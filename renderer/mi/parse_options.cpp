@@ -192,6 +192,10 @@ bool Parser::option_filter(render::Options& o, const Token& kw) {
         if (at(TokenKind::kNumber)) o.filter.height = static_cast<float>(take().number);
         if (!(o.filter.width > 0 && o.filter.height > 0))
             diags_.error(loc(kw), "filter width and height must be positive");
+        else if (!(o.filter.width <= render::kMaxFilterWidth &&
+                   o.filter.height <= render::kMaxFilterWidth))
+            diags_.error(loc(kw), "filter width and height must not exceed " +
+                                      format_number(render::kMaxFilterWidth) + " pixels");
     }
     return true;
 }

@@ -63,24 +63,29 @@ TEST(Limits, HugeResolutionWithEveryBufferIsRefusedBeforeAllocating) {
     EXPECT_TRUE(empty_folder(dir / "out"));
 }
 
-TEST(Limits, ResolutionOptionIsNamedWhenItMakesTheFrameTooLarge) {
+// The small every-buffer scene rendered with `extra` must end with exit 2, `text` among its
+// messages, and nothing in the output folder.
+void expect_refused(const std::string& extra, const std::string& text) {
     TempDir dir;
     write_text(dir / "s.mi", every_buffer_scene("16 12"));
-    const RunResult r = render(dir / "s.mi", dir / "out", "--resolution 65535 65535");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_NE(r.err.find("error: --resolution 65535 65535: the frame needs "), std::string::npos)
-        << r.err;
+    const RunResult r = render(dir / "s.mi", dir / "out", extra);
+    EXPECT_EQ(r.exit_code, 2) << extra << "\n" << r.err;
+    EXPECT_NE(r.err.find(text), std::string::npos) << "expected: " << text << "\n" << r.err;
     EXPECT_TRUE(empty_folder(dir / "out"));
+}
+
+TEST(Limits, ResolutionOptionIsNamedWhenItMakesTheFrameTooLarge) {
+    expect_refused("--resolution 65535 65535", "error: --resolution 65535 65535: the frame needs ");
 }
 
 TEST(Limits, MaxMemoryBoundsTheFrame) {
     TempDir dir;
     write_text(dir / "s.mi", every_buffer_scene("16 12"));
-    const RunResult small = render(dir / "s.mi", dir / "small", "--threads 1 --max-memory 64K");
+    const RunResult small = render(dir / "s.mi", dir / "small", "--threads 1 --max-memory 16K");
     EXPECT_EQ(small.exit_code, 2) << small.err;
     EXPECT_NE(small.err.find("s.mi:12:39: error: "), std::string::npos) << small.err;
     EXPECT_NE(small.err.find("for 16 x 12 pixels of 12 buffers and 1 thread's sample blocks, "
-                             "more than the 64.0 KiB available (--max-memory)"),
+                             "more than the 16.0 KiB available (--max-memory)"),
               std::string::npos)
         << small.err;
     EXPECT_TRUE(empty_folder(dir / "small"));
@@ -90,16 +95,13 @@ TEST(Limits, MaxMemoryBoundsTheFrame) {
 }
 
 TEST(Limits, MaxMemoryNeedsASize) {
-    TempDir dir;
-    write_text(dir / "s.mi", every_buffer_scene("16 12"));
-    for (const char* bad : {"2X", "0", "-1", "lots"}) {
-        const RunResult r = render(dir / "s.mi", dir / "out", std::string("--max-memory ") + bad);
-        EXPECT_EQ(r.exit_code, 2) << bad << r.err;
-        EXPECT_NE(r.err.find("--max-memory needs a size"), std::string::npos) << r.err;
-    }
-    const RunResult missing = render(dir / "s.mi", dir / "out", "--max-memory");
-    EXPECT_EQ(missing.exit_code, 2) << missing.err;
-    EXPECT_TRUE(empty_folder(dir / "out"));
+    for (const char* bad : {"2X", "0", "-1", "lots"})
+        expect_refused(std::string("--max-memory ") + bad, "--max-memory needs a size");
+    expect_refused("--max-memory", "--max-memory needs a size");
+}
+
+TEST(Limits, FilterOptionIsBounded) {
+    expect_refused("--filter gauss 3e9 3e9", "--filter: widths must not exceed 256 pixels");
 }
 
 TEST(Limits, ExhaustedMemoryIsAMessageNotAnAbort) {

@@ -39,16 +39,20 @@ bool has(const RunResult& r, const std::string& text) {
     return r.err.find(text) != std::string::npos;
 }
 
+// A run that must end with exit 2 and `text` among its messages.
+void expect_refused(const RunResult& r, const std::string& text) {
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(has(r, text)) << "expected: " << text << "\n" << r.err;
+}
+
 constexpr const char* kGood = "  output \"+rgba\" \"ct\" \"good.ct\"\n";
 
 TEST(Safe, AbsoluteOutputPathIsRefused) {
     Layout l;
     const std::string abs = (l.elsewhere / "abs.ct").string();
     const RunResult r = l.run(std::string(kGood) + "  output \"+rgba\" \"ct\" \"" + abs + "\"\n");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r, "s.mi:10:3: error: --safe: output file \"" + abs +
-                           "\" is an absolute path (the output folder: " + l.out.string() + ")"))
-        << r.err;
+    expect_refused(r, "s.mi:10:3: error: --safe: output file \"" + abs +
+                          "\" is an absolute path (the output folder: " + l.out.string() + ")");
     EXPECT_FALSE(fs::exists(abs));
     EXPECT_FALSE(fs::exists(l.out / "good.ct")) << "nothing is written when any is refused";
 }
@@ -56,11 +60,9 @@ TEST(Safe, AbsoluteOutputPathIsRefused) {
 TEST(Safe, DotDotThatLeavesTheOutputFolderIsRefused) {
     Layout l;
     const RunResult r = l.run("  output \"+rgba\" \"ct\" \"sub/../../x.ct\"\n");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r,
-                    "s.mi:9:3: error: --safe: output file \"sub/../../x.ct\" leaves the "
-                    "output folder"))
-        << r.err;
+    expect_refused(r,
+                   "s.mi:9:3: error: --safe: output file \"sub/../../x.ct\" leaves the "
+                   "output folder");
     EXPECT_FALSE(fs::exists(l.dir / "x.ct"));
     EXPECT_FALSE(fs::exists(l.out / "sub")) << "no folder is created for a refused file";
 }
@@ -69,11 +71,9 @@ TEST(Safe, SymlinkedFolderLeadingOutIsRefused) {
     Layout l;
     fs::create_directory_symlink(l.elsewhere, l.out / "away");
     const RunResult r = l.run("  output \"+rgba\" \"ct\" \"away/new/x.ct\"\n");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r,
-                    "s.mi:9:3: error: --safe: output file \"away/new/x.ct\" leaves the output "
-                    "folder through a symbolic link"))
-        << r.err;
+    expect_refused(r,
+                   "s.mi:9:3: error: --safe: output file \"away/new/x.ct\" leaves the output "
+                   "folder through a symbolic link");
     EXPECT_TRUE(fs::is_empty(l.elsewhere));
 }
 
@@ -82,9 +82,7 @@ TEST(Safe, SymlinkAsTheFileNameIsRefused) {
     write_text(l.elsewhere / "target.ct", "keep");
     fs::create_symlink(l.elsewhere / "target.ct", l.out / "link.ct");
     const RunResult r = l.run("  output \"+rgba\" \"ct\" \"link.ct\"\n");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r, "s.mi:9:3: error: --safe: output file \"link.ct\" is a symbolic link"))
-        << r.err;
+    expect_refused(r, "s.mi:9:3: error: --safe: output file \"link.ct\" is a symbolic link");
     EXPECT_EQ(read_text(l.elsewhere / "target.ct"), "keep");
     EXPECT_TRUE(fs::is_symlink(l.out / "link.ct"));
 }
@@ -96,11 +94,9 @@ TEST(Safe, OutputFolderIsTheCurrentFolderWithoutOutdir) {
     const std::string fbtrace = shell_quote((binary_dir() / "fbtrace").string());
     const RunResult bad = run("cd " + shell_quote(l.out.string()) + " && " + fbtrace + " " +
                               shell_quote((l.scene / "s.mi").string()) + " --quiet --safe");
-    EXPECT_EQ(bad.exit_code, 2) << bad.err;
-    EXPECT_TRUE(has(bad,
-                    "output file \"../x.ct\" leaves the output folder (the output folder: "
-                    "the current folder)"))
-        << bad.err;
+    expect_refused(bad,
+                   "output file \"../x.ct\" leaves the output folder (the output folder: "
+                   "the current folder)");
     EXPECT_FALSE(fs::exists(l.dir / "x.ct"));
 }
 
@@ -135,11 +131,9 @@ TEST(Safe, IncludeThatLeavesBySlashDotDotIsRefused) {
     Layout l;
     write_text(l.dir / "secret.mi", "options \"x\" end options\n");
     const RunResult r = l.run(kGood, "--safe", "$include \"../secret.mi\"\n");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r, "s.mi:1:1: error: --safe: include file \"../secret.mi\" (" +
-                           (l.dir / "secret.mi").string() +
-                           ") is outside the scene's folder and the --include folders"))
-        << r.err;
+    expect_refused(r, "s.mi:1:1: error: --safe: include file \"../secret.mi\" (" +
+                          (l.dir / "secret.mi").string() +
+                          ") is outside the scene's folder and the --include folders");
     EXPECT_TRUE(fs::is_empty(l.out));
 }
 
@@ -148,10 +142,8 @@ TEST(Safe, IncludeThroughASymlinkIsRefused) {
     write_text(l.elsewhere / "x.mi", "options \"x\" end options\n");
     fs::create_directory_symlink(l.elsewhere, l.scene / "lib");
     const RunResult r = l.run(kGood, "--safe", "$include \"lib/x.mi\"\n");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r, "--safe: include file \"lib/x.mi\" (" + (l.elsewhere / "x.mi").string() +
-                           ") is outside"))
-        << r.err;
+    expect_refused(r, "--safe: include file \"lib/x.mi\" (" + (l.elsewhere / "x.mi").string() +
+                          ") is outside");
 }
 
 TEST(Safe, IncludeByAbsolutePathOutsideIsRefused) {
@@ -159,8 +151,7 @@ TEST(Safe, IncludeByAbsolutePathOutsideIsRefused) {
     const std::string abs = (l.elsewhere / "x.mi").string();
     write_text(abs, "options \"x\" end options\n");
     const RunResult r = l.run(kGood, "--safe", "$include \"" + abs + "\"\n");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r, "s.mi:1:1: error: --safe: include file \"" + abs + "\"")) << r.err;
+    expect_refused(r, "s.mi:1:1: error: --safe: include file \"" + abs + "\"");
 }
 
 TEST(Safe, IncludesInTheSceneAndIncludeFoldersAreRead) {
@@ -194,11 +185,9 @@ TEST(Safe, ObjFileOutsideIsRefused) {
     for (const std::string& file : std::vector<std::string>{"../elsewhere/m.obj", "meshes/m.obj",
                                                             (l.elsewhere / "m.obj").string()}) {
         const RunResult r = l.run(kGood, "--safe", obj_prefix(file));
-        EXPECT_EQ(r.exit_code, 2) << r.err;
-        EXPECT_TRUE(has(r, "s.mi:1:15: error: --safe: OBJ file \"" + file + "\" (" +
-                               (l.elsewhere / "m.obj").string() +
-                               ") is outside the scene's folder and the --include folders"))
-            << r.err;
+        expect_refused(r, "s.mi:1:15: error: --safe: OBJ file \"" + file + "\" (" +
+                              (l.elsewhere / "m.obj").string() +
+                              ") is outside the scene's folder and the --include folders");
     }
     const RunResult inside = l.run(kGood, "--safe", obj_prefix("m.obj"));
     EXPECT_EQ(inside.exit_code, 0) << inside.err;
@@ -210,11 +199,9 @@ TEST(Safe, SampleLevelIsLowered) {
     Layout l;
     write_text(l.scene / "s.mi", plane_scene(kGood, "", "  samples 0 5\n"));
     const RunResult r = render(l.scene / "s.mi", l.out, "--safe");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r,
-                    "error: samples: level 5 is more than the limit of level 4 (256 samples "
-                    "per pixel) (--safe lowered it from 8)"))
-        << r.err;
+    expect_refused(r,
+                   "error: samples: level 5 is more than the limit of level 4 (256 samples "
+                   "per pixel) (--safe lowered it from 8)");
 }
 
 TEST(Safe, IncludeDepthIsLowered) {
@@ -224,9 +211,7 @@ TEST(Safe, IncludeDepthIsLowered) {
         write_text(l.scene / name(i), "$include \"" + name(i + 1) + "\"\n");
     write_text(l.scene / "f9.mi", "\n");
     const RunResult r = l.run(kGood, "--safe", "$include \"f0.mi\"\n");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r, "error: includes nested deeper than 8 levels (--safe lowered it from 32)"))
-        << r.err;
+    expect_refused(r, "error: includes nested deeper than 8 levels (--safe lowered it from 32)");
     EXPECT_EQ(l.run(kGood, "", "$include \"f0.mi\"\n").exit_code, 0);
 }
 
@@ -249,11 +234,9 @@ TEST(Safe, InstgroupDepthIsLowered) {
     Layout l;
     write_text(l.scene / "s.mi", nested_root(17));
     const RunResult r = render(l.scene / "s.mi", l.out, "--safe");
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r,
-                    "error: instgroup \"root\" is nested 17 levels deep, more than the limit "
-                    "of 16 (--safe lowered it from 64)"))
-        << r.err;
+    expect_refused(r,
+                   "error: instgroup \"root\" is nested 17 levels deep, more than the limit "
+                   "of 16 (--safe lowered it from 64)");
     EXPECT_EQ(render(l.scene / "s.mi", l.out, "").exit_code, 0);
     write_text(l.scene / "s.mi", nested_root(16));
     EXPECT_EQ(render(l.scene / "s.mi", l.out, "--safe").exit_code, 0);
@@ -274,11 +257,9 @@ TEST(Safe, PolygonSizeIsLowered) {
     }
     group += "\nend group end object\n";
     const RunResult r = l.run(kGood, "--safe", group);
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r,
-                    "error: a polygon of 10001 vertices (its holes' included) is more than "
-                    "the limit of 10000 (--safe lowered it from 1000000)"))
-        << r.err;
+    expect_refused(r,
+                   "error: a polygon of 10001 vertices (its holes' included) is more than "
+                   "the limit of 10000 (--safe lowered it from 1000000)");
 }
 
 TEST(Safe, ObjSizeIsLoweredAndCheckedBeforeReading) {
@@ -290,11 +271,9 @@ TEST(Safe, ObjSizeIsLoweredAndCheckedBeforeReading) {
     }
     fs::resize_file(l.scene / "huge.obj", std::uintmax_t(300) << 20);
     const RunResult r = l.run(kGood, "--safe", obj_prefix("huge.obj"));
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_TRUE(has(r, "s.mi:1:15: error: OBJ file \"" + (l.scene / "huge.obj").string() +
-                           "\" is 300.0 MiB, more than the limit of 256.0 MiB (--safe lowered "
-                           "it)"))
-        << r.err;
+    expect_refused(r, "s.mi:1:15: error: OBJ file \"" + (l.scene / "huge.obj").string() +
+                          "\" is 300.0 MiB, more than the limit of 256.0 MiB (--safe lowered "
+                          "it)");
 }
 
 TEST(Safe, MemoryIsLowered) {
@@ -309,9 +288,9 @@ TEST(Safe, MemoryIsLowered) {
     EXPECT_TRUE(has(r, "more than the " + render::readable_bytes(safe.memory) + " available (" +
                            safe.memory_source + ")"))
         << r.err;
-    const RunResult given = render(l.scene / "s.mi", l.out, "--safe --max-memory 64K");
+    const RunResult given = render(l.scene / "s.mi", l.out, "--safe --resolution 2000 2000 --max-memory 1M");
     EXPECT_EQ(given.exit_code, 2) << given.err;
-    EXPECT_TRUE(has(given, "more than the 64.0 KiB available (--max-memory)")) << given.err;
+    EXPECT_TRUE(has(given, "more than the 1.0 MiB available (--max-memory)")) << given.err;
 }
 
 }  // namespace

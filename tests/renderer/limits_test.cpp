@@ -116,6 +116,17 @@ TEST(Limits, SampleLevelAboveTheLimitIsALocatedError) {
     EXPECT_TRUE(parse("options \"o\" samples -8 3 end options\n", limits, ok)) << ok.format();
 }
 
+TEST(Limits, FilterWiderThanTheLimitIsALocatedError) {
+    // Once an abort: a 3e9-pixel gauss overflowed the filter's halo and its weight table.
+    Diagnostics diags;
+    EXPECT_FALSE(parse("options \"o\"\n  filter gauss 3e9 3e9\nend options\n", Limits{}, diags));
+    EXPECT_TRUE(has(diags, "t.mi:2:3: error: filter width and height must not exceed 256 pixels"))
+        << diags.format();
+    Diagnostics ok;
+    EXPECT_TRUE(parse("options \"o\" filter gauss 256 4 end options\n", Limits{}, ok))
+        << ok.format();
+}
+
 std::string polygon_scene(int vertices) {
     std::string s = "object \"o\" group\n";
     for (int i = 0; i < vertices; ++i)
@@ -203,35 +214,40 @@ std::string nested_groups(int depth, int width) {
     return s + "render \"g0\" \"cam_i\" \"opt\"\n";
 }
 
+// Parses `text` and flattens its first render with `limits`: the flattening's diagnostics;
+// `built` says whether a world came out.
+Diagnostics flatten(const std::string& text, const Limits& limits, bool& built) {
+    Diagnostics parsed;
+    const auto scene = parse(text, Limits{}, parsed);
+    EXPECT_TRUE(scene) << parsed.format();
+    Diagnostics diags;
+    built = scene && World::build(*scene, scene->renders[0], diags, limits).has_value();
+    return diags;
+}
+
 TEST(Limits, InstgroupNestingDeeperThanTheLimitIsALocatedError) {
     Limits limits;
     limits.max_instgroup_depth = 4;
-    Diagnostics parsed;
-    const auto deep = parse(nested_groups(5, 1), limits, parsed);
-    ASSERT_TRUE(deep) << parsed.format();
-    Diagnostics diags;
-    EXPECT_FALSE(World::build(*deep, deep->renders[0], diags, limits));
+    bool built = true;
+    const Diagnostics diags = flatten(nested_groups(5, 1), limits, built);
+    EXPECT_FALSE(built);
     EXPECT_TRUE(has(diags,
                     "t.mi:4:1: error: instgroup \"g4\" is nested 5 levels deep, more "
                     "than the limit of 4"))
         << diags.format();
     EXPECT_EQ(diags.error_count(), 1);
-    Diagnostics ok;
-    const auto fits = parse(nested_groups(4, 1), limits, ok);
-    ASSERT_TRUE(fits) << ok.format();
-    EXPECT_TRUE(World::build(*fits, fits->renders[0], ok, limits)) << ok.format();
+    const Diagnostics ok = flatten(nested_groups(4, 1), limits, built);
+    EXPECT_TRUE(built) << ok.format();
 }
 
 TEST(Limits, InstancesThatMultiplyStopAtTheMemoryLimit) {
     // 40 levels of two: 2^39 placements from a scene of a few kilobytes.
-    Diagnostics parsed;
-    const auto scene = parse(nested_groups(40, 2), Limits{}, parsed);
-    ASSERT_TRUE(scene) << parsed.format();
     Limits limits;
     limits.memory = std::uint64_t(64) << 20;
     limits.memory_source = "--max-memory";
-    Diagnostics diags;
-    EXPECT_FALSE(World::build(*scene, scene->renders[0], diags, limits));
+    bool built = true;
+    const Diagnostics diags = flatten(nested_groups(40, 2), limits, built);
+    EXPECT_FALSE(built);
     EXPECT_TRUE(has(diags,
                     "error: the instance tree places more than 65536 instances, more "
                     "than 64.0 MiB (--max-memory) holds"))
