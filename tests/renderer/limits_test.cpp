@@ -225,17 +225,23 @@ Diagnostics flatten(const std::string& text, const Limits& limits, bool& built) 
     return diags;
 }
 
+// Flattening `text` with `limits` fails with the one error `expected`.
+void expect_flattening_error(const std::string& text, const Limits& limits,
+                             const std::string& expected) {
+    bool built = true;
+    const Diagnostics diags = flatten(text, limits, built);
+    EXPECT_FALSE(built);
+    EXPECT_TRUE(has(diags, expected)) << "expected: " << expected << "\n" << diags.format();
+    EXPECT_EQ(diags.error_count(), 1);
+}
+
 TEST(Limits, InstgroupNestingDeeperThanTheLimitIsALocatedError) {
     Limits limits;
     limits.max_instgroup_depth = 4;
-    bool built = true;
-    const Diagnostics diags = flatten(nested_groups(5, 1), limits, built);
-    EXPECT_FALSE(built);
-    EXPECT_TRUE(has(diags,
-                    "t.mi:4:1: error: instgroup \"g4\" is nested 5 levels deep, more "
-                    "than the limit of 4"))
-        << diags.format();
-    EXPECT_EQ(diags.error_count(), 1);
+    expect_flattening_error(nested_groups(5, 1), limits,
+                            "t.mi:4:1: error: instgroup \"g4\" is nested 5 levels deep, more "
+                            "than the limit of 4");
+    bool built = false;
     const Diagnostics ok = flatten(nested_groups(4, 1), limits, built);
     EXPECT_TRUE(built) << ok.format();
 }
@@ -245,14 +251,9 @@ TEST(Limits, InstancesThatMultiplyStopAtTheMemoryLimit) {
     Limits limits;
     limits.memory = std::uint64_t(64) << 20;
     limits.memory_source = "--max-memory";
-    bool built = true;
-    const Diagnostics diags = flatten(nested_groups(40, 2), limits, built);
-    EXPECT_FALSE(built);
-    EXPECT_TRUE(has(diags,
-                    "error: the instance tree places more than 65536 instances, more "
-                    "than 64.0 MiB (--max-memory) holds"))
-        << diags.format();
-    EXPECT_EQ(diags.error_count(), 1);
+    expect_flattening_error(nested_groups(40, 2), limits,
+                            "error: the instance tree places more than 65536 instances, more "
+                            "than 64.0 MiB (--max-memory) holds");
 }
 
 TEST(Confine, OutputNamesStayInTheOutputFolder) {
