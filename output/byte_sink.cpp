@@ -1,13 +1,19 @@
 // ByteSink: checked big/little-endian puts into memory or into a file written atomically.
 #include "output/byte_sink.h"
 
+#include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <signal.h>
 
 #include <bit>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <string_view>
 
 namespace fbtrace::output {
 namespace {
@@ -28,6 +34,42 @@ mode_t creation_mask() {
     return mask;
 }
 
+// True for "PID.XXXXXX" naming a process that no longer exists here (kill(2): ESRCH; EPERM
+// means it lives under another user).
+bool writer_is_gone(std::string_view rest) {
+    const std::size_t dot = rest.find('.');
+    if (dot == 0 || dot == std::string_view::npos || rest.size() - dot - 1 != 6) return false;
+    pid_t pid = 0;
+    for (const char c : rest.substr(0, dot)) {
+        if (c < '0' || c > '9' || pid > 99999999) return false;
+        pid = pid * 10 + (c - '0');
+    }
+    return pid > 0 && pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH;
+}
+
+// Removes the temporaries named `prefix`PID.XXXXXX in `dir` that a killed writer left: its
+// process is gone and nobody holds the file's lock (a writer locks its temporary while it has
+// it open; the kernel drops the lock when the writer dies, however it dies). The lock covers a
+// writer in another PID namespace whose number is free here; the PID covers the moment between
+// a writer's close and its rename. Best effort: a temporary that cannot be removed stays, and
+// the write goes on.
+void remove_stale_temporaries(const std::filesystem::path& dir, const std::string& prefix) {
+    DIR* d = opendir(dir.c_str());
+    if (!d) return;
+    while (const dirent* e = readdir(d)) {
+        const std::string_view name(e->d_name);
+        if (name.size() <= prefix.size() || name.substr(0, prefix.size()) != prefix) continue;
+        if (!writer_is_gone(name.substr(prefix.size()))) continue;
+        const int fd = openat(dirfd(d), e->d_name, O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+        if (fd < 0) continue;
+        struct stat st {};
+        if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && flock(fd, LOCK_EX | LOCK_NB) == 0)
+            unlinkat(dirfd(d), e->d_name, 0);
+        close(fd);
+    }
+    closedir(d);
+}
+
 }  // namespace
 
 ByteSink::~ByteSink() {
@@ -38,9 +80,12 @@ bool ByteSink::open_file(const std::filesystem::path& path) {
     target_ = path;
     std::filesystem::path dir = path.parent_path();
     if (dir.empty()) dir = ".";
-    std::string leaf = ".";
-    leaf += path.filename().string();
-    leaf += ".tmp.";
+    // The writer's PID in the name tells the next writer of `path` whether it is stale.
+    std::string prefix = ".";
+    prefix += path.filename().string();
+    prefix += ".tmp.";
+    remove_stale_temporaries(dir, prefix);
+    std::string leaf = prefix + std::to_string(getpid()) + ".";
     leaf.append(6, 'X');  // mkstemp's template
     std::string pattern = (dir / leaf).string();
     std::vector<char> name(pattern.begin(), pattern.end());
@@ -52,6 +97,8 @@ bool ByteSink::open_file(const std::filesystem::path& path) {
         return false;
     }
     temp_ = name.data();
+    // Held until the file is closed: another writer's clean-up leaves a locked temporary alone.
+    flock(fd, LOCK_EX | LOCK_NB);
     // mkstemp creates 0600; give the file the permissions a plain fopen would.
     fchmod(fd, 0666 & ~creation_mask());
     file_ = fdopen(fd, "wb");
@@ -62,6 +109,7 @@ bool ByteSink::open_file(const std::filesystem::path& path) {
         temp_.clear();
         return false;
     }
+    step("created");
     return true;
 }
 
@@ -97,6 +145,7 @@ bool ByteSink::flush() {
     }
     flushed_ += buffer_.size();
     buffer_.clear();
+    step("wrote");
     return true;
 }
 
@@ -108,6 +157,7 @@ bool ByteSink::commit() {
     if (std::fclose(file_) != 0 && ok())
         fail(target_.string() + ": cannot close " + temp_.string() + ": " + system_reason());
     file_ = nullptr;
+    if (ok()) step("closed");
     if (ok() && std::rename(temp_.c_str(), target_.c_str()) != 0)
         fail(target_.string() + ": cannot rename " + temp_.string() + ": " + system_reason());
     if (!ok()) {
@@ -116,6 +166,7 @@ bool ByteSink::commit() {
         return false;
     }
     temp_.clear();
+    step("renamed");
     return true;
 }
 

@@ -1,5 +1,5 @@
 // ByteSink: checked big/little-endian puts into memory or into a file written atomically
-// (temporary name in the target folder, renamed on commit).
+// (temporary name in the target folder, renamed on commit; docs/reliability.md, "Faults").
 #pragma once
 
 #include <cstddef>
@@ -22,9 +22,17 @@ class ByteSink {
     ByteSink(const ByteSink&) = delete;
     ByteSink& operator=(const ByteSink&) = delete;
 
-    /// Opens a temporary file next to `path`; commit() renames it to `path`. On failure,
-    /// ok() is false and error() names the path, the operation and the system's reason.
+    /// Opens a temporary file next to `path` (".LEAF.tmp.PID.XXXXXX", locked while open);
+    /// commit() renames it to `path`. Temporaries of `path` that a dead writer left are removed
+    /// first. On failure, ok() is false and error() names the path, the operation and the
+    /// system's reason.
     bool open_file(const std::filesystem::path& path);
+
+    /// Called after each step of a file sink: "created", "wrote", "closed", "renamed" (the
+    /// fault tests' points, output/fault_point.h). A plain function pointer in the object, so
+    /// the copy of this code in libfbtrace_oiio.so calls the executable's hook.
+    using StepHook = void (*)(const char* step, const std::filesystem::path& target);
+    void set_step_hook(StepHook hook) { hook_ = hook; }
 
     // The small puts are inline: writers call them per value, and a call per byte into
     // another translation unit cost more than the encoding (issue 13).
@@ -87,6 +95,9 @@ class ByteSink {
         if (file_ && buffer_.size() >= kFlushSize) flush();
     }
     bool flush();
+    void step(const char* name) const {
+        if (hook_) hook_(name, target_);
+    }
 
     std::vector<std::uint8_t> buffer_;
     std::size_t flushed_ = 0;
@@ -94,6 +105,7 @@ class ByteSink {
     std::filesystem::path target_;
     std::filesystem::path temp_;
     std::string error_;
+    StepHook hook_ = nullptr;
 };
 
 }  // namespace fbtrace::output

@@ -19,6 +19,7 @@
 #include "framebuffers/buffer_precision.h"
 #include "framebuffers/data_type.h"
 #include "output/byte_sink.h"
+#include "output/fault_point.h"
 #include "output/message.h"
 #include "output/shader_call.h"
 
@@ -103,6 +104,7 @@ class ConversionCache {
         std::call_once(e.once, [&] {
             e.converted = fb::convert_into(*key.plane, buffers_.width(), buffers_.height(),
                                            key.type, key.options, e.image, e.error);
+            fault_point(FaultStage::kConvert, fb::data_type(key.type).name);
         });
         error = e.error;
         return e.converted ? &e.image : nullptr;
@@ -169,6 +171,11 @@ const fb::TypedImage* convert_item(const ResolvedStatement& rs, const TypeItem& 
     return image;
 }
 
+// A file sink's steps are the fault tests' write points (output/fault_point.h).
+void write_step(const char* step, const std::filesystem::path& target) {
+    fault_point(FaultStage::kWrite, std::string(step) + " " + target.string());
+}
+
 /// Hands the statement's images to its format and commits the file.
 bool encode_file(const ResolvedStatement& rs, std::span<const fb::TypedImage* const> images,
                  const ExecuteSettings& settings, FileOutcome& outcome) {
@@ -185,6 +192,7 @@ bool encode_file(const ResolvedStatement& rs, std::span<const fb::TypedImage* co
     // `null` keeps nothing: its writer runs on a memory sink and no file is created.
     const bool lasting = format.lasting;
     const std::filesystem::path path = output_path(settings.outdir, st.file);
+    if (faults_armed()) sink.set_step_hook(write_step);
     if (lasting && !sink.open_file(path)) {
         outcome.diags.error(st.loc, sink.error());
         return false;

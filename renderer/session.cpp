@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "output/executor.h"
+#include "output/fault_point.h"
 #include "output/plan_builder.h"
 #include "output/shader_call.h"
 #include "output/shader_registry.h"
@@ -209,6 +210,7 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
         fb::FrameBufferSet buffers(f.plan, f.width, f.height);
         const int frame = static_cast<int>(fi);
         const FrameStats stats = renderer.render(buffers, [&](int done, int total) {
+            output::fault_point(output::FaultStage::kTile);
             if (options.progress) options.progress(frame, done, total);
         });
 

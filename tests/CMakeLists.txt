@@ -1,4 +1,4 @@
-# Tests: one GoogleTest binary per module; ctest labels unit, format, e2e.
+# Tests: one GoogleTest binary per module; ctest labels unit, format, e2e, faults.
 include(GoogleTest)
 
 # Image files written by other software, beside the repository and never copied into it
@@ -94,6 +94,14 @@ if(E2E_TESTS)
     add_dependencies(fbtrace_e2e_tests fbtrace fbconvert fbdiff fbinfo fbsheet fbbench)
     target_compile_definitions(fbtrace_e2e_tests PRIVATE
         FBTRACE_SAMPLES_DIR="${FBTRACE_SAMPLES_DIR}")
+endif()
+# Fault tests (docs/reliability.md, "Faults"): build/fbtrace killed, stopped and limited as a
+# child process; label faults.
+file(GLOB FAULT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/faults/*_test.cpp)
+if(FAULT_TESTS)
+    fbtrace_test(fbtrace_faults_tests "fbtrace_output;fbtrace_test_support" faults
+                 ${FAULT_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/faults/fault_support.cpp)
+    add_dependencies(fbtrace_faults_tests fbtrace)
 endif()
 if(HARD_TESTS)
     fbtrace_test(fbtrace_hard_tests "fbtrace_renderer;fbtrace_test_support" hard ${HARD_TESTS})
