@@ -59,10 +59,12 @@ std::string messages(const Rendered& run, const test::TempDir& dir, const std::s
     const std::string scene = (dir / (name + ".mi")).string();
     for (std::size_t at = text.find(scene); at != std::string::npos; at = text.find(scene))
         text.replace(at, scene.size(), "SCENE");
-    // Temporary files have random names.
+    // Temporary files are named by the writer's pid and six random characters.
     for (std::size_t at = text.find(".tmp."); at != std::string::npos;
-         at = text.find(".tmp.", at + 1))
-        text.replace(at + 5, 6, "XXXXXX");
+         at = text.find(".tmp.", at + 1)) {
+        const std::size_t dot = text.find('.', at + 5);
+        if (dot != std::string::npos) text.replace(at + 5, dot + 7 - (at + 5), "PID.XXXXXX");
+    }
     // The per-frame line carries times.
     const std::size_t line = text.find("samples/pixel");
     if (line != std::string::npos) {
