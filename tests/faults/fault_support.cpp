@@ -12,6 +12,7 @@
 #include <cstring>
 #include <regex>
 
+#include "tests/e2e/e2e_support.h"
 #include "tests/support/test_support.h"
 
 extern char** environ;
@@ -20,25 +21,23 @@ namespace fbtrace::test {
 
 namespace fs = std::filesystem;
 
+// plane_scene (tests/e2e/e2e_support.h) with its size and colour replaced.
 std::string fault_scene(const std::string& outputs, int width, int height,
                         const std::string& color) {
-    return "options \"opt\"\n  samples 0 0\n  frame buffer 1 \"-rgba_fp\"\nend options\n"
-           "light \"l\" \"mib_light_infinite\" ( \"color\" 1 1 1 ) direction 0 0 -1 end light\n"
-           "instance \"l_i\" \"l\" end instance\n"
-           "material \"m\" \"mib_illum_lambert\" ( \"diffuse\" " +
-           color +
-           " ) end material\n"
-           "camera \"cam\"\n" +
-           outputs + "  focal 1 aperture 1 aspect " +
-           std::to_string(static_cast<double>(width) / height) + " resolution " +
-           std::to_string(width) + " " + std::to_string(height) +
-           "\nend camera\n"
-           "instance \"cam_i\" \"cam\" end instance\n"
-           "object \"plane\" tag 7 group -20 -20 -5  20 -20 -5  20 20 -5  -20 20 -5 "
-           "v 0 v 1 v 2 v 3 c 0 1 2 3 end group end object\n"
-           "instance \"plane_i\" \"plane\" material \"m\" end instance\n"
-           "instgroup \"root\" \"cam_i\" \"l_i\" \"plane_i\" end instgroup\n"
-           "render \"root\" \"cam_i\" \"opt\"\n";
+    std::string text = plane_scene(outputs);
+    const auto replace = [&](const std::string& from, const std::string& to) {
+        const std::size_t at = text.find(from);
+        if (at == std::string::npos) {
+            ADD_FAILURE() << "plane_scene no longer holds " << from;
+            return;
+        }
+        text.replace(at, from.size(), to);
+    };
+    replace("aspect 1.3333333 resolution 16 12",
+            "aspect " + std::to_string(static_cast<double>(width) / height) + " resolution " +
+                std::to_string(width) + " " + std::to_string(height));
+    replace("\"diffuse\" 0.5 0.6 0.7", "\"diffuse\" " + color);
+    return text;
 }
 
 namespace {
