@@ -14,6 +14,21 @@ endif()
 
 option(FBTRACE_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(FBTRACE_TESTS "Build the test suite" ON)
+# Every target built with these sanitizers: "address,undefined" or "thread" (tools/setup test
+# with FBTRACE_SANITIZE set uses a folder of its own; docs/reliability.md "Sanitizers").
+set(FBTRACE_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread")
+if(FBTRACE_SANITIZE)
+    if(FBTRACE_SANITIZE MATCHES "thread" AND FBTRACE_SANITIZE MATCHES "address")
+        message(FATAL_ERROR "FBTRACE_SANITIZE: ThreadSanitizer cannot run with AddressSanitizer")
+    endif()
+    add_compile_options(-fsanitize=${FBTRACE_SANITIZE} -fno-omit-frame-pointer)
+    if(FBTRACE_SANITIZE MATCHES "undefined")
+        # A report is a failure, not a line in a log nobody reads.
+        add_compile_options(-fno-sanitize-recover=undefined)
+    endif()
+    add_link_options(-fsanitize=${FBTRACE_SANITIZE})
+    message(STATUS "fbtrace: every target built with -fsanitize=${FBTRACE_SANITIZE}")
+endif()
 
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)

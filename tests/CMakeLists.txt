@@ -123,10 +123,12 @@ if(E2E_TESTS)
                      fbtrace_example_not_a_shader)
 endif()
 
-# The hand-written readers on malformed files under AddressSanitizer and UBSan: an
+# The hand-written readers on malformed files under AddressSanitizer and UBSan (in every build
+# but a ThreadSanitizer one, which cannot link ASan): an
 # out-of-bounds read or undefined operation aborts the test. The registry and every format
 # source are compiled in, sanitized (the test walks the registry for its subjects); the rest of
 # the frame-buffer library comes unsanitized.
+if(NOT FBTRACE_SANITIZE MATCHES "thread")
 file(GLOB FB_ASAN_FORMAT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/output/formats/*.cpp)
 # The OpenImageIO-backed formats stay in libfbtrace_oiio.so, loaded from the build folder.
 list(REMOVE_ITEM FB_ASAN_FORMAT_SOURCES ${FB_OIIO_MODULE_SOURCES})
@@ -152,6 +154,7 @@ set_target_properties(fbtrace_formats_asan_tests PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES LABELS format
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests DISCOVERY_TIMEOUT 60)
+endif()
 
 # docs/speed-vs-error.md's figures match a fresh run: fbspeed re-renders a few settings and
 # compares their (deterministic) error figures with the committed CSV; times are not compared.
