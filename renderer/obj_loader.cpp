@@ -638,6 +638,13 @@ ObjChunks parse_chunks(std::string_view text, std::size_t chunk_bytes) {
     return chunks;
 }
 
+// The floats of a chunk's vertex data; nullptr for none (data() of an empty vector may be
+// null, and naming a member through it is undefined: a fuzzed file without "vt").
+template <class Vec>
+const float* components(const std::vector<Vec>& v) {
+    return v.empty() ? nullptr : &v.front().x;
+}
+
 // Shifts the relative references of every chunk by the data of the chunks before it, and
 // gives the builder the chunks' vertex data in place. False when a chunk was declined.
 bool join_chunks(ObjChunks& chunks, ObjAttributes& attributes) {
@@ -651,9 +658,9 @@ bool join_chunks(ObjChunks& chunks, ObjAttributes& attributes) {
             if (r.fields & 2) ix.texcoord_index += before[1];
             if (r.fields & 4) ix.normal_index += before[2];
         }
-        attributes.positions.add(&c.positions.data()->x, static_cast<int>(c.positions.size()));
-        attributes.texcoords.add(&c.texcoords.data()->x, static_cast<int>(c.texcoords.size()));
-        attributes.normals.add(&c.normals.data()->x, static_cast<int>(c.normals.size()));
+        attributes.positions.add(components(c.positions), static_cast<int>(c.positions.size()));
+        attributes.texcoords.add(components(c.texcoords), static_cast<int>(c.texcoords.size()));
+        attributes.normals.add(components(c.normals), static_cast<int>(c.normals.size()));
     }
     return true;
 }
