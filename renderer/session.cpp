@@ -138,10 +138,6 @@ std::optional<Prepared> prepare_frames(std::optional<SceneDesc> scene,
         needs |= RayTracer::mesh_needs(f.world, f.plan);
     for (Object& object : p.scene->objects)
         drop_unused_vertex_data(object.mesh, needs);
-    // Every folder a file goes to exists and takes files before anything renders.
-    for (const PreparedFrame& f : p.frames)
-        ok = output::prepare_folders(f.statements, options.outdir, diags) && ok;
-    if (!ok) return std::nullopt;
     return p;
 }
 
@@ -156,7 +152,13 @@ std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
     if (report) report->parse_seconds = seconds_since(start);
     const auto prepare_start = Clock::now();
     std::optional<Prepared> prepared = prepare_frames(std::move(scene), path, options, diags);
+    // Every folder a file goes to exists and takes files before anything renders.
+    bool ok = prepared.has_value();
+    if (prepared)
+        for (const PreparedFrame& f : prepared->frames)
+            ok = output::prepare_folders(f.statements, options.outdir, diags) && ok;
     if (report) report->prepare_seconds = seconds_since(prepare_start);
+    if (!ok) return std::nullopt;
     return prepared;
 }
 // The camera as output shaders see it (output/fbtrace_shader.h).
@@ -244,6 +246,13 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
     }
     if (report) report->total_seconds = seconds_since(run_start);
     return code;
+}
+
+bool check_scene_text(std::string_view text, const std::string& name,
+                      const std::filesystem::path& base_dir, const mi::ParseOptions& parse,
+                      const SessionOptions& options, Diagnostics& diags) {
+    auto scene = mi::parse_scene_text(text, name, base_dir, parse, diags);
+    return prepare_frames(std::move(scene), base_dir / name, options, diags).has_value();
 }
 
 std::string shader_table(const std::filesystem::path* scene, const SessionOptions& options,

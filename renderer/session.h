@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "framebuffers/frame_buffer_set.h"
 #include "framebuffers/plan.h"
 #include "renderer/frame_renderer.h"
+#include "renderer/mi/parser.h"
 
 namespace fbtrace::render {
 
@@ -65,6 +67,14 @@ enum class ExitCode { kOk = 0, kFailed = 1, kBadInput = 2 };
 /// Renders every `render` statement of `scene`. All messages go to `diags`.
 ExitCode run_session(const std::filesystem::path& scene, const SessionOptions& options,
                      Diagnostics& diags, SessionReport* report = nullptr);
+
+/// Parses scene text and validates and plans every frame as a render would (statements,
+/// shader parameters, buffers), without rendering or touching the file system beyond what
+/// `parse` reads: the fuzz targets' whole path through a scene (tests/fuzz). True if the
+/// scene would render.
+bool check_scene_text(std::string_view text, const std::string& name,
+                      const std::filesystem::path& base_dir, const mi::ParseOptions& parse,
+                      const SessionOptions& options, Diagnostics& diags);
 
 /// The output shaders a run can call: the built-ins, plus the libraries `scene` links (if
 /// given), as `fbtrace --list-shaders` prints them.

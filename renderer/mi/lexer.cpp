@@ -322,10 +322,9 @@ void Lexer::include(Source& s, const SourceLoc& at) {
         for (const std::filesystem::path& dir : options_.include_path)
             candidates.push_back(dir / rel);
     }
-    std::error_code ec;
     const std::filesystem::path* found = nullptr;
     for (const std::filesystem::path& c : candidates) {
-        if (std::filesystem::is_regular_file(c, ec)) {
+        if (include_exists(c)) {
             found = &c;
             break;
         }
@@ -339,7 +338,9 @@ void Lexer::include(Source& s, const SourceLoc& at) {
         return;
     }
     const std::filesystem::path path = found->lexically_normal();
-    std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+    std::error_code ec;
+    std::filesystem::path canonical =
+        options_.files ? path : std::filesystem::weakly_canonical(path, ec);
     if (ec) canonical = path;
     for (std::size_t i = 0; i < stack_.size(); ++i) {
         if (files_[stack_[i].file].canonical != canonical) continue;
@@ -364,7 +365,21 @@ void Lexer::include(Source& s, const SourceLoc& at) {
     push(std::move(inc));
 }
 
-bool Lexer::load_include(const std::filesystem::path& path, Source& inc, std::string& reason) {
+bool Lexer::include_exists(const std::filesystem::path& path) const {
+    if (options_.files) return options_.files->exists(path.lexically_normal());
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec);
+}
+
+bool Lexer::load_include(const std::filesystem::path& path, Source& inc,
+                         std::string& reason) const {
+    if (options_.files) {
+        std::optional<std::string> text = options_.files->read(path, reason);
+        if (!text) return false;
+        inc.owned = std::make_shared<const std::string>(std::move(*text));
+        inc.text = *inc.owned;
+        return true;
+    }
     if (std::optional<render::MappedText> mapped = render::MappedText::map(path)) {
         inc.mapped = std::make_shared<const render::MappedText>(std::move(*mapped));
         inc.text = inc.mapped->text();

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,10 +42,24 @@ struct Token {
     int end_line = 0;  // the line of its last character
 };
 
+/// Where `$include` finds and reads its files when not on disk: the fuzz target carries a
+/// scene and its includes in one input (tests/fuzz/mi_fuzz.cpp). Paths are as the lexer builds
+/// them (the including file's folder or an include folder, then the name), lexically normal.
+class IncludeFiles {
+  public:
+    virtual ~IncludeFiles() = default;
+    /// Is there a file at `path` (is_regular_file for the disk)?
+    virtual bool exists(const std::filesystem::path& path) const = 0;
+    /// Its bytes; nullopt with `reason` set if it cannot be read.
+    virtual std::optional<std::string> read(const std::filesystem::path& path,
+                                            std::string& reason) const = 0;
+};
+
 /// Include handling of the lexer.
 struct LexerOptions {
     std::vector<std::filesystem::path> include_path;
     int max_include_depth = 32;
+    const IncludeFiles* files = nullptr;  // nullptr: the file system (renders)
 };
 
 /// Turns scene text into tokens, following `$include` into other files. Errors and warnings
@@ -89,8 +104,10 @@ class Lexer {
     bool skip_space_and_directives();
     void directive(Source& s);
     void include(Source& s, const SourceLoc& at);
+    /// Is there an include file at `path`?
+    bool include_exists(const std::filesystem::path& path) const;
     /// The bytes of include file `path` into `inc` (mapped, else read); false with `reason`.
-    static bool load_include(const std::filesystem::path& path, Source& inc, std::string& reason);
+    bool load_include(const std::filesystem::path& path, Source& inc, std::string& reason) const;
     void skip_line(Source& s);
     bool lex(Source& s, Token& t);
     void lex_string(Source& s, Token& t);

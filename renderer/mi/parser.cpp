@@ -83,7 +83,9 @@ std::string format_number(double v) {
 }
 
 Parser::Parser(const ParseOptions& options, Diagnostics& diags)
-    : diags_(diags), lexer_(LexerOptions{options.include_path, options.max_include_depth}, diags) {}
+    : diags_(diags),
+      lexer_(LexerOptions{options.include_path, options.max_include_depth, options.include_files},
+             diags) {}
 
 std::optional<render::SceneDesc> Parser::parse(std::string text, std::string name,
                                                std::filesystem::path dir,

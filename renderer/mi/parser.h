@@ -12,10 +12,13 @@
 
 namespace fbtrace::mi {
 
+class IncludeFiles;  // renderer/mi/lexer.h
+
 /// Where `$include` looks after the including file's folder, and how deep includes may nest.
 struct ParseOptions {
     std::vector<std::filesystem::path> include_path;
     int max_include_depth = 32;
+    const IncludeFiles* include_files = nullptr;  // nullptr: includes come from disk
 };
 
 /// Parses a scene file; nullopt if any error was reported (all errors collected, not just the
