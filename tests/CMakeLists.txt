@@ -153,6 +153,31 @@ set_target_properties(fbtrace_formats_asan_tests PROPERTIES
 gtest_discover_tests(fbtrace_formats_asan_tests TEST_PREFIX "asan." PROPERTIES LABELS format
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests DISCOVERY_TIMEOUT 60)
 
+# The libFuzzer targets (tests/fuzz, docs/reliability.md "Fuzzing"), label fuzz: tools/fuzz
+# builds them in build-fuzz/ with clang 14, runs each for 10 seconds from the seeds and
+# replays every committed regression input, which must not crash. Without clang 14 and
+# libclang-rt-14-dev the tests skip, saying why (tools/fuzz exits 77), or fail with
+# FBTRACE_REQUIRE_ALL=1. One at a time: each run takes a core, and they share build-fuzz/.
+set(FB_FUZZ_TOOL ${PROJECT_SOURCE_DIR}/tools/fuzz)
+set(FB_FUZZ_ENV "FBTRACE_SHARED_DIR=${FBTRACE_SAMPLES_DIR}/..")
+add_test(NAME fuzz.build COMMAND ${FB_FUZZ_TOOL} --build)
+set_tests_properties(fuzz.build PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_targets
+                     SKIP_RETURN_CODE 77 TIMEOUT 1800 RESOURCE_LOCK fuzz)
+foreach(target mi shader_params obj image mi_header)
+    add_test(NAME fuzz.${target} COMMAND ${FB_FUZZ_TOOL} --no-build ${target} 10)
+    set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_targets
+                         SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK fuzz
+                         ENVIRONMENT "${FB_FUZZ_ENV}")
+    file(GLOB fb_regressions CONFIGURE_DEPENDS
+         ${PROJECT_SOURCE_DIR}/tests/fuzz/regressions/${target}/*)
+    if(fb_regressions)
+        add_test(NAME fuzz.regressions.${target}
+                 COMMAND ${FB_FUZZ_TOOL} --no-build --replay ${target} ${fb_regressions})
+        set_tests_properties(fuzz.regressions.${target} PROPERTIES LABELS fuzz
+                             FIXTURES_REQUIRED fuzz_targets SKIP_RETURN_CODE 77 TIMEOUT 300)
+    endif()
+endforeach()
+
 # docs/speed-vs-error.md's figures match a fresh run: fbspeed re-renders a few settings and
 # compares their (deterministic) error figures with the committed CSV; times are not compared.
 add_test(NAME speed_vs_error.FiguresMatchAFreshRun

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <string>
 #include <string_view>
@@ -68,6 +70,14 @@ std::string_view split(std::string_view input, InputFiles& files) {
     return main;
 }
 
+bool print_messages() {
+    static const bool print = [] {
+        const char* v = std::getenv("FBTRACE_FUZZ_PRINT");
+        return v && std::string_view(v) == "1";
+    }();
+    return print;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -81,7 +91,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     options.safe = true;  // `link` loads nothing
     fbtrace::Diagnostics diags;
     fbtrace::render::check_scene_text(main, "main.mi", "/fuzz", parse, options, diags);
-    // Every message is formatted as a user would see it.
-    (void)diags.format();
+    // Every message is formatted as a user would see it; FBTRACE_FUZZ_PRINT=1 shows them (to
+    // see what a reproducer does: tools/fuzz --replay TARGET FILE).
+    const std::string messages = diags.format();
+    if (print_messages()) std::fprintf(stderr, "%s", messages.c_str());
     return 0;
 }

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <optional>
+
 #include "tests/support/test_support.h"
 
 namespace fbtrace::mi {
@@ -288,6 +291,51 @@ TEST(Lexer, IncludeDepthIsBounded) {
     Diagnostics ok;
     lex_file(dir / "f0.mi", ok);
     EXPECT_FALSE(ok.has_errors()) << ok.format();
+}
+
+// The fuzz target's in-memory files (tests/fuzz/mi_fuzz.cpp): includes resolve as on disk,
+// cycles are found by path, and a name only on disk is not read.
+class MemoryFiles : public IncludeFiles {
+  public:
+    std::map<std::string, std::string> files;
+    bool exists(const std::filesystem::path& path) const override {
+        return files.count(path.string()) > 0;
+    }
+    std::optional<std::string> read(const std::filesystem::path& path,
+                                    std::string& reason) const override {
+        const auto it = files.find(path.string());
+        if (it != files.end()) return it->second;
+        reason = "gone";
+        return std::nullopt;
+    }
+};
+
+TEST(Lexer, IncludesComeFromTheFileProviderWhenGiven) {
+    test::TempDir dir;
+    test::write_text(dir / "disk.mi", "disk\n");
+    MemoryFiles memory;
+    memory.files["/m/sub/b.mi"] = "b1\n$include \"../c.mi\"\nb2\n";
+    memory.files["/m/c.mi"] = "c\n";
+    memory.files["/m/lib/d.mi"] = "d\n$include \"/m/sub/b.mi\"\n";
+    LexerOptions options;
+    options.include_path = {"/m/lib"};
+    options.files = &memory;
+    Diagnostics diags;
+    const std::string text = "a\n$include \"sub/b.mi\"\n$include <d.mi>\n$include \"" +
+                             (dir / "disk.mi").string() + "\"\nz\n";
+    Lexed l = lex_all(text, diags, options, "/m/main.mi", "/m");
+    EXPECT_FALSE(diags.has_errors()) << diags.format();
+    EXPECT_EQ(texts(l),
+              (std::vector<std::string>{"a", "b1", "c", "b2", "d", "b1", "c", "b2", "z"}));
+    EXPECT_EQ(l.locs[2].file, "/m/c.mi");
+    EXPECT_TRUE(diags.contains("cannot find include file \"" + (dir / "disk.mi").string()))
+        << diags.format();
+
+    memory.files["/m/c.mi"] = "$include \"sub/b.mi\"\n";
+    Diagnostics cycle;
+    lex_all("$include \"c.mi\"\n", cycle, options, "/m/main.mi", "/m");
+    EXPECT_TRUE(cycle.contains("include cycle: /m/c.mi -> /m/sub/b.mi -> /m/c.mi"))
+        << cycle.format();
 }
 
 }  // namespace
