@@ -49,8 +49,12 @@ bool set_param(const FbShaderDesc& shader, const FbParamDecl& decl, const Param&
             string_value = given.values[0].text;
             return true;
         case FB_PARAM_INTEGER_ARRAY: {
-            std::vector<ParamValue> flat = given.values;
-            if (flat.size() == 1 && flat[0].kind == Kind::kArray) flat = flat[0].elements;
+            // A list in brackets or the bare values; a reference, not `flat = flat[0].elements`,
+            // which frees the elements while it copies them (found by the shader_params fuzz
+            // target).
+            const bool bracketed = given.values.size() == 1 && given.values[0].kind == Kind::kArray;
+            const std::vector<ParamValue>& flat =
+                bracketed ? given.values[0].elements : given.values;
             if (!numbers(flat, v) || v.empty()) return wrong("a list of integers");
             if (v.size() > FB_PARAM_MAX_VALUES)
                 return wrong("at most " + std::to_string(FB_PARAM_MAX_VALUES) + " integers");
