@@ -8,8 +8,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <string>
 #include <string_view>
@@ -17,6 +15,7 @@
 #include "renderer/mi/lexer.h"
 #include "renderer/mi/parser.h"
 #include "renderer/session.h"
+#include "tests/fuzz/fuzz_messages.h"
 
 namespace {
 
@@ -70,14 +69,6 @@ std::string_view split(std::string_view input, InputFiles& files) {
     return main;
 }
 
-bool print_messages() {
-    static const bool print = [] {
-        const char* v = std::getenv("FBTRACE_FUZZ_PRINT");
-        return v && std::string_view(v) == "1";
-    }();
-    return print;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -91,9 +82,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     options.safe = true;  // `link` loads nothing
     fbtrace::Diagnostics diags;
     fbtrace::render::check_scene_text(main, "main.mi", "/fuzz", parse, options, diags);
-    // Every message is formatted as a user would see it; FBTRACE_FUZZ_PRINT=1 shows them (to
-    // see what a reproducer does: tools/fuzz --replay TARGET FILE).
-    const std::string messages = diags.format();
-    if (print_messages()) std::fprintf(stderr, "%s", messages.c_str());
+    fbtrace::fuzz::report(diags);
     return 0;
 }

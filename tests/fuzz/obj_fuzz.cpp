@@ -5,6 +5,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -48,7 +49,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const std::string path = "/proc/self/fd/" + std::to_string(fd);
     fbtrace::render::ObjReadSettings chunked;
-    chunked.chunk_bytes = 64;
+    // Chunks of 64 bytes or more, at most 16: short files cross chunk edges, long ones are not
+    // slowed by thousands of tasks.
+    chunked.chunk_bytes = std::max<std::size_t>(64, size / 16);
     load(path, chunked);
     fbtrace::render::ObjReadSettings sequential;
     sequential.sequential = true;

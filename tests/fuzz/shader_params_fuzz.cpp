@@ -7,13 +7,12 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <string_view>
 
 #include "renderer/mi/lexer.h"
 #include "renderer/session.h"
+#include "tests/fuzz/fuzz_messages.h"
 
 namespace {
 
@@ -77,14 +76,6 @@ class NoFiles : public fbtrace::mi::IncludeFiles {
     }
 };
 
-bool print_messages() {
-    static const bool print = [] {
-        const char* v = std::getenv("FBTRACE_FUZZ_PRINT");
-        return v && std::string_view(v) == "1";
-    }();
-    return print;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -105,9 +96,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     options.safe = true;
     fbtrace::Diagnostics diags;
     fbtrace::render::check_scene_text(scene, "params.mi", "/fuzz", parse, options, diags);
-    // Every message is formatted as a user would see it; FBTRACE_FUZZ_PRINT=1 shows them (to
-    // see what a reproducer does: tools/fuzz --replay TARGET FILE).
-    const std::string messages = diags.format();
-    if (print_messages()) std::fprintf(stderr, "%s", messages.c_str());
+    fbtrace::fuzz::report(diags);
     return 0;
 }
