@@ -89,7 +89,8 @@ Parser::Parser(const ParseOptions& options, Diagnostics& diags)
           LexerOptions{options.include_path,
                        options.limits.max_include_depth,
                        options.limits.lowered(std::to_string(render::Limits{}.max_include_depth)),
-                       {}},
+                       {},
+                       options.include_files},
           diags),
       options_(options) {}
 

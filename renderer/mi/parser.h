@@ -13,6 +13,8 @@
 
 namespace fbtrace::mi {
 
+class IncludeFiles;  // renderer/mi/lexer.h
+
 /// Where `$include` looks after the including file's folder, and the limits of the scene
 /// (include depth, sample level, polygon and OBJ size).
 struct ParseOptions {
@@ -20,6 +22,7 @@ struct ParseOptions {
     render::Limits limits;
     /// --safe: `$include` and OBJ files only from the scene's folder and `include_path`.
     bool confine = false;
+    const IncludeFiles* include_files = nullptr;  // nullptr: includes come from disk
 };
 
 /// Parses a scene file; nullopt if any error was reported (all errors collected, not just the
