@@ -26,6 +26,12 @@ if(FBTRACE_SANITIZE)
         # A report is a failure, not a line in a log nobody reads.
         add_compile_options(-fno-sanitize-recover=undefined)
     endif()
+    # GCC 12's flow analysis misreads the sanitizers' instrumentation of std::function and
+    # std::regex internals as reads of uninitialised members (-Wmaybe-uninitialized in
+    # <bits/std_function.h>); the plain build keeps the warning.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+        add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wno-maybe-uninitialized>)
+    endif()
     add_link_options(-fsanitize=${FBTRACE_SANITIZE})
     message(STATUS "fbtrace: every target built with -fsanitize=${FBTRACE_SANITIZE}")
 endif()
