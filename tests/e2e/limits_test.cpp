@@ -107,10 +107,21 @@ TEST(Limits, FilterOptionIsBounded) {
 TEST(Limits, ExhaustedMemoryIsAMessageNotAnAbort) {
     // The estimate passes (--max-memory says so), the address space does not: the planes'
     // calloc fails and the last resort reports it (exit 1, not 134).
+#if defined(__SANITIZE_THREAD__)
+    GTEST_SKIP() << "ThreadSanitizer maps its shadow memory at start-up: under ulimit -v the "
+                    "process cannot start, and TSan has no allocation limit to use instead";
+#endif
     TempDir dir;
     write_text(dir / "s.mi", every_buffer_scene("30000 30000"));
-    const std::string cmd = "ulimit -v 3000000 && " +
-                            shell_quote((binary_dir() / "fbtrace").string()) + " " +
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer reserves terabytes of address space for its shadow, so ulimit -v would
+    // stop it from starting; its own allocation limit makes the big calloc fail instead.
+    const std::string limit =
+        "ASAN_OPTIONS=\"$ASAN_OPTIONS:allocator_may_return_null=1:max_allocation_size_mb=2900\" ";
+#else
+    const std::string limit = "ulimit -v 3000000 && ";
+#endif
+    const std::string cmd = limit + shell_quote((binary_dir() / "fbtrace").string()) + " " +
                             shell_quote((dir / "s.mi").string()) + " --quiet --threads 1 " +
                             "--max-memory 1T --outdir " + shell_quote((dir / "out").string());
     const RunResult r = run(cmd);
