@@ -12,7 +12,11 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace fbtrace::output {
 namespace {
@@ -46,6 +50,49 @@ bool writer_is_gone(std::string_view rest) {
     return pid > 0 && pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH;
 }
 
+// The temporaries a killed writer left in a folder: ".LEAF.tmp.PID.XXXXXX" whose process is
+// gone. Each folder is read once per process, when its first file opens, so that a run writing
+// thousands of files into one folder does not read it once per file; a writer that dies later
+// leaves its temporary to the next run. Keyed by the folder's device and inode.
+class StaleTemporaries {
+public:
+    /// The stale temporaries in `dir` named `prefix`PID.XXXXXX, taken off the list.
+    std::vector<std::string> take(const std::filesystem::path& dir, const std::string& prefix) {
+        struct stat st {};
+        if (stat(dir.c_str(), &st) != 0) return {};
+        const std::lock_guard<std::mutex> lock(mutex_);
+        const auto [it, first] = by_folder_.try_emplace({st.st_dev, st.st_ino});
+        if (first) it->second = scan(dir);
+        std::vector<std::string> taken;
+        std::erase_if(it->second, [&](const std::string& name) {
+            // The PID.XXXXXX the scan checked starts where `prefix` ends.
+            const bool ours = name.starts_with(prefix) && name.rfind(".tmp.") + 5 == prefix.size();
+            if (ours) taken.push_back(name);
+            return ours;
+        });
+        return taken;
+    }
+
+private:
+    static std::vector<std::string> scan(const std::filesystem::path& dir) {
+        std::vector<std::string> names;
+        DIR* d = opendir(dir.c_str());
+        if (!d) return names;
+        while (const dirent* e = readdir(d)) {
+            const std::string_view name(e->d_name);
+            const std::size_t tmp = name.rfind(".tmp.");
+            if (name.starts_with('.') && tmp != std::string_view::npos && tmp > 0 &&
+                writer_is_gone(name.substr(tmp + 5)))
+                names.emplace_back(name);
+        }
+        closedir(d);
+        return names;
+    }
+
+    std::mutex mutex_;
+    std::map<std::pair<dev_t, ino_t>, std::vector<std::string>> by_folder_;
+};
+
 // Removes the temporaries named `prefix`PID.XXXXXX in `dir` that a killed writer left: its
 // process is gone and nobody holds the file's lock (a writer locks its temporary while it has
 // it open; the kernel drops the lock when the writer dies, however it dies). The lock covers a
@@ -53,20 +100,16 @@ bool writer_is_gone(std::string_view rest) {
 // a writer's close and its rename. Best effort: a temporary that cannot be removed stays, and
 // the write goes on.
 void remove_stale_temporaries(const std::filesystem::path& dir, const std::string& prefix) {
-    DIR* d = opendir(dir.c_str());
-    if (!d) return;
-    while (const dirent* e = readdir(d)) {
-        const std::string_view name(e->d_name);
-        if (name.size() <= prefix.size() || name.substr(0, prefix.size()) != prefix) continue;
-        if (!writer_is_gone(name.substr(prefix.size()))) continue;
-        const int fd = openat(dirfd(d), e->d_name, O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+    static StaleTemporaries stale;
+    for (const std::string& name : stale.take(dir, prefix)) {
+        const std::filesystem::path path = dir / name;
+        const int fd = open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
         if (fd < 0) continue;
         struct stat st {};
         if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && flock(fd, LOCK_EX | LOCK_NB) == 0)
-            unlinkat(dirfd(d), e->d_name, 0);
+            unlink(path.c_str());
         close(fd);
     }
-    closedir(d);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <set>
 
+#include "output/byte_sink.h"
 #include "tests/e2e/e2e_support.h"
 #include "tests/faults/fault_support.h"
 
@@ -217,6 +218,34 @@ TEST(Faults, TheNextWriterRemovesOnlyTemporariesOfDeadWriters) {
     test::read_image(dir / "out" / "a.ct");
 }
 
+// In one process each folder is read once, when its first file opens; the list it found still
+// serves every later target in that folder.
+TEST(Faults, OneReadOfAFolderServesEveryTargetInIt) {
+    test::TempDir dir;
+    const pid_t dead = fork();
+    if (dead == 0) _exit(0);
+    waitpid(dead, nullptr, 0);
+    const std::string d = std::to_string(dead);
+    for (const char* leaf : {"a.ct", "b.ct"})
+        test::write_text(dir / (std::string(".") + leaf + ".tmp." + d + ".Ab3dEf"), "partial");
+    output::ByteSink a;
+    ASSERT_TRUE(a.open_file(dir / "a.ct")) << a.error();
+    EXPECT_FALSE(fs::exists(dir / (".a.ct.tmp." + d + ".Ab3dEf")));
+    EXPECT_TRUE(fs::exists(dir / (".b.ct.tmp." + d + ".Ab3dEf")));  // b.ct's writer's to remove
+    // Left after the folder was read: the next process removes it.
+    test::write_text(dir / (".c.ct.tmp." + d + ".Ab3dEf"), "partial");
+    output::ByteSink b;
+    output::ByteSink c;
+    ASSERT_TRUE(b.open_file(dir / "b.ct")) << b.error();
+    ASSERT_TRUE(c.open_file(dir / "c.ct")) << c.error();
+    EXPECT_FALSE(fs::exists(dir / (".b.ct.tmp." + d + ".Ab3dEf")));
+    EXPECT_TRUE(fs::exists(dir / (".c.ct.tmp." + d + ".Ab3dEf")));
+    for (output::ByteSink* s : {&a, &b, &c}) {
+        s->put_u8(1);
+        EXPECT_TRUE(s->commit()) << s->error();
+    }
+}
+
 // The messages of the statements that could not write, and the files left in `out`.
 void expect_failed_statements(const Ended& e, const std::vector<int>& lines,
                               const std::string& reason) {
@@ -250,7 +279,8 @@ TEST(Faults, AFileSizeLimitFailsTheStatementsThatPassItAndKeepsEveryOtherFile) {
 }
 
 // A private mount namespace for this test process and its children: mounts made in it vanish
-// with the process. False if this system does not allow one (no CAP_SYS_ADMIN).
+// with the process. False if this system does not allow one (no CAP_SYS_ADMIN): the test then
+// skips, saying why, and fails under FBTRACE_REQUIRE_ALL=1 (CI).
 bool private_mounts(std::string& why) {
     if (unshare(CLONE_NEWNS) != 0 ||
         mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0) {
@@ -269,7 +299,7 @@ struct Unmount {
 
 TEST(Faults, AFullTmpfsFailsTheStatementsThatDoNotFitAndKeepsTheOthers) {
     std::string why;
-    if (!private_mounts(why)) GTEST_SKIP() << why;
+    if (!private_mounts(why)) FB_MISSING(why);
     test::TempDir dir;
     const fs::path scene = write_scene(dir, "s.mi", kWidth, kHeight);
     const Files fresh = clean_files(scene, dir / "fresh");
@@ -336,7 +366,7 @@ TEST(Faults, AFolderMadeReadOnlyBetweenStatementsFailsTheLaterOnesByName) {
 
 TEST(Faults, AFolderRemountedReadOnlyBetweenStatementsFailsTheLaterOnesByName) {
     std::string why;
-    if (!private_mounts(why)) GTEST_SKIP() << why;
+    if (!private_mounts(why)) FB_MISSING(why);
     test::TempDir dir;
     const fs::path out = dir / "out";
     fs::create_directories(out);
