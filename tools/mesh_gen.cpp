@@ -63,6 +63,17 @@ void blob_vertex(const BlobGrid& g, std::size_t i, std::size_t j, double p[3], d
     uv[1] = static_cast<double>(i) / static_cast<double>(g.rows);
 }
 
+// Calls `vertex(p, nrm, uv)` for every grid vertex, in vertex-number order.
+template <class Vertex>
+void blob_vertices(const BlobGrid& g, Vertex vertex) {
+    for (std::size_t i = 0; i <= g.rows; ++i)
+        for (std::size_t j = 0; j <= g.cols; ++j) {
+            double p[3], nrm[3], uv[2];
+            blob_vertex(g, i, j, p, nrm, uv);
+            vertex(p, nrm, uv);
+        }
+}
+
 // Calls `quad(v00, v01, v11, v10)` with the 0-based vertex numbers of every grid cell.
 template <class Quad>
 void blob_cells(const BlobGrid& g, Quad quad) {
@@ -93,13 +104,10 @@ bool write_blob_obj(const std::filesystem::path& path, std::size_t triangles, st
         return false;
     }
     std::fprintf(f, "# fbtrace blob: %zu x %zu grid\n", g.rows, g.cols);
-    for (std::size_t i = 0; i <= g.rows; ++i)
-        for (std::size_t j = 0; j <= g.cols; ++j) {
-            double p[3], nrm[3], uv[2];
-            blob_vertex(g, i, j, p, nrm, uv);
-            std::fprintf(f, "v %.7g %.7g %.7g\nvn %.6g %.6g %.6g\nvt %.6g %.6g\n", p[0], p[1], p[2],
-                         nrm[0], nrm[1], nrm[2], uv[0], uv[1]);
-        }
+    blob_vertices(g, [&](const double* p, const double* nrm, const double* uv) {
+        std::fprintf(f, "v %.7g %.7g %.7g\nvn %.6g %.6g %.6g\nvt %.6g %.6g\n", p[0], p[1], p[2],
+                     nrm[0], nrm[1], nrm[2], uv[0], uv[1]);
+    });
     written = 0;
     // Counter-clockwise seen from outside.
     blob_cells(g, [&](std::size_t v00, std::size_t v01, std::size_t v11, std::size_t v10) {
@@ -125,13 +133,10 @@ bool write_blob_mi(const std::filesystem::path& path, const std::string& object,
     std::fprintf(f, "# fbtrace blob: %zu x %zu grid\nobject \"%s\"\n", g.rows, g.cols,
                  object.c_str());
     std::fprintf(f, "    trilist vertex %zu p n t 2 triangle %zu\n    [\n", vertices, written);
-    for (std::size_t i = 0; i <= g.rows; ++i)
-        for (std::size_t j = 0; j <= g.cols; ++j) {
-            double p[3], nrm[3], uv[2];
-            blob_vertex(g, i, j, p, nrm, uv);
-            std::fprintf(f, "    %.7g %.7g %.7g %.6g %.6g %.6g %.6g %.6g\n", p[0], p[1], p[2],
-                         nrm[0], nrm[1], nrm[2], uv[0], uv[1]);
-        }
+    blob_vertices(g, [&](const double* p, const double* nrm, const double* uv) {
+        std::fprintf(f, "    %.7g %.7g %.7g %.6g %.6g %.6g %.6g %.6g\n", p[0], p[1], p[2], nrm[0],
+                     nrm[1], nrm[2], uv[0], uv[1]);
+    });
     std::fprintf(f, "    ]\n    [\n");
     blob_cells(g, [&](std::size_t v00, std::size_t v01, std::size_t v11, std::size_t v10) {
         std::fprintf(f, "    %zu %zu %zu %zu %zu %zu\n", v00, v01, v11, v00, v11, v10);
