@@ -291,7 +291,7 @@ void Lexer::directive(Source& s) {
     }
 }
 
-void Lexer::include(Source& s, const SourceLoc& at) {
+std::optional<std::string> Lexer::include_name(Source& s, const SourceLoc& at) {
     while (peek_char(s) == ' ' || peek_char(s) == '\t')
         advance(s);
     const char open = peek_char(s);
@@ -299,7 +299,7 @@ void Lexer::include(Source& s, const SourceLoc& at) {
     if (close == '\0') {
         diags_.error(here(s), "expected a file name in quotes or <> after $include");
         skip_line(s);
-        return;
+        return std::nullopt;
     }
     advance(s);
     std::string name;
@@ -309,11 +309,15 @@ void Lexer::include(Source& s, const SourceLoc& at) {
     }
     if (peek_char(s) != close) {
         diags_.error(at, "unterminated file name after $include");
-        return;
+        return std::nullopt;
     }
     advance(s);
     skip_line(s);
+    return name;
+}
 
+std::optional<std::filesystem::path> Lexer::find_include(const Source& s, const std::string& name,
+                                                         const SourceLoc& at) {
     const std::filesystem::path rel(name);
     std::vector<std::filesystem::path> candidates;
     if (rel.is_absolute()) {
@@ -323,22 +327,22 @@ void Lexer::include(Source& s, const SourceLoc& at) {
         for (const std::filesystem::path& dir : options_.include_path)
             candidates.push_back(dir / rel);
     }
-    const std::filesystem::path* found = nullptr;
-    for (const std::filesystem::path& c : candidates) {
-        if (include_exists(c)) {
-            found = &c;
-            break;
-        }
-    }
-    if (!found) {
-        std::string searched;
-        for (const std::filesystem::path& c : candidates)
-            searched += (searched.empty() ? "" : ", ") + c.parent_path().string();
-        diags_.warning(at, "cannot find include file \"" + name + "\" (searched: " +
-                               (searched.empty() ? "." : searched) + "); skipped");
-        return;
-    }
-    const std::filesystem::path path = found->lexically_normal();
+    for (const std::filesystem::path& c : candidates)
+        if (include_exists(c)) return c.lexically_normal();
+    std::string searched;
+    for (const std::filesystem::path& c : candidates)
+        searched += (searched.empty() ? "" : ", ") + c.parent_path().string();
+    diags_.warning(at, "cannot find include file \"" + name + "\" (searched: " +
+                           (searched.empty() ? "." : searched) + "); skipped");
+    return std::nullopt;
+}
+
+void Lexer::include(Source& s, const SourceLoc& at) {
+    const std::optional<std::string> name = include_name(s, at);
+    if (!name) return;
+    const std::optional<std::filesystem::path> found = find_include(s, *name, at);
+    if (!found) return;
+    const std::filesystem::path& path = *found;
     std::error_code ec;
     std::filesystem::path canonical =
         options_.files ? path : std::filesystem::weakly_canonical(path, ec);
@@ -358,7 +362,7 @@ void Lexer::include(Source& s, const SourceLoc& at) {
         return;
     }
     if (!options_.confine_to.empty() && !render::inside_any(path, options_.confine_to)) {
-        diags_.error(at, "--safe: include file \"" + name + "\" (" +
+        diags_.error(at, "--safe: include file \"" + *name + "\" (" +
                              render::real_path(path).string() +
                              ") is outside the scene's folder and the --include folders");
         return;

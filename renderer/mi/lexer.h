@@ -111,6 +111,13 @@ class Lexer {
     bool skip_space_and_directives();
     void directive(Source& s);
     void include(Source& s, const SourceLoc& at);
+    /// The file name after `$include` (quotes or <>), the rest of the line skipped; nullopt
+    /// after an error.
+    std::optional<std::string> include_name(Source& s, const SourceLoc& at);
+    /// The first of the including file's folder and the include folders that holds `name`
+    /// (lexically normal); nullopt after the warning that it was not found.
+    std::optional<std::filesystem::path> find_include(const Source& s, const std::string& name,
+                                                      const SourceLoc& at);
     /// Is there an include file at `path`?
     bool include_exists(const std::filesystem::path& path) const;
     /// The bytes of include file `path` into `inc` (mapped, else read); false with `reason`.
