@@ -30,7 +30,8 @@ void put16(Bytes& b, int v) {
 }
 
 void id(Bytes& b, const char* s) {
-    b.insert(b.end(), s, s + 4);
+    for (int i = 0; i < 4; ++i)
+        b.push_back(static_cast<std::uint8_t>(s[i]));
 }
 
 struct TileData {
