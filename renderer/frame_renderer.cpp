@@ -73,10 +73,7 @@ void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameB
     ctx.resolve_seconds += seconds_since(resolve_start);
 }
 
-FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
-                                 const std::function<void(int, int)>& progress,
-                                 const fb::PixelRect* region) const {
-    const auto start = std::chrono::steady_clock::now();
+std::vector<fb::PixelRect> FrameRenderer::tiles(const fb::PixelRect* region) const {
     fb::PixelRect win = settings().window;
     if (region)
         win = {std::max(win.x0, region->x0), std::max(win.y0, region->y0),
@@ -88,6 +85,20 @@ FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
     for (int y = win.y0; y < win.y1; y += ts)
         for (int x = win.x0; x < win.x1; x += ts)
             tiles.push_back({x, y, std::min(x + ts, win.x1), std::min(y + ts, win.y1)});
+    return tiles;
+}
+
+FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
+                                 const std::function<void(int, int)>& progress,
+                                 const fb::PixelRect* region) const {
+    const std::vector<fb::PixelRect> all = tiles(region);
+    return render_tiles(all, out, progress);
+}
+
+FrameStats FrameRenderer::render_tiles(std::span<const fb::PixelRect> tiles,
+                                       fb::FrameBufferSet& out,
+                                       const std::function<void(int, int)>& progress) const {
+    const auto start = std::chrono::steady_clock::now();
     const fb::SampleChannels channels = plan_.channels();
     tbb::enumerable_thread_specific<Tile> contexts;
     std::atomic<int> done{0};

@@ -7,6 +7,8 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <span>
+#include <vector>
 
 #include "framebuffers/frame_buffer_set.h"
 #include "framebuffers/plan.h"
@@ -40,6 +42,15 @@ class FrameRenderer {
     /// it is): regions rendered apart give exactly the pixels a whole render gives.
     FrameStats render(fb::FrameBufferSet& out, const std::function<void(int, int)>& progress = {},
                       const fb::PixelRect* region = nullptr) const;
+
+    /// The tiles render() cuts the frame (or `region` of it) into, in its order. The pixels of
+    /// a tile depend only on the tile: any subset rendered anywhere gives render()'s pixels.
+    std::vector<fb::PixelRect> tiles(const fb::PixelRect* region = nullptr) const;
+
+    /// Renders `tiles` into `out` on the current TBB arena, as render() does all of them;
+    /// `progress(done, total)` counts these tiles. The stats cover only these tiles.
+    FrameStats render_tiles(std::span<const fb::PixelRect> tiles, fb::FrameBufferSet& out,
+                            const std::function<void(int, int)>& progress = {}) const;
 
     /// Per-pixel count of final samples (tests): the same sampling, without shading output.
     std::vector<std::uint32_t> sample_counts() const;

@@ -5,12 +5,18 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <optional>
+#include <span>
 
+#include "framebuffers/tile_pixels.h"
 #include "output/executor.h"
 #include "output/fault_point.h"
 #include "output/plan_builder.h"
@@ -22,6 +28,7 @@
 #include "renderer/confine.h"
 #include "renderer/mi/parser.h"
 #include "renderer/ray_tracer.h"
+#include "renderer/tile_exchange.h"
 #include "renderer/world.h"
 
 namespace fbtrace::render {
@@ -238,9 +245,10 @@ std::optional<Prepared> parse_and_prepare(const std::filesystem::path& path,
     if (report) report->parse_seconds = seconds_since(start);
     const auto prepare_start = Clock::now();
     std::optional<Prepared> prepared = prepare_frames(std::move(scene), path, options, diags);
-    // Every folder a file goes to exists and takes files before anything renders.
+    // Every folder a file goes to exists and takes files before anything renders (on the rank
+    // that writes them, in a distributed run).
     bool ok = prepared.has_value();
-    if (prepared)
+    if (prepared && (!options.exchange || options.exchange->rank() == 0))
         for (const PreparedFrame& f : prepared->frames)
             ok = output::prepare_folders(f.statements, options.outdir, diags) && ok;
     if (report) report->prepare_seconds = seconds_since(prepare_start);
@@ -275,30 +283,167 @@ std::unique_ptr<tbb::global_control> thread_limit(int threads) {
                                                  static_cast<std::size_t>(threads));
 }
 
+// A frame's tiles as the ranks of a distributed run share them (renderer/tile_exchange.h).
+// pack() leads with the batch's sample and ray counts, so that rank 0's report counts every
+// rank's work.
+class FrameWork final : public TileWork {
+  public:
+    FrameWork(const FrameRenderer& renderer, fb::FrameBufferSet& buffers,
+              std::function<void(int, int)> progress)
+        : renderer_(renderer),
+          buffers_(buffers),
+          tiles_(renderer.tiles()),
+          progress_(std::move(progress)) {}
+
+    std::size_t tiles() const override { return tiles_.size(); }
+
+    void render(TileBatch b) override {
+        last_ = renderer_.render_tiles(batch(b), buffers_, [&](int, int) {
+            output::fault_point(output::FaultStage::kTile);
+            count_done();
+        });
+        add(last_);
+    }
+
+    std::vector<std::uint8_t> pack(TileBatch b) const override {
+        const std::size_t pixels = fb::packed_tile_bytes(buffers_, batch(b));
+        std::vector<std::uint8_t> bytes(kCounts * 8 + pixels);
+        const std::uint64_t counts[kCounts] = {last_.samples, last_.final_samples,
+                                               last_.rays.primary, last_.rays.shadow};
+        std::memcpy(bytes.data(), counts, sizeof counts);
+        fb::pack_tiles(buffers_, batch(b), bytes.data() + kCounts * 8);
+        return bytes;
+    }
+
+    bool unpack(TileBatch b, const std::uint8_t* bytes, std::size_t size) override {
+        if (b.empty() || b.end > tiles_.size() ||
+            size != kCounts * 8 + fb::packed_tile_bytes(buffers_, batch(b)))
+            return false;
+        std::uint64_t counts[kCounts];
+        std::memcpy(counts, bytes, sizeof counts);
+        FrameStats remote;
+        remote.samples = counts[0];
+        remote.final_samples = counts[1];
+        remote.rays.primary = counts[2];
+        remote.rays.shadow = counts[3];
+        add(remote);
+        fb::unpack_tiles(buffers_, batch(b), bytes + kCounts * 8);
+        for (std::size_t i = b.begin; i < b.end; ++i)
+            count_done();
+        return true;
+    }
+
+    /// Every batch's counts and times; seconds is left to the caller.
+    FrameStats stats() const {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        FrameStats s = stats_;
+        s.tiles = static_cast<int>(tiles_.size());
+        return s;
+    }
+
+  private:
+    static constexpr std::size_t kCounts = 4;
+
+    std::span<const fb::PixelRect> batch(TileBatch b) const {
+        return std::span<const fb::PixelRect>(tiles_).subspan(b.begin, b.end - b.begin);
+    }
+    void count_done() {
+        const int d = ++done_;
+        if (progress_) progress_(d, static_cast<int>(tiles_.size()));
+    }
+    // Local batches on the rendering thread, remote ones on the exchange's.
+    void add(const FrameStats& s) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        stats_.samples += s.samples;
+        stats_.final_samples += s.final_samples;
+        stats_.rays.primary += s.rays.primary;
+        stats_.rays.shadow += s.rays.shadow;
+        stats_.tile_seconds += s.tile_seconds;
+        stats_.resolve_seconds += s.resolve_seconds;
+        stats_.longest_tile_seconds = std::max(stats_.longest_tile_seconds, s.longest_tile_seconds);
+    }
+
+    const FrameRenderer& renderer_;
+    fb::FrameBufferSet& buffers_;
+    const std::vector<fb::PixelRect> tiles_;
+    const std::function<void(int, int)> progress_;
+    std::atomic<int> done_{0};
+    FrameStats last_;  // of the last batch this rank rendered
+    mutable std::mutex mutex_;
+    FrameStats stats_;
+};
+
+// The first error of `diags`, as it prints.
+std::string first_error(const Diagnostics& diags) {
+    for (const Diagnostic& d : diags.entries()) {
+        if (d.severity != Severity::kError) continue;
+        const std::string where = to_string(d.loc);
+        return (where.empty() ? "" : where + ": ") + "error: " + d.message;
+    }
+    return "";
+}
+
+// Distributed runs: every rank's outcome at this point; rank 0 reports the other ranks'
+// failures (once each, and not again when rank 0 failed the same way). The worst exit code.
+ExitCode agree(const SessionOptions& options, ExitCode code, Diagnostics& diags) {
+    TileExchange* ex = options.exchange;
+    if (!ex) return code;
+    const std::string mine = first_error(diags);
+    std::vector<std::string> failures;
+    const int worst = ex->agree(static_cast<int>(code), mine, failures);
+    for (const std::string& f : failures) {
+        const std::size_t colon = f.find(": ");
+        if (!mine.empty() && colon != std::string::npos && f.compare(colon + 2, f.npos, mine) == 0)
+            continue;
+        diags.error({}, f);
+    }
+    return static_cast<ExitCode>(worst);
+}
+
 // run_session's work, without its last resort.
 ExitCode run_frames(const std::filesystem::path& scene_path, const SessionOptions& options,
                     Diagnostics& diags, SessionReport* report) {
     const auto run_start = Clock::now();
     const auto limit = thread_limit(options.threads);
+    TileExchange* const exchange = options.exchange;
+    const bool writer = !exchange || exchange->rank() == 0;
     auto prepared = parse_and_prepare(scene_path, options, diags, report);
     if (report) report->total_seconds = seconds_since(run_start);
-    if (!prepared) return ExitCode::kBadInput;
+    ExitCode code = agree(options, prepared ? ExitCode::kOk : ExitCode::kBadInput, diags);
+    if (code != ExitCode::kOk) return code;
 
-    ExitCode code = ExitCode::kOk;
     for (std::size_t fi = 0; fi < prepared->frames.size(); ++fi) {
         PreparedFrame& f = prepared->frames[fi];
         const auto build_start = Clock::now();
         auto tracer = RayTracer::create(f.world, f.plan, diags);
-        if (!tracer) return ExitCode::kFailed;
+        const ExitCode built = agree(options, tracer ? ExitCode::kOk : ExitCode::kFailed, diags);
+        if (built != ExitCode::kOk) return built;
         const double build_seconds = seconds_since(build_start);
         const CameraModel camera(f.world.camera, f.width, f.height);
         const FrameRenderer renderer(*tracer, camera, f.plan, f.sampler);
         fb::FrameBufferSet buffers(f.plan, f.width, f.height);
         const int frame = static_cast<int>(fi);
-        const FrameStats stats = renderer.render(buffers, [&](int done, int total) {
-            output::fault_point(output::FaultStage::kTile);
+        const auto progress = [&](int done, int total) {
             if (options.progress) options.progress(frame, done, total);
-        });
+        };
+        FrameStats stats;
+        if (!exchange) {
+            stats = renderer.render(buffers, [&](int done, int total) {
+                output::fault_point(output::FaultStage::kTile);
+                progress(done, total);
+            });
+        } else {
+            const auto render_start = Clock::now();
+            FrameWork work(renderer, buffers, progress);
+            const bool whole = exchange->distribute(work);
+            stats = work.stats();
+            stats.seconds = seconds_since(render_start);
+            if (!whole) diags.error({scene_path.string()}, "a rank sent tiles that do not fit");
+            const ExitCode rendered =
+                agree(options, whole ? ExitCode::kOk : ExitCode::kFailed, diags);
+            if (rendered != ExitCode::kOk) return rendered;
+        }
+        if (!writer) continue;
 
         output::ExecuteSettings exec;
         exec.outdir = options.outdir;

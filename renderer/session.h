@@ -17,6 +17,7 @@
 #include "renderer/frame_renderer.h"
 #include "renderer/limits.h"
 #include "renderer/mi/parser.h"
+#include "renderer/tile_exchange.h"
 
 namespace fbtrace::render {
 
@@ -41,6 +42,10 @@ struct SessionOptions {
     bool keep_buffers = false;
     /// Also measures plain Embree primary-ray throughput on each frame's scene (benchmarks).
     bool measure_raw_embree = false;
+    /// A distributed run (fbtrace-mpi): this rank's side of the tile exchange. Every rank
+    /// renders the tiles it is given; rank 0 alone makes folders, runs the output statements
+    /// and reports the other ranks' failures. Null: one process renders everything.
+    TileExchange* exchange = nullptr;
 };
 
 /// What one frame did.

@@ -103,6 +103,14 @@ if(FAULT_TESTS)
                  ${FAULT_TESTS} ${CMAKE_CURRENT_SOURCE_DIR}/faults/fault_support.cpp)
     add_dependencies(fbtrace_faults_tests fbtrace)
 endif()
+# Distributed rendering (docs/distributed.md): mpirun -np 1..4 against one process; label mpi.
+# Built with or without MPI: without mpirun or build/fbtrace-mpi its tests skip, saying which
+# (FBTRACE_REQUIRE_ALL=1: fail).
+file(GLOB MPI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*_test.cpp)
+if(MPI_TESTS)
+    fbtrace_test(fbtrace_mpi_tests "fbtrace_golden;fbtrace_test_support" mpi ${MPI_TESTS})
+    add_dependencies(fbtrace_mpi_tests fbtrace)
+endif()
 if(HARD_TESTS)
     fbtrace_test(fbtrace_hard_tests "fbtrace_renderer;fbtrace_test_support" hard ${HARD_TESTS})
 endif()

@@ -3,6 +3,25 @@ add_executable(fbtrace fbtrace.cpp)
 target_link_libraries(fbtrace PRIVATE fbtrace_renderer fbtrace_warnings)
 target_compile_definitions(fbtrace PRIVATE FBTRACE_VERSION="${PROJECT_VERSION}")
 
+# fbtrace-mpi: the same program with the MPI tile exchange (docs/distributed.md), built when
+# Open MPI's development files are there (tools/setup test installs them). Plain fbtrace
+# starts it when an MPI launcher started fbtrace; nothing else links MPI.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+    add_executable(fbtrace-mpi fbtrace.cpp mpi_exchange.cpp)
+    target_include_directories(fbtrace-mpi PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(fbtrace-mpi PRIVATE fbtrace_renderer TBB::tbb MPI::MPI_C
+                                              fbtrace_warnings)
+    # MPI's C interface only: no C++ bindings (libmpi_cxx) pulled in by <mpi.h>.
+    target_compile_definitions(fbtrace-mpi PRIVATE FBTRACE_VERSION="${PROJECT_VERSION}"
+                                                   FBTRACE_MPI=1 OMPI_SKIP_MPICXX=1
+                                                   MPICH_SKIP_MPICXX=1)
+    add_dependencies(fbtrace fbtrace-mpi)
+    message(STATUS "fbtrace-mpi: MPI ${MPI_C_VERSION} (${MPI_C_LIBRARIES})")
+else()
+    message(STATUS "fbtrace-mpi: not built (no MPI; Debian: libopenmpi-dev)")
+endif()
+
 add_library(fbtrace_mesh_gen STATIC mesh_gen.cpp)
 target_include_directories(fbtrace_mesh_gen PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fbtrace_mesh_gen PRIVATE fbtrace_warnings)

@@ -4,14 +4,17 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <climits>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <optional>
@@ -23,6 +26,9 @@
 #include "framebuffers/data_type.h"
 #include "output/formats/format.h"
 #include "renderer/session.h"
+#ifdef FBTRACE_MPI
+#include "tools/mpi_exchange.h"
+#endif
 
 namespace {
 
@@ -403,21 +409,48 @@ void print_stats(const fbtrace::render::SessionReport& report) {
                  total, total > 0 ? 100.0 * output / total : 0.0);
 }
 
-// The run, with what the command line asks for.
+// The run, with what the command line asks for. In a distributed run only rank 0 prints: it
+// reports the other ranks' failures (renderer/tile_exchange.h).
 int run(CommandLine& line) {
-    Progress progress(!line.quiet && (line.force_progress || isatty(STDERR_FILENO)));
+    const bool speaks = !line.options.exchange || line.options.exchange->rank() == 0;
+    Progress progress(speaks && !line.quiet && (line.force_progress || isatty(STDERR_FILENO)));
     SessionOptions& options = line.options;
     options.progress = [&](int frame, int done, int total) { progress.update(frame, done, total); };
 
     Diagnostics diags;
     fbtrace::render::SessionReport report;
     const ExitCode code = fbtrace::render::run_session(line.scene, options, diags, &report);
+    if (!speaks) return static_cast<int>(code);
     std::cerr << diags.format();
     if (!line.quiet) print_frames(report);
     if (line.stats) print_stats(report);
     std::fprintf(stderr, "%s\n", summary_line(report, code, diags).c_str());
     return static_cast<int>(code);
 }
+
+#ifndef FBTRACE_MPI
+// Started by an MPI launcher (mpirun, mpiexec, srun), fbtrace becomes fbtrace-mpi, its twin
+// built beside it with MPI (docs/distributed.md), so that `mpirun -np N fbtrace …` renders one
+// frame across the ranks. Otherwise nothing of MPI is loaded. FBTRACE_MPI=0 keeps a plain
+// process (each rank rendering the whole scene by itself).
+std::optional<int> become_mpi(char** argv) {
+    const char* launcher = nullptr;
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+        if (!launcher && std::getenv(v)) launcher = v;
+    const char* wanted = std::getenv("FBTRACE_MPI");
+    if (!launcher || (wanted && std::string_view(wanted) == "0")) return std::nullopt;
+    std::error_code ec;
+    const std::filesystem::path twin =
+        std::filesystem::read_symlink("/proc/self/exe", ec).parent_path() / "fbtrace-mpi";
+    if (!ec) execv(twin.c_str(), argv);
+    std::fprintf(stderr,
+                 "fbtrace: error: started by an MPI launcher (%s is set), but %s cannot run: %s "
+                 "(this build has no MPI: install libopenmpi-dev and build again; FBTRACE_MPI=0 "
+                 "renders in every rank alone)\n",
+                 launcher, twin.c_str(), ec ? ec.message().c_str() : std::strerror(errno));
+    return static_cast<int>(ExitCode::kBadInput);
+}
+#endif
 
 }  // namespace
 
@@ -431,9 +464,23 @@ int main(int argc, char** argv) {
     mallopt(M_MMAP_THRESHOLD, 1 << 30);
     mallopt(M_TRIM_THRESHOLD, INT_MAX);
 
+#ifdef FBTRACE_MPI
+    std::string mpi_error;
+    const std::unique_ptr<fbtrace::tools::MpiExchange> exchange =
+        fbtrace::tools::MpiExchange::start(&argc, &argv, mpi_error);
+    if (!exchange) {
+        std::fprintf(stderr, "fbtrace-mpi: error: %s\n", mpi_error.c_str());
+        return static_cast<int>(ExitCode::kFailed);
+    }
+#else
+    if (const std::optional<int> failed = become_mpi(argv)) return *failed;
+#endif
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) return usage_error("no scene file given");
     CommandLine line;
+#ifdef FBTRACE_MPI
+    line.options.exchange = exchange.get();
+#endif
     // run_session turns an exhausted memory into a located error; this is the last resort
     // for what lies outside it (reading the command line, printing the report).
     try {

@@ -1,0 +1,55 @@
+// TileExchange: how the ranks of a distributed run share the work of a session
+// (docs/distributed.md). The session stays free of MPI: tools/mpi_exchange.cpp implements this
+// for fbtrace-mpi. Every rank parses and plans the scene itself; the exchange hands out the
+// tiles of each frame and brings every rendered tile to rank 0, which alone writes files.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fbtrace::render {
+
+/// Tiles [begin, end) of a frame's tile list (FrameRenderer::tiles).
+struct TileBatch {
+    std::size_t begin = 0;
+    std::size_t end = 0;
+    bool empty() const { return begin >= end; }
+};
+
+/// What a rank does with tiles, given by the session for one frame. render() runs on the
+/// rank's own threads (TBB); pack() and unpack() move a batch's pixels of every planned plane.
+class TileWork {
+  public:
+    virtual ~TileWork() = default;
+    virtual std::size_t tiles() const = 0;
+    /// Renders the batch into this rank's frame buffers.
+    virtual void render(TileBatch batch) = 0;
+    /// The bytes of the batch's pixels, every planned plane at its precision.
+    virtual std::vector<std::uint8_t> pack(TileBatch batch) const = 0;
+    /// Rank 0: puts another rank's packed batch into the frame buffers; false if `bytes` is
+    /// not what pack() makes of that batch.
+    virtual bool unpack(TileBatch batch, const std::uint8_t* bytes, std::size_t size) = 0;
+};
+
+/// One rank's side of a distributed run.
+class TileExchange {
+  public:
+    virtual ~TileExchange() = default;
+    virtual int rank() const = 0;
+    virtual int ranks() const = 0;
+
+    /// Every rank calls this at the same point with its outcome: the worst exit code of all
+    /// ranks (0 when all succeeded). `failure` is this rank's message if it failed; rank 0 gets
+    /// every failed rank's in `failures`, as "rank N: MESSAGE".
+    virtual int agree(int exit_code, const std::string& failure,
+                      std::vector<std::string>& failures) = 0;
+
+    /// Renders one frame across the ranks: each rank renders the batches it is given, and on
+    /// return rank 0's buffers hold every tile. False (on rank 0) if a rank sent a batch that
+    /// does not unpack.
+    virtual bool distribute(TileWork& work) = 0;
+};
+
+}  // namespace fbtrace::render
