@@ -18,6 +18,16 @@ struct TileBatch {
     bool empty() const { return begin >= end; }
 };
 
+/// How many tiles the next batch of a frame takes when `left` are left, for a rank with
+/// `threads` threads among `ranks`: a share of what is left (half of it split among the
+/// ranks), at least one per thread, so that batches shrink as the frame fills and a slow rank
+/// or an expensive region holds back little (guided scheduling).
+inline std::size_t batch_size(std::size_t left, std::size_t threads, int ranks) {
+    const std::size_t share = left / (2 * static_cast<std::size_t>(ranks > 0 ? ranks : 1));
+    const std::size_t size = share > threads ? share : threads;
+    return size < left ? (size > 0 ? size : 1) : left;
+}
+
 /// What a rank does with tiles, given by the session for one frame. render() runs on the
 /// rank's own threads (TBB); pack() and unpack() move a batch's pixels of every planned plane.
 class TileWork {

@@ -32,7 +32,7 @@ target_link_libraries(fbgen-mesh PRIVATE fbtrace_mesh_gen fbtrace_warnings)
 add_executable(fbbench fbbench.cpp bench_load.cpp bench_write.cpp)
 target_link_libraries(fbbench PRIVATE fbtrace_renderer fbtrace_mesh_gen fbtrace_warnings)
 # fbbench's other modes and the scene they share, each in its own file.
-target_sources(fbbench PRIVATE bench_scene.cpp bench_scaling.cpp)
+target_sources(fbbench PRIVATE bench_scene.cpp bench_scaling.cpp bench_mpi.cpp)
 target_link_libraries(fbbench PRIVATE TBB::tbb)
 # fbbench --write puts OpenImageIO's own writers beside ours (the product loads it as a module).
 target_link_libraries(fbbench PRIVATE OpenImageIO::OpenImageIO)

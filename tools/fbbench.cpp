@@ -35,6 +35,7 @@
 #include "output/formats/format.h"
 #include "renderer/sampler.h"
 #include "renderer/session.h"
+#include "tools/bench_mpi.h"
 #include "tools/bench_scaling.h"
 #include "tools/bench_scene.h"
 #include "tools/bench_startup.h"
@@ -287,13 +288,15 @@ int main(int argc, char** argv) {
             mode = "load";
         } else if (a == "--compress") {
             mode = "compress";
+        } else if (a == "--mpi") {
+            mode = "mpi";
         } else if (a == "--memory-child" && i + 2 < argc) {
             return memory_child(argv[i + 1], std::atoi(argv[i + 2]));
         } else {
             std::fprintf(stderr,
                          "usage: fbbench [--dir DIR] [--threads N] [--repeats N] [--small]\n"
                          "       fbbench --memory | --resolve | --write [--format KW] | --compress |\n"
-                         "               --scaling | --startup | --load [--repeats N]\n");
+                         "               --scaling | --startup | --load | --mpi [--repeats N]\n");
             return 2;
         }
     }
@@ -305,5 +308,8 @@ int main(int argc, char** argv) {
     if (mode == "scaling") return fbtrace::tools::scaling_bench(dir, repeats);
     if (mode == "startup") return fbtrace::bench::startup(dir, "/proc/self/exe", 10 * repeats);
     if (mode == "load") return fbtrace::tools::bench_load(dir, repeats);
+    if (mode == "mpi")
+        return fbtrace::tools::mpi_bench(
+            dir, fs::read_symlink("/proc/self/exe").parent_path(), repeats);
     return throughput(dir, threads, repeats, big);
 }

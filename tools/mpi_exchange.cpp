@@ -1,5 +1,5 @@
 // MpiExchange: rank 0 deals a frame's tiles out in batches that shrink as the frame fills
-// (guided scheduling) and renders batches itself; every other rank asks for a batch, renders
+// (render::batch_size) and renders batches itself; every other rank asks for a batch, renders
 // it, and sends its pixels back with the next request. See docs/distributed.md.
 #include "tools/mpi_exchange.h"
 
@@ -23,18 +23,15 @@ constexpr int kWork = 1;   // to rank 0: [begin, end, threads] of the batch done
 constexpr int kTiles = 2;  // from rank 0: [begin, end) of the next batch; empty: none left
 constexpr std::size_t kHeader = 3 * sizeof(std::uint64_t);
 
-// The next batch of a frame's tiles, for any rank, on any thread of rank 0. A batch is a
-// share of what is left (half of it split among the ranks), at least as many tiles as the
-// asking rank has threads, so that a slow rank or an expensive region holds back little.
+// The next batch of a frame's tiles (render::batch_size), for any rank, on any thread of
+// rank 0.
 class Dealer {
   public:
-    Dealer(std::size_t tiles, int ranks) : tiles_(tiles), ranks_(static_cast<std::size_t>(ranks)) {}
+    Dealer(std::size_t tiles, int ranks) : tiles_(tiles), ranks_(ranks) {}
 
     TileBatch next(std::size_t threads) {
         const std::lock_guard<std::mutex> lock(mutex_);
-        const std::size_t left = tiles_ - next_;
-        const std::size_t size =
-            std::min(left, std::max({std::size_t(1), threads, left / (2 * ranks_)}));
+        const std::size_t size = render::batch_size(tiles_ - next_, threads, ranks_);
         const TileBatch b{next_, next_ + size};
         next_ += size;
         return b;
@@ -43,7 +40,7 @@ class Dealer {
   private:
     std::mutex mutex_;
     const std::size_t tiles_;
-    const std::size_t ranks_;
+    const int ranks_;
     std::size_t next_ = 0;
 };
 
