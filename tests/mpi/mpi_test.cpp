@@ -123,6 +123,19 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Ranks, ::testing::ValuesIn(cases()), case_name);
 
+// Without a launcher fbtrace loads nothing of MPI (its start-up is that of issue 10): the
+// dynamic loader's own list of the objects it maps has no libmpi.
+TEST(Mpi, PlainFbtraceLoadsNoMpi) {
+    test::TempDir dir;
+    const test::RunResult r = test::run(
+        "LD_DEBUG=files " + fbtrace_args(test::source_dir() / "scenes" / "demo.mi", dir / "out",
+                                         {"--resolution", "48", "32", "--threads", "1"}));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("libembree3"), std::string::npos) << "LD_DEBUG printed nothing";
+    EXPECT_EQ(r.err.find("libmpi"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("fbtrace-mpi"), std::string::npos);
+}
+
 // A rank killed in the middle of the frame: the run fails naming the rank, and no file of
 // the frame exists (rank 0 writes only a complete frame).
 TEST(MpiFaults, AKilledRankFailsTheRunByNameAndNoFileIsWritten) {
