@@ -34,18 +34,23 @@ class CountingTracer final : public BatchTracer {
 
 }  // namespace
 
+void FrameStats::merge(const FrameStats& o) {
+    samples += o.samples;
+    final_samples += o.final_samples;
+    rays.primary += o.rays.primary;
+    rays.shadow += o.rays.shadow;
+    tile_seconds += o.tile_seconds;
+    resolve_seconds += o.resolve_seconds;
+    longest_tile_seconds = std::max(longest_tile_seconds, o.longest_tile_seconds);
+}
+
 // Per-thread state, reused from tile to tile.
 struct FrameRenderer::Tile {
     fb::SampleBlock block;
     fb::PixelGrid grid;
     fb::ResolveScratch scratch;
     SamplerScratch sampling;
-    TraceCounters counters;
-    std::uint64_t samples = 0;
-    std::uint64_t final_samples = 0;
-    double tile_seconds = 0;
-    double resolve_seconds = 0;
-    double longest_tile_seconds = 0;
+    FrameStats stats;  // this thread's share
     bool configured = false;
 };
 
@@ -59,18 +64,18 @@ FrameRenderer::FrameRenderer(const RayTracer& tracer, const CameraModel& camera,
 
 void FrameRenderer::render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameBufferSet* out,
                                 std::vector<std::uint32_t>* counts) const {
-    CountingTracer batches(tracer_, camera_, ctx.counters, ctx.samples);
+    CountingTracer batches(tracer_, camera_, ctx.stats.rays, ctx.stats.samples);
     sampler_.sample_tile(tile, ctx.sampling, ctx.block, batches, ctx.grid);
     for (int y = tile.y0; y < tile.y1; ++y)
         for (int x = tile.x0; x < tile.x1; ++x) {
             const std::uint32_t count = ctx.grid.count[ctx.grid.index(x, y)];
-            ctx.final_samples += count;
+            ctx.stats.final_samples += count;
             if (counts) (*counts)[static_cast<std::size_t>(y) * camera_.width() + x] = count;
         }
     if (!out) return;
     const auto resolve_start = std::chrono::steady_clock::now();
     resolver_.resolve(ctx.grid, ctx.block, tile, sampler_.pad(), *out, ctx.scratch);
-    ctx.resolve_seconds += seconds_since(resolve_start);
+    ctx.stats.resolve_seconds += seconds_since(resolve_start);
 }
 
 std::vector<fb::PixelRect> FrameRenderer::tiles(const fb::PixelRect* region) const {
@@ -114,23 +119,17 @@ FrameStats FrameRenderer::render_tiles(std::span<const fb::PixelRect> tiles,
                 const auto tile_start = std::chrono::steady_clock::now();
                 render_tile(tiles[t], ctx, &out, nullptr);
                 const double tile_seconds = seconds_since(tile_start);
-                ctx.tile_seconds += tile_seconds;
-                ctx.longest_tile_seconds = std::max(ctx.longest_tile_seconds, tile_seconds);
+                ctx.stats.tile_seconds += tile_seconds;
+                ctx.stats.longest_tile_seconds =
+                    std::max(ctx.stats.longest_tile_seconds, tile_seconds);
                 const int d = ++done;
                 if (progress) progress(d, static_cast<int>(tiles.size()));
             }
         },
         tbb::simple_partitioner());
     FrameStats stats;
-    for (const Tile& ctx : contexts) {
-        stats.samples += ctx.samples;
-        stats.final_samples += ctx.final_samples;
-        stats.rays.primary += ctx.counters.primary;
-        stats.rays.shadow += ctx.counters.shadow;
-        stats.tile_seconds += ctx.tile_seconds;
-        stats.resolve_seconds += ctx.resolve_seconds;
-        stats.longest_tile_seconds = std::max(stats.longest_tile_seconds, ctx.longest_tile_seconds);
-    }
+    for (const Tile& ctx : contexts)
+        stats.merge(ctx.stats);
     stats.tiles = static_cast<int>(tiles.size());
     stats.seconds = seconds_since(start);
     return stats;

@@ -29,6 +29,9 @@ struct FrameStats {
     double resolve_seconds = 0;       // of which the frame-buffer resolve (thread-seconds)
     int tiles = 0;                    // tiles the frame was cut into
     double longest_tile_seconds = 0;  // the slowest tile: no thread count finishes sooner
+
+    /// Adds `other`'s counts and times (tiles and seconds are left to the caller).
+    void merge(const FrameStats& other);
 };
 
 class FrameRenderer {

@@ -354,13 +354,7 @@ class FrameWork final : public TileWork {
     // Local batches on the rendering thread, remote ones on the exchange's.
     void add(const FrameStats& s) {
         const std::lock_guard<std::mutex> lock(mutex_);
-        stats_.samples += s.samples;
-        stats_.final_samples += s.final_samples;
-        stats_.rays.primary += s.rays.primary;
-        stats_.rays.shadow += s.rays.shadow;
-        stats_.tile_seconds += s.tile_seconds;
-        stats_.resolve_seconds += s.resolve_seconds;
-        stats_.longest_tile_seconds = std::max(stats_.longest_tile_seconds, s.longest_tile_seconds);
+        stats_.merge(s);
     }
 
     const FrameRenderer& renderer_;

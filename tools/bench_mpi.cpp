@@ -90,13 +90,8 @@ bool tile_costs(const fs::path& scene, const fs::path& out, TileCosts& costs) {
         if (done > 1) costs.seconds.push_back(std::chrono::duration<double>(now - last).count());
         last = now;
     };
-    Diagnostics diags;
     render::SessionReport report;
-    if (render::run_session(scene, options, diags, &report) != render::ExitCode::kOk ||
-        report.frames.empty()) {
-        std::fprintf(stderr, "%s", diags.format().c_str());
-        return false;
-    }
+    if (!render_report(scene, options, report)) return false;
     costs.plan = report.frames[0].plan;
     return true;
 }

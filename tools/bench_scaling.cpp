@@ -24,13 +24,8 @@ bool render_once(const std::filesystem::path& scene, int level, int threads, Bes
     render::SessionOptions options;
     options.samples = {level, level};
     options.threads = threads;
-    Diagnostics diags;
     render::SessionReport report;
-    if (render::run_session(scene, options, diags, &report) != render::ExitCode::kOk ||
-        report.frames.empty()) {
-        std::fprintf(stderr, "%s", diags.format().c_str());
-        return false;
-    }
+    if (!render_report(scene, options, report)) return false;
     const render::FrameStats& stats = report.frames[0].stats;
     if (stats.seconds < best.seconds) best = {stats.seconds, stats};
     return true;

@@ -80,4 +80,14 @@ fs::path make_scene(const fs::path& dir, const char* size_name, std::size_t tria
     return scene;
 }
 
+bool render_report(const std::filesystem::path& scene, const render::SessionOptions& options,
+                   render::SessionReport& report) {
+    Diagnostics diags;
+    if (render::run_session(scene, options, diags, &report) == render::ExitCode::kOk &&
+        !report.frames.empty())
+        return true;
+    std::fprintf(stderr, "%s", diags.format().c_str());
+    return false;
+}
+
 }  // namespace fbtrace::tools

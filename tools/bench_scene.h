@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include "renderer/session.h"
+
 namespace fbtrace::tools {
 
 /// The scene's .mi text reading the OBJ `mesh`, with `outputs` as the camera's statements.
@@ -20,5 +22,10 @@ extern const char* const kZnTag;
 /// path. Exits the process if the mesh cannot be written (benchmarks only).
 std::filesystem::path make_scene(const std::filesystem::path& dir, const char* size_name,
                                  std::size_t triangles, const char* outputs, const char* tag);
+
+/// Renders `scene` in this process into `report`; false (after printing the messages) if the
+/// render failed or made no frame.
+bool render_report(const std::filesystem::path& scene, const render::SessionOptions& options,
+                   render::SessionReport& report);
 
 }  // namespace fbtrace::tools
