@@ -46,9 +46,11 @@ std::string mpirun(std::string& missing) {
 }
 
 // The command line of N ranks on this machine: as root too, more ranks than cores, shared
-// memory between them. Each rank runs `command`.
+// memory between them without the single-copy mechanism that containers often forbid
+// (ptrace), and never more than two minutes. Each rank runs `command`.
 std::string ranks(const std::string& mpirun, int n, const std::string& command) {
-    return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader " +
+    return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
+           "OMPI_MCA_btl_vader_single_copy_mechanism=none timeout --kill-after=5 120 " +
            test::shell_quote(mpirun) + " --oversubscribe -np " + std::to_string(n) + " " +
            command;
 }
