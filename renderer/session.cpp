@@ -305,14 +305,13 @@ class FrameWork final : public TileWork {
         add(last_);
     }
 
-    std::vector<std::uint8_t> pack(TileBatch b) const override {
-        const std::size_t pixels = fb::packed_tile_bytes(buffers_, batch(b));
-        std::vector<std::uint8_t> bytes(kCounts * 8 + pixels);
+    void pack(TileBatch b, std::vector<std::uint8_t>& out) const override {
+        const std::size_t at = out.size();
+        out.resize(at + kCounts * 8 + fb::packed_tile_bytes(buffers_, batch(b)));
         const std::uint64_t counts[kCounts] = {last_.samples, last_.final_samples,
                                                last_.rays.primary, last_.rays.shadow};
-        std::memcpy(bytes.data(), counts, sizeof counts);
-        fb::pack_tiles(buffers_, batch(b), bytes.data() + kCounts * 8);
-        return bytes;
+        std::memcpy(out.data() + at, counts, sizeof counts);
+        fb::pack_tiles(buffers_, batch(b), out.data() + at + kCounts * 8);
     }
 
     bool unpack(TileBatch b, const std::uint8_t* bytes, std::size_t size) override {

@@ -22,6 +22,8 @@ using render::TileBatch;
 constexpr int kWork = 1;   // to rank 0: [begin, end, threads] of the batch done, its pixels
 constexpr int kTiles = 2;  // from rank 0: [begin, end) of the next batch; empty: none left
 constexpr std::size_t kHeader = 3 * sizeof(std::uint64_t);
+constexpr std::chrono::microseconds kShortestPause{20};
+constexpr std::chrono::microseconds kLongestPause{2000};
 
 // The next batch of a frame's tiles (render::batch_size), for any rank, on any thread of
 // rank 0.
@@ -114,15 +116,20 @@ bool MpiExchange::schedule(render::TileWork& work) {
     std::thread answering([&] {
         std::vector<std::uint8_t> message;
         int finished = 0;
+        // Polling, not a blocking receive: MPI would spin the core this rank renders on. The
+        // pause doubles while nothing comes (to 2 ms) and is short again after a message, so
+        // an idle frame costs few wake-ups and the small batches at its end get quick answers.
+        auto pause = kShortestPause;
         while (finished < ranks_ - 1) {
             int arrived = 0;
             MPI_Status status;
             MPI_Iprobe(MPI_ANY_SOURCE, kWork, MPI_COMM_WORLD, &arrived, &status);
             if (!arrived) {
-                // Polling, not a blocking receive: MPI would spin a core that renders.
-                std::this_thread::sleep_for(std::chrono::microseconds(50));
+                std::this_thread::sleep_for(pause);
+                pause = std::min(2 * pause, kLongestPause);
                 continue;
             }
+            pause = kShortestPause;
             int size = 0;
             MPI_Get_count(&status, MPI_BYTE, &size);
             message.resize(static_cast<std::size_t>(size));
@@ -130,15 +137,16 @@ bool MpiExchange::schedule(render::TileWork& work) {
                      MPI_STATUS_IGNORE);
             std::uint64_t head[3] = {0, 0, 1};
             if (message.size() >= kHeader) std::memcpy(head, message.data(), kHeader);
+            // The next batch first: the rank renders while this one's pixels are copied in.
+            const TileBatch next = dealer.next(head[2]);
+            const std::uint64_t reply[2] = {next.begin, next.end};
+            MPI_Send(reply, 2, MPI_UINT64_T, status.MPI_SOURCE, kTiles, MPI_COMM_WORLD);
+            if (next.empty()) ++finished;
             const TileBatch done{head[0], head[1]};
             if (message.size() < kHeader ||
                 (!done.empty() &&
                  !work.unpack(done, message.data() + kHeader, message.size() - kHeader)))
                 whole = false;
-            const TileBatch next = dealer.next(head[2]);
-            const std::uint64_t reply[2] = {next.begin, next.end};
-            MPI_Send(reply, 2, MPI_UINT64_T, status.MPI_SOURCE, kTiles, MPI_COMM_WORLD);
-            if (next.empty()) ++finished;
         }
     });
     for (TileBatch b = dealer.next(concurrency()); !b.empty(); b = dealer.next(concurrency()))
@@ -151,11 +159,10 @@ bool MpiExchange::schedule(render::TileWork& work) {
 void MpiExchange::serve(render::TileWork& work) {
     TileBatch done;
     for (;;) {
-        std::vector<std::uint8_t> message;
-        if (!done.empty()) message = work.pack(done);
-        message.insert(message.begin(), kHeader, 0);
+        std::vector<std::uint8_t> message(kHeader);
         const std::uint64_t head[3] = {done.begin, done.end, concurrency()};
         std::memcpy(message.data(), head, kHeader);
+        if (!done.empty()) work.pack(done, message);
         if (message.size() > static_cast<std::size_t>(INT_MAX)) {
             // A batch is a few tiles; this is a frame far beyond any limit.
             MPI_Abort(MPI_COMM_WORLD, 1);
