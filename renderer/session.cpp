@@ -487,6 +487,8 @@ ExitCode run_session(const std::filesystem::path& scene_path, const SessionOptio
                         readable_bytes(options.limits.memory) + ", " +
                         options.limits.memory_source +
                         "); lower the resolution or the samples, or pass a lower --max-memory");
+        // The other ranks of a distributed run wait for this one where it left off.
+        if (options.exchange) options.exchange->fail_alone();
         return ExitCode::kFailed;
     }
 }

@@ -61,6 +61,18 @@ class TileExchange {
     /// return rank 0's buffers hold every tile. False (on rank 0) if a rank sent a batch that
     /// does not unpack.
     virtual bool distribute(TileWork& work) = 0;
+
+    /// Ends every rank at once with `exit_code` (MPI_Abort), for a failure of this rank that the
+    /// others cannot learn at an agreement: they would wait for it forever.
+    virtual void abort(int exit_code) = 0;
+
+    /// The session records such a failure (out of memory in the middle of a frame); the tool
+    /// prints this rank's messages and calls abort().
+    void fail_alone() { failed_alone_ = true; }
+    bool failed_alone() const { return failed_alone_; }
+
+  private:
+    bool failed_alone_ = false;
 };
 
 }  // namespace fbtrace::render

@@ -420,6 +420,11 @@ int run(CommandLine& line) {
     Diagnostics diags;
     fbtrace::render::SessionReport report;
     const ExitCode code = fbtrace::render::run_session(line.scene, options, diags, &report);
+    if (options.exchange && options.exchange->failed_alone()) {
+        // The other ranks cannot learn this failure: this rank says it, and the run ends.
+        std::cerr << "fbtrace: rank " << options.exchange->rank() << ": " << diags.format();
+        options.exchange->abort(static_cast<int>(code));
+    }
     if (!speaks) return static_cast<int>(code);
     std::cerr << diags.format();
     if (!line.quiet) print_frames(report);

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <climits>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <thread>
@@ -101,6 +102,11 @@ int MpiExchange::agree(int exit_code, const std::string& failure,
         failures.push_back("rank " + std::to_string(r) + ": " + why);
     }
     return worst;
+}
+
+void MpiExchange::abort(int exit_code) {
+    MPI_Abort(MPI_COMM_WORLD, exit_code);
+    std::_Exit(exit_code);  // MPI_Abort does not return; this says so to the compiler
 }
 
 bool MpiExchange::distribute(render::TileWork& work) {

@@ -22,6 +22,7 @@ class MpiExchange final : public render::TileExchange {
     int agree(int exit_code, const std::string& failure,
               std::vector<std::string>& failures) override;
     bool distribute(render::TileWork& work) override;
+    [[noreturn]] void abort(int exit_code) override;
 
   private:
     MpiExchange(int rank, int ranks) : rank_(rank), ranks_(ranks) {}

@@ -180,6 +180,27 @@ TEST(MpiFaults, ASceneMissingOnOneRankIsAnErrorNamingTheRankAndNoFileIsWritten) 
     EXPECT_TRUE(read_files(dir / "out").empty());
 }
 
+// A rank out of memory in the middle of its work cannot tell the others at an agreement: it
+// says so itself and ends the run (MPI_Abort), rather than leave them waiting.
+TEST(MpiFaults, ARankOutOfMemoryEndsTheRunWithItsMessage) {
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "the sanitizers' shadow memory does not start under ulimit -v";
+#endif
+    FB_NEED_MPI(run);
+    test::TempDir dir;
+    // 8000 x 8000 with the demo's buffers needs over 3 GB, which rank 1 does not have.
+    const std::string one =
+        fbtrace_args(test::source_dir() / "scenes" / "demo.mi", dir / "out",
+                     {"--threads", "1", "--resolution", "8000", "8000", "--max-memory", "1T"});
+    const std::string per_rank = "sh -c " + test::shell_quote(
+        "if [ \"$OMPI_COMM_WORLD_RANK\" = 1 ]; then ulimit -v 3000000; fi; exec " + one);
+    const test::RunResult r = test::run(ranks(run, 2, per_rank));
+    EXPECT_NE(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("fbtrace: rank 1: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("error: out of memory"), std::string::npos) << r.err;
+    EXPECT_TRUE(read_files(dir / "out").empty());
+}
+
 // A scene error that every rank finds is printed once, by rank 0, as one process prints it.
 TEST(MpiFaults, ASceneErrorIsReportedOnceInTheUsualForm) {
     FB_NEED_MPI(run);
