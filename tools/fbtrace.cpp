@@ -81,6 +81,10 @@ constexpr const char* kHelp =
     "or bad input (--strict: also a skipped statement). Nothing is rendered when any error is\n"
     "found; every output folder is created before rendering.\n"
     "\n"
+    "Under mpirun (mpirun -np N fbtrace SCENE.mi ...), one frame is rendered across the N ranks,\n"
+    "each with its own --threads, and rank 0 writes the files: the same bytes as one process\n"
+    "(docs/distributed.md).\n"
+    "\n"
     "Companion tools (each with --help): fbinfo [-p] FILE... (what a file holds, statistics),\n"
     "fbsheet FILE|DIR... -o SHEET.png (a contact sheet of the buffers), fbconvert IN OUT\n"
     "[FORMAT [TYPE]], fbdiff A B [--threshold T].\n";
