@@ -305,9 +305,13 @@ class FrameWork final : public TileWork {
         add(last_);
     }
 
+    std::size_t packed_size(TileBatch b) const override {
+        return kCounts * 8 + fb::packed_tile_bytes(buffers_, batch(b));
+    }
+
     void pack(TileBatch b, std::vector<std::uint8_t>& out) const override {
         const std::size_t at = out.size();
-        out.resize(at + kCounts * 8 + fb::packed_tile_bytes(buffers_, batch(b)));
+        out.resize(at + packed_size(b));
         const std::uint64_t counts[kCounts] = {last_.samples, last_.final_samples,
                                                last_.rays.primary, last_.rays.shadow};
         std::memcpy(out.data() + at, counts, sizeof counts);
@@ -315,9 +319,7 @@ class FrameWork final : public TileWork {
     }
 
     bool unpack(TileBatch b, const std::uint8_t* bytes, std::size_t size) override {
-        if (b.empty() || b.end > tiles_.size() ||
-            size != kCounts * 8 + fb::packed_tile_bytes(buffers_, batch(b)))
-            return false;
+        if (b.empty() || b.end > tiles_.size() || size != packed_size(b)) return false;
         std::uint64_t counts[kCounts];
         std::memcpy(counts, bytes, sizeof counts);
         FrameStats remote;

@@ -37,8 +37,10 @@ class TileWork {
     /// Renders the batch into this rank's frame buffers.
     virtual void render(TileBatch batch) = 0;
     /// Appends the bytes of the batch's pixels to `out`: every planned plane, 4 bytes a
-    /// component (tile_pixels.h).
+    /// component (tile_pixels.h), after the batch's sample and ray counts.
     virtual void pack(TileBatch batch, std::vector<std::uint8_t>& out) const = 0;
+    /// The bytes pack() appends for the batch.
+    virtual std::size_t packed_size(TileBatch batch) const = 0;
     /// Rank 0: puts another rank's packed batch into the frame buffers; false if `bytes` is
     /// not what pack() makes of that batch.
     virtual bool unpack(TileBatch batch, const std::uint8_t* bytes, std::size_t size) = 0;

@@ -1,6 +1,6 @@
 // MpiExchange: rank 0 deals a frame's tiles out in batches that shrink as the frame fills
 // (render::batch_size) and renders batches itself; every other rank asks for a batch, renders
-// it, and sends its pixels back with the next request. See docs/distributed.md.
+// it, sends its pixels back and asks for the next. See docs/distributed.md.
 #include "tools/mpi_exchange.h"
 
 #include <mpi.h>
@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <list>
 #include <mutex>
 #include <thread>
 
@@ -20,11 +21,12 @@ namespace {
 
 using render::TileBatch;
 
-constexpr int kWork = 1;   // to rank 0: [begin, end, threads] of the batch done, its pixels
-constexpr int kTiles = 2;  // from rank 0: [begin, end) of the next batch; empty: none left
-constexpr std::size_t kHeader = 3 * sizeof(std::uint64_t);
+constexpr int kWork = 1;    // to rank 0: [begin, end) of the batch done, the rank's threads
+constexpr int kTiles = 2;   // from rank 0: [begin, end) of the next batch; empty: none left
+constexpr int kPixels = 3;  // to rank 0: the pixels of the batch done (TileWork::pack)
 constexpr std::chrono::microseconds kShortestPause{20};
 constexpr std::chrono::microseconds kLongestPause{2000};
+constexpr std::chrono::microseconds kPendingPause{200};
 
 // The next batch of a frame's tiles (render::batch_size), for any rank, on any thread of
 // rank 0.
@@ -115,44 +117,69 @@ bool MpiExchange::distribute(render::TileWork& work) {
     return true;
 }
 
-// Rank 0: a thread answers the other ranks while this one renders its own batches.
+// Rank 0: a thread answers the other ranks while this one renders its own batches. A rank's
+// header names the batch it has just rendered and asks for the next; the reply goes at once,
+// and the batch's pixels, sent apart, are received without waiting (MPI_Irecv) and copied in
+// when they have come, while the ranks render on.
 bool MpiExchange::schedule(render::TileWork& work) {
     Dealer dealer(work.tiles(), ranks_);
     bool whole = true;
     std::thread answering([&] {
-        std::vector<std::uint8_t> message;
+        struct Incoming {
+            TileBatch batch;
+            std::vector<std::uint8_t> bytes;
+            MPI_Request request = MPI_REQUEST_NULL;
+        };
+        std::list<Incoming> incoming;
         int finished = 0;
         // Polling, not a blocking receive: MPI would spin the core this rank renders on. The
-        // pause doubles while nothing comes (to 2 ms) and is short again after a message, so
-        // an idle frame costs few wake-ups and the small batches at its end get quick answers.
+        // pause doubles while nothing happens, to 2 ms (0.2 ms while pixels are on their way:
+        // without single-copy shared memory or RDMA, a transfer moves only when both sides
+        // call MPI), and is short again after a message, so an idle frame costs few wake-ups
+        // and the small batches at its end get quick answers.
         auto pause = kShortestPause;
-        while (finished < ranks_ - 1) {
+        while (finished < ranks_ - 1 || !incoming.empty()) {
+            bool busy = false;
+            for (auto it = incoming.begin(); it != incoming.end();) {
+                int in = 0;
+                MPI_Test(&it->request, &in, MPI_STATUS_IGNORE);
+                if (!in) {
+                    ++it;
+                    continue;
+                }
+                if (!work.unpack(it->batch, it->bytes.data(), it->bytes.size())) whole = false;
+                it = incoming.erase(it);
+                busy = true;
+            }
             int arrived = 0;
             MPI_Status status;
             MPI_Iprobe(MPI_ANY_SOURCE, kWork, MPI_COMM_WORLD, &arrived, &status);
-            if (!arrived) {
-                std::this_thread::sleep_for(pause);
-                pause = std::min(2 * pause, kLongestPause);
+            if (arrived) {
+                std::uint64_t head[3] = {0, 0, 1};
+                MPI_Recv(head, 3, MPI_UINT64_T, status.MPI_SOURCE, kWork, MPI_COMM_WORLD,
+                         MPI_STATUS_IGNORE);
+                const TileBatch next = dealer.next(head[2]);
+                const std::uint64_t reply[2] = {next.begin, next.end};
+                MPI_Send(reply, 2, MPI_UINT64_T, status.MPI_SOURCE, kTiles, MPI_COMM_WORLD);
+                if (next.empty()) ++finished;
+                const TileBatch done{head[0], head[1]};
+                if (done.end > work.tiles()) {
+                    whole = false;
+                } else if (!done.empty()) {
+                    Incoming& in = incoming.emplace_back();
+                    in.batch = done;
+                    in.bytes.resize(work.packed_size(done));
+                    MPI_Irecv(in.bytes.data(), static_cast<int>(in.bytes.size()), MPI_BYTE,
+                              status.MPI_SOURCE, kPixels, MPI_COMM_WORLD, &in.request);
+                }
+                busy = true;
+            }
+            if (busy) {
+                pause = kShortestPause;
                 continue;
             }
-            pause = kShortestPause;
-            int size = 0;
-            MPI_Get_count(&status, MPI_BYTE, &size);
-            message.resize(static_cast<std::size_t>(size));
-            MPI_Recv(message.data(), size, MPI_BYTE, status.MPI_SOURCE, kWork, MPI_COMM_WORLD,
-                     MPI_STATUS_IGNORE);
-            std::uint64_t head[3] = {0, 0, 1};
-            if (message.size() >= kHeader) std::memcpy(head, message.data(), kHeader);
-            // The next batch first: the rank renders while this one's pixels are copied in.
-            const TileBatch next = dealer.next(head[2]);
-            const std::uint64_t reply[2] = {next.begin, next.end};
-            MPI_Send(reply, 2, MPI_UINT64_T, status.MPI_SOURCE, kTiles, MPI_COMM_WORLD);
-            if (next.empty()) ++finished;
-            const TileBatch done{head[0], head[1]};
-            if (message.size() < kHeader ||
-                (!done.empty() &&
-                 !work.unpack(done, message.data() + kHeader, message.size() - kHeader)))
-                whole = false;
+            std::this_thread::sleep_for(pause);
+            pause = std::min(2 * pause, incoming.empty() ? kLongestPause : kPendingPause);
         }
     });
     for (TileBatch b = dealer.next(concurrency()); !b.empty(); b = dealer.next(concurrency()))
@@ -161,27 +188,33 @@ bool MpiExchange::schedule(render::TileWork& work) {
     return whole;
 }
 
-// Any other rank: asks for a batch with the pixels of the one before, until none is left.
+// Any other rank: renders the batches it is given. The pixels of each go with MPI_Isend, and
+// the rank asks for the next batch at once; their buffer is reused only when that send is
+// complete, after the next batch has rendered.
 void MpiExchange::serve(render::TileWork& work) {
     TileBatch done;
+    std::vector<std::uint8_t> pixels;
+    MPI_Request sending = MPI_REQUEST_NULL;
     for (;;) {
-        std::vector<std::uint8_t> message(kHeader);
         const std::uint64_t head[3] = {done.begin, done.end, concurrency()};
-        std::memcpy(message.data(), head, kHeader);
-        if (!done.empty()) work.pack(done, message);
-        if (message.size() > static_cast<std::size_t>(INT_MAX)) {
-            // A batch is a few tiles; this is a frame far beyond any limit.
-            MPI_Abort(MPI_COMM_WORLD, 1);
-        }
-        MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, kWork,
-                 MPI_COMM_WORLD);
+        MPI_Send(head, 3, MPI_UINT64_T, 0, kWork, MPI_COMM_WORLD);
         std::uint64_t reply[2] = {0, 0};
         MPI_Recv(reply, 2, MPI_UINT64_T, 0, kTiles, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
         const TileBatch next{reply[0], reply[1]};
-        if (next.empty()) return;
+        if (next.empty()) break;
         work.render(next);
+        MPI_Wait(&sending, MPI_STATUS_IGNORE);
+        pixels.clear();
+        work.pack(next, pixels);
+        if (pixels.size() > static_cast<std::size_t>(INT_MAX)) {
+            // A batch is a few tiles; this is a frame far beyond any limit.
+            MPI_Abort(MPI_COMM_WORLD, 1);
+        }
+        MPI_Isend(pixels.data(), static_cast<int>(pixels.size()), MPI_BYTE, 0, kPixels,
+                  MPI_COMM_WORLD, &sending);
         done = next;
     }
+    MPI_Wait(&sending, MPI_STATUS_IGNORE);
 }
 
 }  // namespace fbtrace::tools
