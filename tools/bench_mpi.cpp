@@ -37,14 +37,14 @@ std::string quote(const std::string& s) {
     return q + "'";
 }
 
-// `ranks` ranks under mpirun, each bound to a core (0: fbtrace alone), one thread each.
+// `ranks` ranks under mpirun, each bound to a core, with Open MPI's shared memory as it comes
+// (single-copy where the kernel allows it) (0: fbtrace alone); one thread each.
 bool run_fbtrace(const fs::path& bin, const fs::path& scene, const fs::path& out, int ranks,
                  Run& run) {
     std::string cmd;
     if (ranks > 0)
         cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
-              "OMPI_MCA_btl_vader_single_copy_mechanism=none mpirun --bind-to core "
-              "-np " +
+              "mpirun --bind-to core -np " +
               std::to_string(ranks) + " ";
     cmd += quote((bin / "fbtrace").string()) + " " + quote(scene.string()) + " --outdir " +
            quote(out.string()) + " --threads 1 --quiet --stats --resolution " +
