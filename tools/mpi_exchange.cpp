@@ -142,12 +142,19 @@ bool MpiExchange::schedule(render::TileWork& work) {
             bool busy = false;
             for (auto it = incoming.begin(); it != incoming.end();) {
                 int in = 0;
-                MPI_Test(&it->request, &in, MPI_STATUS_IGNORE);
+                MPI_Status got;
+                MPI_Test(&it->request, &in, &got);
                 if (!in) {
                     ++it;
                     continue;
                 }
-                if (!work.unpack(it->batch, it->bytes.data(), it->bytes.size())) whole = false;
+                // A longer message fails the receive (MPI_ERR_TRUNCATE, fatal); a shorter
+                // one is caught here.
+                int size = 0;
+                MPI_Get_count(&got, MPI_BYTE, &size);
+                if (static_cast<std::size_t>(size) != it->bytes.size() ||
+                    !work.unpack(it->batch, it->bytes.data(), it->bytes.size()))
+                    whole = false;
                 it = incoming.erase(it);
                 busy = true;
             }
