@@ -65,6 +65,14 @@ std::string fbtrace_args(const fs::path& scene, const fs::path& out,
     return cmd;
 }
 
+// What each rank runs: `command`, but rank `rank` runs `first` before it (an export, a ulimit,
+// or an exec of something else).
+std::string per_rank(int rank, const std::string& first, const std::string& command) {
+    return "sh -c " + test::shell_quote("if [ \"$OMPI_COMM_WORLD_RANK\" = " +
+                                         std::to_string(rank) + " ]; then " + first +
+                                         "; fi; exec " + command);
+}
+
 #define FB_NEED_MPI(var)             \
     std::string missing_;            \
     const std::string var = mpirun(missing_); \
@@ -147,10 +155,8 @@ TEST(MpiFaults, AKilledRankFailsTheRunByNameAndNoFileIsWritten) {
     const std::string one =
         fbtrace_args(scene, dir / "out", {"--threads", "1", "--resolution", "640", "480"});
     // Rank 1 kills itself after its second tile.
-    const std::string per_rank = "sh -c " + test::shell_quote(
-        "if [ \"$OMPI_COMM_WORLD_RANK\" = 1 ]; then export FBTRACE_FAULT=kill:tile:2; fi; exec " +
-        one);
-    const test::RunResult r = test::run(ranks(run, 3, per_rank));
+    const test::RunResult r =
+        test::run(ranks(run, 3, per_rank(1, "export FBTRACE_FAULT=kill:tile:2", one)));
     EXPECT_NE(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("rank 1"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("signal 9"), std::string::npos) << r.err;
@@ -164,11 +170,10 @@ TEST(MpiFaults, ASceneMissingOnOneRankIsAnErrorNamingTheRankAndNoFileIsWritten) 
     test::TempDir dir;
     const fs::path scene = test::source_dir() / "scenes" / "demo.mi";
     const fs::path absent = dir / "elsewhere" / "demo.mi";
-    const std::string per_rank = "sh -c " + test::shell_quote(
-        "if [ \"$OMPI_COMM_WORLD_RANK\" = 2 ]; then exec " +
-        fbtrace_args(absent, dir / "out", {"--threads", "1"}) + "; fi; exec " +
-        fbtrace_args(scene, dir / "out", {"--threads", "1"}));
-    const test::RunResult r = test::run(ranks(run, 3, per_rank));
+    const test::RunResult r = test::run(
+        ranks(run, 3,
+              per_rank(2, "exec " + fbtrace_args(absent, dir / "out", {"--threads", "1"}),
+                       fbtrace_args(scene, dir / "out", {"--threads", "1"}))));
     EXPECT_EQ(r.exit_code, 2) << r.err;
     const std::string expected = "error: rank 2: " + absent.string() + ": error: ";
     const std::size_t at = r.err.find(expected);
@@ -192,9 +197,7 @@ TEST(MpiFaults, ARankOutOfMemoryEndsTheRunWithItsMessage) {
     const std::string one =
         fbtrace_args(test::source_dir() / "scenes" / "demo.mi", dir / "out",
                      {"--threads", "1", "--resolution", "8000", "8000", "--max-memory", "1T"});
-    const std::string per_rank = "sh -c " + test::shell_quote(
-        "if [ \"$OMPI_COMM_WORLD_RANK\" = 1 ]; then ulimit -v 3000000; fi; exec " + one);
-    const test::RunResult r = test::run(ranks(run, 2, per_rank));
+    const test::RunResult r = test::run(ranks(run, 2, per_rank(1, "ulimit -v 3000000", one)));
     EXPECT_NE(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("fbtrace: rank 1: "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("error: out of memory"), std::string::npos) << r.err;
