@@ -370,11 +370,8 @@ class FrameWork final : public TileWork {
 
 // The first error of `diags`, as it prints.
 std::string first_error(const Diagnostics& diags) {
-    for (const Diagnostic& d : diags.entries()) {
-        if (d.severity != Severity::kError) continue;
-        const std::string where = to_string(d.loc);
-        return (where.empty() ? "" : where + ": ") + "error: " + d.message;
-    }
+    for (const Diagnostic& d : diags.entries())
+        if (d.severity == Severity::kError) return to_string(d);
     return "";
 }
 

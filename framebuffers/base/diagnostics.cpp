@@ -42,24 +42,27 @@ bool Diagnostics::contains(std::string_view text) const {
     return false;
 }
 
+std::string to_string(const Diagnostic& d) {
+    std::string out = to_string(d.loc);
+    if (!out.empty()) out += ": ";
+    switch (d.severity) {
+        case Severity::kError:
+            out += "error: ";
+            break;
+        case Severity::kWarning:
+            out += "warning: ";
+            break;
+        case Severity::kNote:
+            out += "note: ";
+            break;
+    }
+    return out + d.message;
+}
+
 std::string Diagnostics::format() const {
     std::string out;
     for (std::size_t i = 0; i < entries_.size(); ++i) {
-        const Diagnostic& d = entries_[i];
-        std::string where = to_string(d.loc);
-        if (!where.empty()) out += where + ": ";
-        switch (d.severity) {
-            case Severity::kError:
-                out += "error: ";
-                break;
-            case Severity::kWarning:
-                out += "warning: ";
-                break;
-            case Severity::kNote:
-                out += "note: ";
-                break;
-        }
-        out += d.message;
+        out += to_string(entries_[i]);
         auto more = once_more_.find(i);
         if (more != once_more_.end())
             out += " (and " + std::to_string(more->second) + " more of this kind)";

@@ -28,6 +28,9 @@ struct Diagnostic {
     std::string message;
 };
 
+/// One diagnostic as it prints: "file:line:col: error: message" (no newline).
+std::string to_string(const Diagnostic& d);
+
 /// Collects diagnostics; nothing here prints or exits: tools decide what to do with them.
 class Diagnostics {
   public:
