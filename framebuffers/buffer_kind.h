@@ -24,6 +24,7 @@ enum class Element : std::uint8_t {
     kFloat,     // float32
     kLabel,     // uint32, never through a float
     kDeclared,  // user buffers: kLabel when the declared type is a label (tag), else kFloat
+    kRanks,     // Cryptomatte: a uint32 id per sample, float (id, coverage) pairs per pixel
 };
 
 /// How the samples of one pixel become its value (SPEC.md §1). "Coupled" rules take the
@@ -40,6 +41,7 @@ enum class CombineRule : std::uint8_t {
     kMaximumLabel,      // the largest label: labels are never averaged
     kMajorityLabel,     // the majority object's label, else the last sample's
     kMajorityCoverage,  // the fraction of the samples on the majority object
+    kRankedCoverage,    // Cryptomatte: each id's share of the filter's weights, most first
 };
 
 /// How an unsampled pixel of a `+` plane is bridged from the sampled corners of its lattice
@@ -94,6 +96,11 @@ constexpr std::array<BufferKind, kBufferCount> make_buffer_kinds() {
     constexpr std::string_view kCoverageText =
         "fraction 0..1 of the pixel's samples on its majority object; no hit: 0";
     constexpr std::string_view kUserText = "";  // the content's meaning (content_meaning)
+    constexpr std::string_view kRanksText =
+        "Cryptomatte 1.2 ranks: (id, coverage) pairs, most coverage first; id = "
+        "MurmurHash3_x86_32 of the name as float32 (exponent clamped to 1..254); coverage = "
+        "the id's share of the pixel filter's weights over every sample (misses count, with "
+        "no id); unused ranks: 0 0";
     // id, name, components, element, `-`, `+`, pad, default mode, no hit, sampled, ABI id,
     // EXR layer, EXR text, shader may write.
     std::array<BufferKind, kBufferCount> rows = {{
@@ -124,6 +131,39 @@ constexpr std::array<BufferKind, kBufferCount> make_buffer_kinds() {
             id,           name, 0,    kDeclared, kLastSample, kFilteredAverage, kBilinear,
             kInterpolate, 0.0f, true, abi_id,    name,        kUserText,        true};
     }
+    // Cryptomatte layers: components from the plan (2 x ranks). Object and material ids have
+    // sample columns; labels are read from the tag column. One meaning in both modes.
+    rows[index_of(kCryptoObject)] = {kCryptoObject,
+                                     "crypto_object",
+                                     0,
+                                     kRanks,
+                                     kRankedCoverage,
+                                     kRankedCoverage,
+                                     kNearest,
+                                     kLast,
+                                     0.0f,
+                                     true,
+                                     14,
+                                     "CryptoObject",
+                                     kRanksText,
+                                     true};
+    rows[index_of(kCryptoMaterial)] = {kCryptoMaterial,
+                                       "crypto_material",
+                                       0,
+                                       kRanks,
+                                       kRankedCoverage,
+                                       kRankedCoverage,
+                                       kNearest,
+                                       kLast,
+                                       0.0f,
+                                       true,
+                                       15,
+                                       "CryptoMaterial",
+                                       kRanksText,
+                                       true};
+    rows[index_of(kCryptoLabel)] = {
+        kCryptoLabel, "crypto_label", 0,     kRanks, kRankedCoverage, kRankedCoverage, kNearest,
+        kLast,        0.0f,           false, 16,     "CryptoLabel",   kRanksText,      true};
     return rows;
 }
 

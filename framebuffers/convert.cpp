@@ -295,6 +295,18 @@ void convert_copy(const Source& src, const ConvertOptions&, TypedImage& out, Row
     copy_rows(src.plane.values, src, out, rows);
 }
 
+// Cryptomatte ranks: the first out.components() floats of each pixel (the most coverage first).
+void convert_ranks(const Source& src, const ConvertOptions&, TypedImage& out, Rows rows) {
+    const std::size_t in_step = static_cast<std::size_t>(src.components());
+    const std::size_t out_step = static_cast<std::size_t>(out.components());
+    for (int y = rows.y0; y < rows.y1; ++y)
+        for (int x = 0; x < src.width; ++x) {
+            const std::size_t pixel = static_cast<std::size_t>(y) * src.width + x;
+            std::memcpy(out.bytes.data() + pixel * out_step * sizeof(float),
+                        src.plane.values.data() + pixel * in_step, out_step * sizeof(float));
+        }
+}
+
 void convert_label(const Source& src, const ConvertOptions&, TypedImage& out, Rows rows) {
     // Integers end to end: uint32 plane to uint32 image, never through a float.
     copy_rows(src.plane.labels, src, out, rows);
@@ -351,7 +363,7 @@ constexpr std::array<bool, 5> kThree = {false, false, false, true, false};
 constexpr std::array<bool, 5> kOneOrFour = {false, true, false, false, true};
 constexpr std::array<bool, 5> kUv = {false, true, true, false, true};
 
-constexpr std::array<Rule, 12> kRules = {{
+constexpr std::array<Rule, 13> kRules = {{
     {Semantic::kColorAlpha, kAny, false, convert_color},
     {Semantic::kColor, kAny, false, convert_color},
     {Semantic::kRgbe, kAny, false, convert_rgbe},
@@ -364,6 +376,7 @@ constexpr std::array<Rule, 12> kRules = {{
     {Semantic::kUvIntensity, kAny, false, convert_uv<&Source::intensity>},
     {Semantic::kBit, kOneOrFour, false, convert_bit},
     {Semantic::kCoverage, kOne, false, convert_copy},
+    {Semantic::kRanks, kAny, false, convert_ranks},  // any even count (convert_into checks)
 }};
 
 constexpr bool rules_in_order() {
@@ -450,8 +463,13 @@ bool convert_into(const Plane& source, int width, int height, DataTypeId type,
         error = "gamma must be a positive number, not " + std::to_string(options.gamma);
         return false;
     }
-    if (source.components < 1 || source.components > 4 || !rule.reads[source.components] ||
-        source.integer != rule.integer_plane) {
+    // Cryptomatte ranks copy a ranked plane of their own layer, however many pairs it holds.
+    const bool ranks = desc.semantic == Semantic::kRanks;
+    const bool readable =
+        ranks ? source.buffer == desc.buffer && source.components >= 2 &&
+                    source.components % 2 == 0 && source.components <= 2 * kMaxRanks
+              : source.components >= 1 && source.components <= 4 && rule.reads[source.components];
+    if (!readable || source.integer != rule.integer_plane) {
         error = type_text;
         error += " cannot be converted from ";
         error += plane_text(source);
@@ -459,9 +477,12 @@ bool convert_into(const Plane& source, int width, int height, DataTypeId type,
     }
     const auto values =
         checked_image_size(width, height, static_cast<std::size_t>(source.components));
+    const int out_components = !ranks              ? desc.components
+                               : options.ranks > 0 ? std::min(source.components, 2 * options.ranks)
+                                                   : source.components;
     const auto out_bytes =
         checked_image_size(width, height,
-                           static_cast<std::size_t>(desc.components) *
+                           static_cast<std::size_t>(out_components) *
                                static_cast<std::size_t>(component_bytes(desc.component)));
     const std::size_t held = source.integer ? source.labels.size() : source.values.size();
     if (!values || !out_bytes || held != *values) {
@@ -475,6 +496,7 @@ bool convert_into(const Plane& source, int width, int height, DataTypeId type,
     out.type = desc.id;
     out.width = width;
     out.height = height;
+    out.own_components = ranks ? out_components : 0;
     out.bytes.resize(*out_bytes);
     const Source src{source, width, height};
     // Row blocks in parallel: every row's values depend on the plane alone, so any split gives
@@ -492,9 +514,10 @@ bool convert_into(const Plane& source, int width, int height, DataTypeId type,
 
 std::optional<Plane> to_plane(const TypedImage& image, std::string& error) {
     const DataTypeDesc& desc = data_type(image.type);
+    const int components = image.components();
     const auto bytes =
         checked_image_size(image.width, image.height,
-                           static_cast<std::size_t>(desc.components) *
+                           static_cast<std::size_t>(components) *
                                static_cast<std::size_t>(component_bytes(desc.component)));
     if (!bytes || *bytes != image.bytes.size()) {
         error = "image of type \"";
@@ -509,7 +532,7 @@ std::optional<Plane> to_plane(const TypedImage& image, std::string& error) {
     Plane plane;
     plane.buffer = desc.buffer;
     plane.mode = buffer_kind(desc.buffer).default_mode;
-    plane.components = color ? 4 : desc.components;
+    plane.components = color ? 4 : components;
     plane.integer = desc.semantic == Semantic::kLabel;
     plane.precision = desc.precision;
     const std::size_t pixels =
@@ -531,7 +554,7 @@ std::optional<Plane> to_plane(const TypedImage& image, std::string& error) {
                 out[3] = 1.0f;
                 continue;
             }
-            for (int c = 0; c < desc.components; ++c) {
+            for (int c = 0; c < components; ++c) {
                 const float v = unit_value(image, x, y, c);
                 out[c] = uv ? 2.0f * v - 1.0f : v;
             }

@@ -22,6 +22,7 @@ struct ConvertOptions {
     float gamma = 1.0f;
     bool dither = false;
     bool desaturate = false;
+    int ranks = 0;  // Cryptomatte types: the (id, coverage) pairs written; 0: all the plane has
 
     bool operator==(const ConvertOptions&) const = default;
 };

@@ -36,6 +36,13 @@ constexpr std::array<DataTypeDesc, kDataTypeCount> kTable = {{
     {DataTypeId::kVts, "vts", 2, 16, C::kU16, S::kUvIntensity, B::kRgba, P::k16},
     {DataTypeId::kBit, "bit", 1, 1, C::kBit, S::kBit, B::kRgba, P::k8},
     {DataTypeId::kCoverage, "coverage", 1, 32, C::kFloat, S::kCoverage, B::kCoverage, P::kFloat},
+    // fbtrace's Cryptomatte layers: as many (id, coverage) pairs as the statement's `ranks`.
+    {DataTypeId::kCryptoObject, "crypto_object", 0, 32, C::kFloat, S::kRanks, B::kCryptoObject,
+     P::kFloat},
+    {DataTypeId::kCryptoMaterial, "crypto_material", 0, 32, C::kFloat, S::kRanks,
+     B::kCryptoMaterial, P::kFloat},
+    {DataTypeId::kCryptoLabel, "crypto_label", 0, 32, C::kFloat, S::kRanks, B::kCryptoLabel,
+     P::kFloat},
 }};
 
 constexpr bool table_in_order() {

@@ -24,8 +24,13 @@ enum class BufferId : std::uint8_t {
     kFb5,
     kFb6,
     kFb7,
+    // Cryptomatte layers (fbtrace, beyond mental ray): per pixel the ranked (id, coverage)
+    // pairs of the instances, materials or labels its samples saw (framebuffers/cryptomatte.h).
+    kCryptoObject,
+    kCryptoMaterial,
+    kCryptoLabel,
 };
-inline constexpr int kBufferCount = 14;
+inline constexpr int kBufferCount = 17;
 inline constexpr int kUserBufferCount = 8;
 
 inline constexpr int index_of(BufferId b) {
@@ -35,7 +40,10 @@ inline constexpr BufferId user_buffer(int n) {
     return static_cast<BufferId>(static_cast<int>(BufferId::kFb0) + n);
 }
 inline constexpr bool is_user_buffer(BufferId b) {
-    return b >= BufferId::kFb0;
+    return b >= BufferId::kFb0 && b <= BufferId::kFb7;
+}
+inline constexpr bool is_cryptomatte(BufferId b) {
+    return b >= BufferId::kCryptoObject;
 }
 inline constexpr int user_index(BufferId b) {
     return static_cast<int>(b) - static_cast<int>(BufferId::kFb0);
@@ -66,8 +74,11 @@ enum class DataTypeId : std::uint8_t {
     kVts,
     kBit,
     kCoverage,
+    kCryptoObject,  // fbtrace: Cryptomatte ranks of the placed instances' names
+    kCryptoMaterial,
+    kCryptoLabel,
 };
-inline constexpr int kDataTypeCount = 23;
+inline constexpr int kDataTypeCount = 26;
 
 /// How one component is stored in a file or converted image.
 enum class ComponentType : std::uint8_t { kU8, kU16, kHalf, kFloat, kU32, kBit };
@@ -89,6 +100,7 @@ enum class Semantic : std::uint8_t {
     kUvIntensity,  // bump basis (du, dv) of intensity
     kBit,          // 1 where alpha > 0
     kCoverage,     // 0..1
+    kRanks,        // Cryptomatte: (id, coverage) pairs, most coverage first; 2 x ranks floats
 };
 
 /// Precision a buffer must keep so that every output that reads it gets what it asks for.
@@ -98,8 +110,8 @@ enum class Precision : std::uint8_t { k8, k16, kHalf, kFloat };
 struct DataTypeDesc {
     DataTypeId id;
     std::string_view name;  // exactly mental ray's keyword
-    int components;
-    int bits;  // per component
+    int components;         // 0: the image's own (Cryptomatte: 2 x its ranks)
+    int bits;               // per component
     ComponentType component;
     Semantic semantic;
     BufferId buffer;  // the main frame buffer this type is converted from

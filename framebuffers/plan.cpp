@@ -92,6 +92,7 @@ std::string_view buffer_name(BufferId b) {
 int buffer_components(BufferId b, const UserBufferDecls& user) {
     const BufferKind& kind = buffer_kind(b);
     if (kind.components > 0) return kind.components;
+    if (kind.element == Element::kRanks) return 2 * kDefaultRanks;
     // A user buffer keeps every component its declared type has (rgbe, vta: their sources).
     return data_type(user[user_index(b)].type).components;
 }
@@ -99,6 +100,7 @@ int buffer_components(BufferId b, const UserBufferDecls& user) {
 bool buffer_is_integer(BufferId b, const UserBufferDecls& user) {
     switch (buffer_kind(b).element) {
         case Element::kFloat:
+        case Element::kRanks:
             return false;
         case Element::kLabel:
             return true;
@@ -112,8 +114,18 @@ void Plan::request(BufferId b, Interp mode, Precision p) {
     BufferPlan& wanted = (*this)[b];
     wanted.modes[static_cast<int>(mode)] = true;
     wanted.precision = std::max(wanted.precision, p);
-    wanted.components = buffer_components(b, user);
+    // Cryptomatte layers keep the ranks asked for (request_ranks), else the default.
+    if (buffer_kind(b).element != Element::kRanks || wanted.components == 0)
+        wanted.components = buffer_components(b, user);
     wanted.integer = buffer_is_integer(b, user);
+}
+
+void Plan::request_ranks(BufferId b, int ranks) {
+    BufferPlan& wanted = (*this)[b];
+    const int before = wanted.components;
+    request(b, Interp::kLast, Precision::kFloat);
+    // The largest ranks any statement asks for: every statement writes them all.
+    wanted.components = std::max(before, 2 * std::clamp(ranks, 1, kMaxRanks));
 }
 
 bool SampleChannels::wants(BufferId b) const {
@@ -129,7 +141,12 @@ bool SampleChannels::wants(BufferId b) const {
         case BufferId::kTag:
             return tag;
         case BufferId::kCoverage:
+        case BufferId::kCryptoLabel:  // reads the tag column
             return false;
+        case BufferId::kCryptoObject:
+            return instance;
+        case BufferId::kCryptoMaterial:
+            return material;
         default:
             return user[user_index(b)];
     }
@@ -143,7 +160,9 @@ SampleChannels Plan::channels() const {
     ch.z = planned(BufferId::kZ) || coverage;
     ch.n = planned(BufferId::kN);
     ch.m = planned(BufferId::kM);
-    ch.tag = planned(BufferId::kTag) || coverage;
+    ch.tag = planned(BufferId::kTag) || coverage || planned(BufferId::kCryptoLabel);
+    ch.instance = planned(BufferId::kCryptoObject);
+    ch.material = planned(BufferId::kCryptoMaterial);
     for (int i = 0; i < kUserBufferCount; ++i)
         ch.user[i] = planned(user_buffer(i));
     return ch;

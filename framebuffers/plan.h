@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "framebuffers/buffer_kind.h"
+#include "framebuffers/cryptomatte.h"
 #include "framebuffers/data_type.h"
 
 namespace fbtrace::fb {
@@ -78,6 +79,8 @@ struct SampleChannels {
     bool n = false;
     bool m = false;
     bool tag = false;
+    bool instance = false;  // Cryptomatte object ids (index + 1 of Plan::crypto's names)
+    bool material = false;  // Cryptomatte material ids
     std::array<bool, kUserBufferCount> user{};
 
     /// Whether buffer `b` needs a sample column (rgba always has one: alpha is always known).
@@ -91,6 +94,11 @@ struct Plan {
     FilterDesc filter;
     /// False when no output reads lit colour: rgba then holds black with correct alpha.
     bool lighting = true;
+    /// Cryptomatte layers by crypto_layer(): the names and ids a sample's id column indexes
+    /// (object: placed instances, material: the world's materials; label: the scene's labels,
+    /// for the manifest; the resolve hashes a label's name itself). Filled once the world is
+    /// built (render::fill_crypto_names).
+    std::array<CryptoNames, 3> crypto;
 
     const BufferPlan& operator[](BufferId b) const { return buffers[index_of(b)]; }
     BufferPlan& operator[](BufferId b) { return buffers[index_of(b)]; }
@@ -98,6 +106,10 @@ struct Plan {
 
     /// Marks buffer `b` as wanted in `mode` at (at least) precision `p`.
     void request(BufferId b, Interp mode, Precision p);
+    /// A Cryptomatte layer with (at least) `ranks` (id, coverage) pairs per pixel.
+    void request_ranks(BufferId b, int ranks);
+    /// The (id, coverage) pairs per pixel of Cryptomatte layer `b` (0: not planned).
+    int ranks(BufferId b) const { return (*this)[b].components / 2; }
 
     SampleChannels channels() const;
 };
@@ -107,6 +119,14 @@ struct Plan {
 int buffer_components(BufferId b, const UserBufferDecls& user);
 /// Whether a buffer holds uint32 labels: the table's element, or the user buffer's type.
 bool buffer_is_integer(BufferId b, const UserBufferDecls& user);
+/// The index of Cryptomatte layer `b` in Plan::crypto: object 0, material 1, label 2.
+inline int crypto_layer(BufferId b) {
+    return index_of(b) - index_of(BufferId::kCryptoObject);
+}
+/// Cryptomatte ranks of a statement that names none (the specification's suggestion), and
+/// the most a statement may ask for.
+inline constexpr int kDefaultRanks = 6;
+inline constexpr int kMaxRanks = 32;
 /// The buffer's keyword ("rgba", "z", ..., "fb7").
 std::string_view buffer_name(BufferId b);
 

@@ -2,6 +2,7 @@
 #include "framebuffers/resolve.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -158,6 +159,7 @@ struct RegionPass {
     const PixelFilter& filter;
     ResolveScratch& scratch;
     bool coupled;  // coverage is planned: scratch.majority holds every pixel's majority object
+    const Plan& plan;
 
     std::size_t region_index(int x, int y) const {
         return static_cast<std::size_t>(y - region.y0) * static_cast<std::size_t>(region.width()) +
@@ -348,12 +350,96 @@ void sample_count(const RegionPass& pass, Plane& plane) {
     });
 }
 
+// Cryptomatte's ranking filter (specification 1.2, "Ranking Pixel Filter"): every sample in the
+// pixel filter's support adds its weight to its id; each id's sum over the sum of all weights
+// (misses included: they have no id) is its coverage. The weights, their order and the
+// fallback are filtered_average's, so a `+` user buffer holding 1 on one object and 0
+// elsewhere resolves to exactly that object's coverage. Samples whose names hash alike are one
+// id, as the specification wants. Ranks: most coverage first, ties by the id's bits.
+void ranked_coverage(const RegionPass& pass, Plane& plane) {
+    const bool labels = plane.buffer == BufferId::kCryptoLabel;
+    const CryptoNames& names =
+        pass.plan.crypto[static_cast<std::size_t>(crypto_layer(plane.buffer))];
+    const BufferId column = labels ? BufferId::kTag : plane.buffer;
+    const int ranks = plane.components / 2;
+    const PixelFilter& filter = pass.filter;
+    const PixelGrid& grid = pass.grid;
+    const SampleBlock& block = pass.block;
+    const bool box = filter.is_pixel_box();
+    const int halo = filter.halo();
+    std::vector<ResolveScratch::IdWeight>& ids = pass.scratch.ranked;
+    auto add = [&ids](u32 id, double w) {
+        for (ResolveScratch::IdWeight& seen : ids)
+            if (seen.id == id) {
+                seen.weight += w;
+                return;
+            }
+        ids.push_back({id, w});
+    };
+    auto float_bits = [&](u32 id) -> u32 {
+        if (labels) return std::bit_cast<u32>(crypto_id(label_name(id)));
+        return id - 1 < names.ids.size() ? std::bit_cast<u32>(names.ids[id - 1]) : 0u;
+    };
+    pass.each(plane, [&](int x, int y, u32 first, u32 count, std::size_t offset, u32) {
+        ids.clear();
+        double total = 0.0, total_abs = 0.0;
+        if (!box) {
+            const float cx = static_cast<float>(x) + 0.5f, cy = static_cast<float>(y) + 0.5f;
+            const int qy0 = std::max(grid.rect.y0, y - halo),
+                      qy1 = std::min(grid.rect.y1, y + halo + 1);
+            const int qx0 = std::max(grid.rect.x0, x - halo),
+                      qx1 = std::min(grid.rect.x1, x + halo + 1);
+            for (int qy = qy0; qy < qy1; ++qy)
+                for (int qx = qx0; qx < qx1; ++qx) {
+                    const std::size_t q = grid.index(qx, qy);
+                    for (u32 i = grid.begin[q], end = i + grid.count[q]; i < end; ++i) {
+                        const float wyv = filter.weight_1d_y(block.y(i) - cy);
+                        if (wyv == 0.0f) continue;
+                        const float w = filter.weight_1d_x(block.x(i) - cx) * wyv;
+                        if (w == 0.0f) continue;
+                        const double dw = w;
+                        total += dw;
+                        total_abs += std::fabs(dw);
+                        if (const u32 id = block.label(column, i); id != 0) add(id, dw);
+                    }
+                }
+        }
+        if (box || !(total > 1e-4 * total_abs && total > 0.0)) {  // the pixel's own samples
+            ids.clear();
+            total = count;
+            for (u32 i = first; i < first + count; ++i)
+                if (const u32 id = block.label(column, i); id != 0) add(id, 1.0);
+        }
+        // Sample ids to Cryptomatte ids; names that hash alike become one.
+        for (ResolveScratch::IdWeight& e : ids)
+            e.id = float_bits(e.id);
+        std::sort(ids.begin(), ids.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+            if (kept > 0 && ids[kept - 1].id == ids[i].id)
+                ids[kept - 1].weight += ids[i].weight;
+            else
+                ids[kept++] = ids[i];
+        }
+        ids.resize(kept);
+        std::stable_sort(ids.begin(), ids.end(),
+                         [](const auto& a, const auto& b) { return a.weight > b.weight; });
+        float* out = &plane.values[offset];
+        for (int r = 0; r < ranks; ++r) {
+            const bool used = static_cast<std::size_t>(r) < ids.size();
+            out[2 * r] = used ? std::bit_cast<float>(ids[static_cast<std::size_t>(r)].id) : 0.0f;
+            out[2 * r + 1] =
+                used ? static_cast<float>(ids[static_cast<std::size_t>(r)].weight / total) : 0.0f;
+        }
+    });
+}
+
 using RuleFn = void (*)(const RegionPass&, Plane&);
 struct RuleStep {
     CombineRule rule;
     RuleFn resolve;
 };
-constexpr std::array<RuleStep, 11> kRuleSteps = {{
+constexpr std::array<RuleStep, 12> kRuleSteps = {{
     {CombineRule::kFilteredAverage, filtered_average},
     {CombineRule::kLastSample, last_sample},
     {CombineRule::kAverageDepth, each_pixel<average_depth>},
@@ -365,6 +451,7 @@ constexpr std::array<RuleStep, 11> kRuleSteps = {{
     {CombineRule::kMaximumLabel, label_maximum},
     {CombineRule::kMajorityLabel, label_majority},
     {CombineRule::kMajorityCoverage, majority_coverage},
+    {CombineRule::kRankedCoverage, ranked_coverage},
 }};
 
 constexpr bool rule_steps_in_order() {
@@ -556,8 +643,8 @@ void Resolver::resolve_region(const PixelGrid& grid, const SampleBlock& block,
                               const PixelRect& region, const Target& target,
                               ResolveScratch& scratch) const {
     const bool coverage = plan_.planned(BufferId::kCoverage);
-    const RegionPass pass{grid,    block,   region,  *target.set, target.origin_x, target.origin_y,
-                          filter_, scratch, coverage};
+    const RegionPass pass{grid,    block,   region,   *target.set, target.origin_x, target.origin_y,
+                          filter_, scratch, coverage, plan_};
     // The majority object of every pixel, once, for coverage and the coupled `-` buffers.
     if (coverage) {
         scratch.majority.assign(static_cast<std::size_t>(region.width()) * region.height(), {});

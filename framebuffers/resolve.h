@@ -64,6 +64,11 @@ struct ResolveScratch {
     std::vector<PixelMajority> majority;      // per pixel of the region being resolved
     std::vector<double> filter_sums;          // per pixel: weighted sums, weight sum, |weight| sum
     std::vector<float> filter_wx, filter_wy;  // one sample's weights per column and row
+    struct IdWeight {
+        std::uint32_t id;  // a sample's id, then the bits of its Cryptomatte float id
+        double weight;
+    };
+    std::vector<IdWeight> ranked;  // one pixel's ids and their summed filter weights
 };
 
 /// Applies a plan's rules. Stateless apart from the filter table; one per render.

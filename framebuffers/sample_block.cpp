@@ -18,7 +18,9 @@ void SampleBlock::choose_columns(const Plan& plan) {
     for (const BufferKind& kind : kBufferKinds) {
         const int b = index_of(kind.id);
         const bool column = kind.sampled && channels.wants(kind.id);
-        labels_of_[b] = column && buffer_is_integer(kind.id, plan.user);
+        // Cryptomatte layers: one uint32 id per sample, ranked into float pairs per pixel.
+        labels_of_[b] =
+            column && (buffer_is_integer(kind.id, plan.user) || kind.element == Element::kRanks);
         // A label column holds one uint32 per sample whatever the type's component count.
         components_[b] = !column ? 0 : labels_of_[b] ? 1 : buffer_components(kind.id, plan.user);
     }

@@ -19,9 +19,14 @@ struct TypedImage {
     DataTypeId type = DataTypeId::kRgba;
     int width = 0;
     int height = 0;
+    /// Components of a type whose table row says 0 (Cryptomatte: 2 x ranks); else unused.
+    int own_components = 0;
     std::vector<std::uint8_t> bytes;
 
-    int components() const { return data_type(type).components; }
+    int components() const {
+        const int table = data_type(type).components;
+        return table > 0 ? table : own_components;
+    }
     ComponentType component() const { return data_type(type).component; }
     std::size_t values() const {
         return static_cast<std::size_t>(width) * static_cast<std::size_t>(height) *
@@ -29,8 +34,10 @@ struct TypedImage {
     }
 
     /// Sizes `bytes` for width × height pixels of `t`, zero-filled.
-    void allocate(DataTypeId t, int w, int h) {
+    /// `components` is used only by types whose table row has none (Cryptomatte).
+    void allocate(DataTypeId t, int w, int h, int components = 0) {
         type = t;
+        own_components = data_type(t).components > 0 ? 0 : components;
         width = w;
         height = h;
         bytes.assign(values() * static_cast<std::size_t>(component_bytes(component())), 0);

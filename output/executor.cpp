@@ -78,9 +78,13 @@ std::vector<ConversionKey> conversion_keys(const ResolvedStatement& rs,
     fb::ConvertOptions wanted = settings.convert;
     if (rs.statement.premultiplied) wanted.premultiply = *rs.statement.premultiplied;
     std::vector<ConversionKey> keys;
-    for (const TypeItem& item : rs.items)
-        keys.push_back({buffers.find(item.buffer, item.mode), fb::canonical_type(item.type),
-                        conversion_for(*rs.format, item.type, wanted)});
+    for (const TypeItem& item : rs.items) {
+        fb::ConvertOptions options = conversion_for(*rs.format, item.type, wanted);
+        if (fb::is_cryptomatte(item.buffer))
+            options.ranks = rs.statement.ranks.value_or(fb::kDefaultRanks);
+        keys.push_back(
+            {buffers.find(item.buffer, item.mode), fb::canonical_type(item.type), options});
+    }
     return keys;
 }
 
@@ -189,6 +193,7 @@ bool encode_file(const ResolvedStatement& rs, std::span<const fb::TypedImage* co
     options.premultiplied = conversion_for(format, fb::DataTypeId::kRgba, wanted).premultiply;
     options.dpi = st.dpi;
     options.infinite_depth = st.infinite_depth;
+    options.crypto = settings.crypto;
     ByteSink sink;
     // `null` keeps nothing: its writer runs on a memory sink and no file is created.
     const bool lasting = format.lasting;
@@ -262,6 +267,9 @@ static_assert(fb::buffer_kind(fb::BufferId::kN).abi_id == FB_BUFFER_N);
 static_assert(fb::buffer_kind(fb::BufferId::kM).abi_id == FB_BUFFER_M);
 static_assert(fb::buffer_kind(fb::BufferId::kTag).abi_id == FB_BUFFER_TAG);
 static_assert(fb::buffer_kind(fb::BufferId::kCoverage).abi_id == FB_BUFFER_COVERAGE);
+static_assert(fb::buffer_kind(fb::BufferId::kCryptoObject).abi_id == FB_BUFFER_CRYPTO_OBJECT);
+static_assert(fb::buffer_kind(fb::BufferId::kCryptoMaterial).abi_id == FB_BUFFER_CRYPTO_MATERIAL);
+static_assert(fb::buffer_kind(fb::BufferId::kCryptoLabel).abi_id == FB_BUFFER_CRYPTO_LABEL);
 constexpr bool user_abi_ids_match() {
     for (int n = 0; n < fb::kUserBufferCount; ++n)
         if (fb::buffer_kind(fb::user_buffer(n)).abi_id != FB_BUFFER_USER0 + n) return false;

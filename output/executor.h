@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <vector>
 
-#include "framebuffers/convert.h"
 #include "framebuffers/base/diagnostics.h"
+#include "framebuffers/convert.h"
 #include "framebuffers/frame_buffer_set.h"
 #include "output/fbtrace_shader.h"
 #include "output/validate.h"
@@ -21,6 +21,7 @@ struct ExecuteSettings {
     fb::UserBufferDecls user;    // types and contents of fb0..fb7, for shaders
     FbCamera camera{};           // the rendering camera, for shaders
     int frame = 0;
+    const std::array<fb::CryptoNames, 3>* crypto = nullptr;  // fb::Plan::crypto (manifests)
 };
 
 struct ExecuteResult {
@@ -31,9 +32,9 @@ struct ExecuteResult {
 /// Runs `statements` in order on `buffers`. Shader statements (resolved by
 /// resolve_shader_calls) run their shader on every buffer, in place; with `output off` they are
 /// skipped. From the first shader on, 8- and 16-bit buffers hold clamped, quantized values
-/// (fb::hold_precision), before and after each shader. Each file is written to a temporary name in its folder and renamed, so a failure
-/// leaves no partial file and earlier files intact; a failure is reported with the statement's
-/// location and the next statement still runs.
+/// (fb::hold_precision), before and after each shader. Each file is written to a temporary name in
+/// its folder and renamed, so a failure leaves no partial file and earlier files intact; a failure
+/// is reported with the statement's location and the next statement still runs.
 ExecuteResult execute(const std::vector<ResolvedStatement>& statements, fb::FrameBufferSet& buffers,
                       const ExecuteSettings& settings, Diagnostics& diags);
 

@@ -50,7 +50,12 @@ typedef enum FbBufferKind {
     FB_BUFFER_M = 3,   /* world-space motion over the motion interval 0..1 */
     FB_BUFFER_TAG = 4, /* uint32 label; 0 = no hit */
     FB_BUFFER_COVERAGE = 5,
-    FB_BUFFER_USER0 = 6 /* fb0; fbN is FB_BUFFER_USER0 + N, N = 0..7 */
+    FB_BUFFER_USER0 = 6, /* fb0; fbN is FB_BUFFER_USER0 + N, N = 0..7 */
+    /* Cryptomatte layers (fbtrace): float32 (id, coverage) pairs, most coverage first; the id
+       is the float whose bits are the name's MurmurHash3 (docs/compositing.md). */
+    FB_BUFFER_CRYPTO_OBJECT = 14,
+    FB_BUFFER_CRYPTO_MATERIAL = 15,
+    FB_BUFFER_CRYPTO_LABEL = 16
 } FbBufferKind;
 
 /* Component storage of a buffer view. */

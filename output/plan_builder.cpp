@@ -43,7 +43,10 @@ fb::Plan build_plan(const std::vector<ResolvedStatement>& statements,
         // Output shaders may read and change any buffer, colour included.
         if (s.statement.kind == StatementKind::kShader) plan.lighting = true;
         for (const TypeItem& item : s.items) {
-            plan.request(item.buffer, item.mode, fb::data_type(item.requested).precision);
+            if (fb::is_cryptomatte(item.buffer))
+                plan.request_ranks(item.buffer, s.statement.ranks.value_or(fb::kDefaultRanks));
+            else
+                plan.request(item.buffer, item.mode, fb::data_type(item.requested).precision);
             if (needs_lighting(item, user)) plan.lighting = true;
         }
         // A shader's own buffers (its declared type list) exist for it too.

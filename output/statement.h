@@ -42,6 +42,7 @@ struct OutputStatement {
     std::optional<double> dpi;          // `dpi F`: resolution tag (formats that store one)
     std::optional<bool> premultiplied;  // a framebuffer block's own `premultiplied`
     bool infinite_depth = false;        // `infinite` (fbtrace): no-hit depth as +inf (exr)
+    std::optional<int> ranks;           // `ranks N` (fbtrace): Cryptomatte (id, coverage) pairs
     std::string shader;                 // shader statements: declaration or named-shader name
     bool named_shader = false;          // `= "name"` form
     std::vector<Param> params;          // shader statements: the parameter list

@@ -143,7 +143,8 @@ bool check_channels(const OutputStatement& s, const ResolvedStatement& r, Diagno
     std::vector<std::pair<std::string, std::size_t>> seen;  // channel, item
     for (std::size_t i = 0; i < r.items.size(); ++i)
         for (const std::string& ch :
-             r.format->channel_names(r.items[i].buffer, r.items[i].type, r.contents[i])) {
+             r.format->channel_names(r.items[i].buffer, r.items[i].type, r.contents[i],
+                                     2 * s.ranks.value_or(fb::kDefaultRanks))) {
             for (const auto& [name, item] : seen)
                 if (name == ch) {
                     std::string e = "items " + in_quotes(r.items[item].text);
@@ -184,6 +185,12 @@ bool check_settings(const OutputStatement& s, const ResolvedStatement& r, int wi
     if (s.infinite_depth && !f.takes_infinite)
         diags.warning(s.loc, "infinite ignored: format " + in_quotes(f.keyword) +
                                  " writes no-hit depth as mental ray does, 0");
+    if (s.ranks && std::none_of(r.items.begin(), r.items.end(), [](const TypeItem& item) {
+            return fb::is_cryptomatte(item.buffer);
+        }))
+        diags.warning(s.loc,
+                      "ranks ignored: the statement writes no Cryptomatte type "
+                      "(crypto_object, crypto_material, crypto_label)");
     if (s.dod)
         diags.warn_once("output:dod", s.loc,
                         "dod ignored: fbtrace writes the whole image, not a data window");

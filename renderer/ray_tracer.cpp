@@ -482,6 +482,17 @@ void RayTracer::Impl::write_geometry(const SampleRequest* req, int n, const RTCR
             normal[2] = surface.shading_z[i];
         }
         if (ch.tag) block.tag(slot) = surface.instance[i] ? surface.instance[i]->label : 0u;
+        // Cryptomatte ids: the placed instance's and the material's number + 1 (Plan::crypto).
+        if (ch.instance)
+            block.label(fb::BufferId::kCryptoObject, slot) =
+                surface.instance[i] ? rh.hit.instID[0][i] + 1 : 0u;
+        if (ch.material)
+            block.label(fb::BufferId::kCryptoMaterial, slot) =
+                surface.instance[i]
+                    ? static_cast<std::uint32_t>(world->material_of(
+                          world->instances[rh.hit.instID[0][i]], rh.hit.primID[i])) +
+                          1
+                    : 0u;
         if (ch.m) {
             const glm::vec3 motion = motion_vector(surface.instance[i], rh, i, camera);
             float* out = block.m(slot);

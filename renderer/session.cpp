@@ -134,6 +134,27 @@ bool confine_outputs(std::vector<output::ResolvedStatement>& statements,
     }
     return ok;
 }
+// The names of the Cryptomatte layers the plan has, in the order of the ids the renderer
+// records: instance i is id i + 1, material m is m + 1 (the default material: "default").
+void name_crypto_ids(const World& world, fb::Plan& plan) {
+    if (plan.planned(fb::BufferId::kCryptoObject))
+        for (const WorldInstance& inst : world.instances)
+            plan.crypto[0].add(inst.name);
+    if (plan.planned(fb::BufferId::kCryptoMaterial)) {
+        const std::vector<Material>& named = world.scene->materials;
+        for (std::size_t m = 0; m < world.materials.size(); ++m)
+            plan.crypto[1].add(m < named.size() ? named[m].name : std::string("default"));
+    }
+    if (plan.planned(fb::BufferId::kCryptoLabel)) {
+        std::vector<std::uint32_t> labels;
+        for (const WorldInstance& inst : world.instances)
+            if (inst.label != 0) labels.push_back(inst.label);
+        std::sort(labels.begin(), labels.end());
+        labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+        for (const std::uint32_t label : labels)
+            plan.crypto[2].add(fb::label_name(label));
+    }
+}
 
 std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
                                      const output::ShaderRegistry& shaders,
@@ -162,6 +183,7 @@ std::optional<PreparedFrame> prepare(const SceneDesc& scene, std::size_t index,
     if (options.safe && !confine_outputs(f.statements, options.outdir, diags)) return std::nullopt;
     f.skipped = before - f.statements.size();
     f.plan = output::build_plan(f.statements, f.user, options.filter.value_or(opt.filter));
+    name_crypto_ids(*world, f.plan);
 
     SamplerSettings& s = f.sampler;
     s.min_level = options.samples ? options.samples->first : opt.samples_min;
@@ -444,6 +466,7 @@ ExitCode run_frames(const std::filesystem::path& scene_path, const SessionOption
         exec.user = f.user;
         exec.camera = shader_camera(f.world.camera, f.width, f.height);
         exec.frame = f.world.camera.desc->frame;
+        exec.crypto = &f.plan.crypto;
         const auto output_start = Clock::now();
         const output::ExecuteResult result = output::execute(f.statements, buffers, exec, diags);
         const double output_seconds = seconds_since(output_start);

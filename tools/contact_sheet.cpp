@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -175,12 +176,27 @@ Rgb8 paint_range(const Pixel& p) {
     return {out[0], out[1], out[2]};
 }
 
+// Cryptomatte: each rank's id coloured as a label of the id's bits, weighted by its coverage.
+Rgb8 paint_cryptomatte(const Pixel& p) {
+    double rgb[3] = {0, 0, 0};
+    for (int c = 0; c + 1 < p.plane.components; c += 2) {
+        const float id = static_cast<float>(p.value(c));
+        const double coverage = p.value(c + 1);
+        if (id == 0.0f || !(coverage > 0)) continue;
+        const Rgb8 colour = label_colour(std::bit_cast<std::uint32_t>(id));
+        rgb[0] += coverage * colour.r;
+        rgb[1] += coverage * colour.g;
+        rgb[2] += coverage * colour.b;
+    }
+    return {byte_of(rgb[0] / 255), byte_of(rgb[1] / 255), byte_of(rgb[2] / 255)};
+}
+
 struct VisualDesc {
     Visual visual;
     Rgb8 (*paint)(const Pixel&);
     std::string_view legend;
 };
-constexpr std::array<VisualDesc, 10> kVisuals = {{
+constexpr std::array<VisualDesc, 11> kVisuals = {{
     {Visual::kColour, paint_colour, "clamped, sRGB"},
     {Visual::kGrey, paint_grey, "0..1 grey"},
     {Visual::kDepth, paint_depth, "near light, blue no hit"},
@@ -191,6 +207,7 @@ constexpr std::array<VisualDesc, 10> kVisuals = {{
     {Visual::kUv, paint_uv, "uv*0.5+0.5"},
     {Visual::kRange, paint_range, "stretched"},
     {Visual::kRaster, paint_raster, "hue direction (x y)"},
+    {Visual::kCryptomatte, paint_cryptomatte, "id colours x coverage"},
 }};
 
 constexpr bool visuals_in_order() {

@@ -40,7 +40,7 @@ void print_image(const output::ImageLayer& layer, bool from_file, const std::str
     std::printf("%sresolution  %d x %d\n", indent.c_str(), im.width, im.height);
     std::printf("%stype        %s (%.*s)\n", indent.c_str(), std::string(d.name).c_str(),
                 int(kind.kind.size()), kind.kind.data());
-    std::printf("%scomponents  %d: %s\n", indent.c_str(), d.components, names.c_str());
+    std::printf("%scomponents  %d: %s\n", indent.c_str(), im.components(), names.c_str());
     const std::string_view words = tools::component_words(d.component);
     std::printf("%sbits        %d per component (%.*s)\n", indent.c_str(), d.bits,
                 int(words.size()), words.data());

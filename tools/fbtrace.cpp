@@ -109,10 +109,16 @@ bool parse_float(const std::string& s, float& out) {
 std::string list_types() {
     std::string out = "type        comp  bits  buffer\n";
     for (const auto& d : fbtrace::fb::data_types()) {
-        char line[128];
-        std::snprintf(line, sizeof line, "%-10s  %4d  %4d  %s", std::string(d.name).c_str(),
-                      d.components, d.bits,
-                      std::string(fbtrace::fb::buffer_name(d.buffer)).c_str());
+        char line[160];
+        if (d.components == 0)  // Cryptomatte: the statement's ranks decide the count
+            std::snprintf(line, sizeof line,
+                          "%-15s 2 x ranks  %d  exr only, fbtrace's Cryptomatte (`ranks N`, "
+                          "default %d)",
+                          std::string(d.name).c_str(), d.bits, fbtrace::fb::kDefaultRanks);
+        else
+            std::snprintf(line, sizeof line, "%-10s  %4d  %4d  %s", std::string(d.name).c_str(),
+                          d.components, d.bits,
+                          std::string(fbtrace::fb::buffer_name(d.buffer)).c_str());
         out += line;
         // The seed's synonyms (s for a) say which type's files they write.
         const fbtrace::fb::DataTypeId same = fbtrace::fb::canonical_type(d.id);

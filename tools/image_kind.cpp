@@ -11,7 +11,7 @@ using V = Visual;
 
 // In Semantic order. The value plane is fb::to_plane's: colour always has four channels
 // there (alpha 1 for rgb and rgbe, rgbe decoded), of which `values` names the meaningful ones.
-constexpr std::array<KindDesc, 12> kKinds = {{
+constexpr std::array<KindDesc, 13> kKinds = {{
     {Semantic::kColorAlpha, "colour", "R G B A", "R G B A", V::kColour},
     {Semantic::kColor, "colour", "R G B", "R G B", V::kColour},
     {Semantic::kRgbe, "shared-exponent colour", "R G B E", "R G B", V::kColour},
@@ -24,6 +24,8 @@ constexpr std::array<KindDesc, 12> kKinds = {{
     {Semantic::kUvIntensity, "intensity basis vectors", "U V", "U V", V::kUv},
     {Semantic::kBit, "mask", "bit", "bit", V::kBit},
     {Semantic::kCoverage, "coverage", "coverage", "coverage", V::kGrey},
+    {Semantic::kRanks, "Cryptomatte ranks", "id0 coverage0 id1 coverage1 ...", "id0 coverage0",
+     V::kCryptomatte},
 }};
 
 constexpr bool kinds_in_order() {

@@ -190,7 +190,7 @@ std::optional<DataTypeId> group_type(const std::string& prefix, const std::vecto
 bool read_layer(OIIO::ImageInput& in, const std::vector<Channel>& ch, DataTypeId type,
                 fb::TypedImage& out) {
     const OIIO::ImageSpec& spec = in.spec();
-    out.allocate(type, spec.width, spec.height);
+    out.allocate(type, spec.width, spec.height, static_cast<int>(ch.size()));
     const ComponentType c = out.component();
     const OIIO::TypeDesc read_as = c == ComponentType::kU32    ? OIIO::TypeDesc::UINT32
                                    : c == ComponentType::kHalf ? OIIO::TypeDesc::HALF
@@ -239,6 +239,21 @@ std::string oiio_compression(const std::string& mode) {
     return it == kLevels.end() ? mode : it->second;
 }
 
+/// The Cryptomatte specification's header attributes of one layer: cryptomatte/<key>/name,
+/// hash, conversion and the manifest of every name the layer can hold.
+void cryptomatte_metadata(const Layer& l, const WriteOptions& options, OIIO::ImageSpec& spec) {
+    const std::string name(fb::buffer_kind(l.buffer).exr_layer);
+    const std::string key = "cryptomatte/" + fb::crypto_key(name) + "/";
+    spec.attribute(key + "name", name);
+    spec.attribute(key + "hash", "MurmurHash3_32");
+    spec.attribute(key + "conversion", "uint32_to_float32");
+    static const fb::CryptoNames kNone;
+    const fb::CryptoNames& names =
+        options.crypto ? (*options.crypto)[static_cast<std::size_t>(fb::crypto_layer(l.buffer))]
+                       : kNone;
+    spec.attribute(key + "manifest", fb::crypto_manifest(names));
+}
+
 bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink) {
     if (layers.empty() || !layers.front().image) {
         sink.fail("internal error: no layer to write");
@@ -268,7 +283,7 @@ bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options
             return false;
         }
         const std::vector<std::string> names =
-            exr_channel_names(l.buffer, l.image->type, l.content);
+            exr_channel_names(l.buffer, l.image->type, l.content, l.image->components());
         const OIIO::TypeDesc t = stored_type(l.image->component());
         for (std::size_t c = 0; c < names.size(); ++c) {
             if (names[c] == "A" && l.buffer == BufferId::kRgba) spec.alpha_channel = spec.nchannels;
@@ -283,6 +298,7 @@ bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options
         std::string key(kMetaPrefix);
         key += label_of(prefix_of(l.buffer, l.content), suffix);
         spec.attribute(key, metadata(l, infinite_depth(l, options)));
+        if (fb::is_cryptomatte(l.buffer)) cryptomatte_metadata(l, options, spec);
     }
     spec.attribute("compression", oiio_compression(options.compress));
     spec.attribute("DateTime", "");
@@ -371,31 +387,66 @@ std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_
             order.end());
         groups[std::string(kMotionKey)] = std::move(motion);
     }
+    static const std::string kOrder = "RGBAXYZ";
+    const auto by_suffix = [](const Channel& a, const Channel& b) {
+        return kOrder.find(a.suffix) < kOrder.find(b.suffix);
+    };
+    // A Cryptomatte layer N (metadata cryptomatte/<key>/name = N) is the groups N00, N01, ...:
+    // one layer of all their ranks, in that order.
+    constexpr std::string_view kCryptoKey = "\x03";
+    std::map<std::string, DataTypeId> crypto_types;
+    for (const OIIO::ParamValue& p : spec.extra_attribs) {
+        const std::string attr = p.name().string();
+        if (!attr.starts_with("cryptomatte/") || !attr.ends_with("/name")) continue;
+        const std::string name = spec.get_string_attribute(attr);
+        std::vector<Channel> ranks;
+        std::size_t first = order.size();
+        for (int n = 0; n < 100; ++n) {
+            const std::string prefix = name + (n < 10 ? "0" : "") + std::to_string(n);
+            const auto it = groups.find(prefix);
+            if (it == groups.end()) break;
+            std::stable_sort(it->second.begin(), it->second.end(), by_suffix);
+            ranks.insert(ranks.end(), it->second.begin(), it->second.end());
+            const auto at = std::find(order.begin(), order.end(), prefix);
+            first = std::min(first, static_cast<std::size_t>(at - order.begin()));
+            order.erase(at);
+            groups.erase(it);
+        }
+        if (ranks.empty() || ranks.size() % 2 != 0) continue;
+        const std::string key = std::string(kCryptoKey) + name;
+        order.insert(order.begin() + static_cast<std::ptrdiff_t>(std::min(first, order.size())),
+                     key);
+        groups[key] = std::move(ranks);
+        // Ours by name; anyone else's (CryptoAsset, a view layer's) as generic object ranks.
+        crypto_types[key] = name == "CryptoMaterial" ? DataTypeId::kCryptoMaterial
+                            : name == "CryptoLabel"  ? DataTypeId::kCryptoLabel
+                                                     : DataTypeId::kCryptoObject;
+    }
     std::vector<ExrLayer> layers;
     for (const std::string& key : order) {
         std::vector<Channel>& ch = groups[key];
-        static const std::string kOrder = "RGBAXYZ";
-        std::stable_sort(ch.begin(), ch.end(), [](const Channel& a, const Channel& b) {
-            return kOrder.find(a.suffix) < kOrder.find(b.suffix);
-        });
+        const bool crypto = key.starts_with(kCryptoKey);
+        if (!crypto) std::stable_sort(ch.begin(), ch.end(), by_suffix);
         ExrLayer layer;
         std::vector<std::string> suffix;
         for (const Channel& c : ch) {
             suffix.push_back(c.suffix);
             layer.channels.push_back(c.name);
         }
-        layer.label = label_of(ch.front().prefix, suffix);
+        layer.label = crypto ? key.substr(kCryptoKey.size()) : label_of(ch.front().prefix, suffix);
         // The raster motion layers are named by their content, as their metadata is.
         if (key == kMotionKey) layer.label = "raster_motion";
         if (ch.front().prefix == "Vector" && ch.size() == 4) layer.label = "blender_vector";
         std::string meta_key(kMetaPrefix);
         meta_key += layer.label;
         layer.convention = spec.get_string_attribute(meta_key);
-        const std::optional<DataTypeId> type = group_type(ch.front().prefix, ch, layer.convention);
+        const std::optional<DataTypeId> type =
+            crypto ? crypto_types[key] : group_type(ch.front().prefix, ch, layer.convention);
         if (!type) continue;  // a channel set we have no type for
         // A lone Y is grey: its one channel feeds R, G and B.
         std::vector<Channel> from = ch;
-        from.resize(static_cast<std::size_t>(fb::data_type(*type).components), ch.front());
+        const int components = fb::data_type(*type).components;
+        if (components > 0) from.resize(static_cast<std::size_t>(components), ch.front());
         if (!read_layer(*in, from, *type, layer.image)) {
             error = oiio::read_error(path, in->geterror());
             return std::nullopt;

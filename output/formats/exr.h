@@ -17,9 +17,11 @@ const std::vector<std::string_view>& exr_compress_modes();
 
 /// The channels one item gets (the registry's ChannelNamesFn): R G B A for colour, A, Y, Z,
 /// N.X N.Y N.Z, motion.X motion.Y motion.Z, tag, coverage; user buffers by content name
-/// ("albedo.R" ..., a scalar as the bare name; content "material" as "fbN").
+/// ("albedo.R" ..., a scalar as the bare name; content "material" as "fbN"); Cryptomatte
+/// layers as the specification names them: CryptoObject00.R (rank 0's id), .G (its coverage),
+/// .B .A (rank 1), CryptoObject01.R ..., for `components` / 2 ranks.
 std::vector<std::string> exr_channel_names(fb::BufferId buffer, fb::DataTypeId type,
-                                           fb::UserContent content);
+                                           fb::UserContent content, int components = 0);
 
 /// The registry row: every layer into one scanline OpenEXR file (one image alone is the only
 /// layer, named after its type's main buffer).

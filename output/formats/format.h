@@ -2,6 +2,7 @@
 // source file and listed in formats.def (DESIGN.md).
 #pragma once
 
+#include <array>
 #include <climits>
 #include <cstdint>
 #include <optional>
@@ -25,6 +26,8 @@ struct WriteOptions {
     bool pyramid = false;         // map: also store the pyramid levels
     std::optional<double> dpi;    // `dpi`: pixels per inch, for formats that store it
     bool infinite_depth = false;  // `infinite`: the z buffer's no-hit 0 written as +inf (exr)
+    /// The names and ids of the Cryptomatte layers (fb::Plan::crypto), for the manifests.
+    const std::array<fb::CryptoNames, 3>* crypto = nullptr;
 };
 
 /// How a format stores colour against alpha; the executor converts accordingly.
@@ -92,9 +95,10 @@ using WriteLayersFn = bool (*)(std::span<const Layer> layers, const WriteOptions
                                ByteSink& sink);
 
 /// The channel names a multi_type format gives one item ("R" "G" "B" "A", "Z", "N.X" ...);
-/// two items of one statement must not share a channel.
+/// two items of one statement must not share a channel. `components`: the item's, for the
+/// types whose count is the image's own (Cryptomatte: 2 x ranks); ignored by the others.
 using ChannelNamesFn = std::vector<std::string> (*)(fb::BufferId buffer, fb::DataTypeId type,
-                                                    fb::UserContent content);
+                                                    fb::UserContent content, int components);
 
 /// Reads every image of a multi_type file; nullopt with "path: offset N: …" on failure.
 using ReadLayersFn = std::optional<std::vector<ImageLayer>> (*)(std::span<const std::uint8_t> bytes,
@@ -165,8 +169,9 @@ std::span<const FormatDesc> formats();
 const FormatDesc* find_format(std::string_view keyword);
 /// The row whose extensions include `path`'s (case-insensitive: "a.RLA" is rla), or nullptr.
 const FormatDesc* find_format_by_extension(const std::string& path);
-/// Every type but the seed's synonyms (s, s_16, s_fp), in the data-type table's order: the
-/// types of formats that take any (map, null; accepts() takes the synonyms too).
+/// Every type of mental ray's table but the seed's synonyms (s, s_16, s_fp), in the data-type
+/// table's order: the types of formats that take any (map, null; accepts() takes the synonyms
+/// too). fbtrace's Cryptomatte types are not among them: only exr holds them.
 std::vector<fb::DataTypeId> every_type();
 /// The default type of a format (the first accepted one).
 fb::DataTypeId default_type(const FormatDesc& f);

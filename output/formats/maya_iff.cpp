@@ -357,16 +357,15 @@ bool write_iff(const fb::TypedImage& image, const fb::TypedImage* depth, ByteSin
     std::size_t tbmp_size = 4;  // "TBMP"
     for (const bool zpass : {false, true}) {
         if (zpass && !depth) break;
-        coded[zpass] =
-            encode_items(tiles, [&](std::size_t i, std::vector<std::uint8_t>& out) {
-                thread_local std::vector<std::uint8_t> planes;
-                const int tx = static_cast<int>(i % static_cast<std::size_t>(columns));
-                const int ty = static_cast<int>(i / static_cast<std::size_t>(columns));
-                const Tile r{tx * kTile, ty * kTile, std::min(image.width, (tx + 1) * kTile) - 1,
-                             std::min(image.height, (ty + 1) * kTile) - 1};
-                encode_tile(zpass ? zbuf : image, zpass ? kDepthLayout : l, r, planes, out);
-                return true;
-            });
+        coded[zpass] = encode_items(tiles, [&](std::size_t i, std::vector<std::uint8_t>& out) {
+            thread_local std::vector<std::uint8_t> planes;
+            const int tx = static_cast<int>(i % static_cast<std::size_t>(columns));
+            const int ty = static_cast<int>(i / static_cast<std::size_t>(columns));
+            const Tile r{tx * kTile, ty * kTile, std::min(image.width, (tx + 1) * kTile) - 1,
+                         std::min(image.height, (ty + 1) * kTile) - 1};
+            encode_tile(zpass ? zbuf : image, zpass ? kDepthLayout : l, r, planes, out);
+            return true;
+        });
         for (const std::vector<std::uint8_t>& tile : coded[zpass])
             tbmp_size += 8 + padded4(tile.size());
     }
@@ -426,7 +425,8 @@ bool write_maya_iff_layers(std::span<const Layer> layers, const WriteOptions&, B
 
 }  // namespace
 
-std::vector<std::string> maya_iff_channel_names(fb::BufferId, DataTypeId type, fb::UserContent) {
+std::vector<std::string> maya_iff_channel_names(fb::BufferId, DataTypeId type, fb::UserContent,
+                                                int) {
     if (fb::data_type(type).semantic == fb::Semantic::kDepth) return {"Z"};
     if (fb::data_type(type).components == 4) return {"R", "G", "B", "A"};
     return {"R", "G", "B"};
@@ -542,7 +542,7 @@ std::optional<std::vector<ImageLayer>> decode_layers(const ByteReader& in,
     ImageLayer& colour = layers.front();
     colour.image.allocate(type_of(header.layout), header.width, header.height);
     colour.label = header.layout.channels == 4 ? "RGBA" : "RGB";
-    colour.channels = maya_iff_channel_names(fb::BufferId::kRgba, colour.image.type, {});
+    colour.channels = maya_iff_channel_names(fb::BufferId::kRgba, colour.image.type, {}, 0);
     if (!decode_tiles(in, index.tiles, header.layout, "tile", colour.image)) return std::nullopt;
     if (!header.depth) return layers;
     ImageLayer depth;

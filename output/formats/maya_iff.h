@@ -20,7 +20,7 @@ inline constexpr int kIffMaxDimension = 65535;
 const FormatDesc& maya_iff_format();
 /// Channel names of an item: "R" "G" "B" ("A") for colour, "Z" for depth.
 std::vector<std::string> maya_iff_channel_names(fb::BufferId buffer, fb::DataTypeId type,
-                                                fb::UserContent content);
+                                                fb::UserContent content, int components);
 /// Reads Maya IFF RGB(A) images, 8 or 16 bits, uncompressed or run-length: the colour.
 std::optional<fb::TypedImage> read_maya_iff(std::span<const std::uint8_t> bytes,
                                             const std::string& path, std::string& error);

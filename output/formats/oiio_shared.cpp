@@ -86,7 +86,18 @@ const std::vector<std::string_view>& exr_compress_modes() {
 }
 
 std::vector<std::string> exr_channel_names(fb::BufferId buffer, fb::DataTypeId type,
-                                           fb::UserContent content) {
+                                           fb::UserContent content, int components) {
+    if (fb::is_cryptomatte(buffer)) {
+        const int count = components > 0 ? components : 2 * fb::kDefaultRanks;
+        const std::string layer(fb::buffer_kind(buffer).exr_layer);
+        std::vector<std::string> names;
+        for (int c = 0; c < count; ++c) {
+            char digits[3] = {static_cast<char>('0' + c / 4 / 10),
+                              static_cast<char>('0' + c / 4 % 10), 0};
+            names.push_back(layer + digits + "." + "RGBA"[c % 4]);
+        }
+        return names;
+    }
     // Raster motion takes the names compositors look for (4 components: parse_options checks).
     if (fb::is_user_buffer(buffer) && fb::is_raster_motion(content)) {
         std::vector<std::string> names =

@@ -175,7 +175,8 @@ std::string multi_type_formats() {
 std::vector<fb::DataTypeId> every_type() {
     std::vector<fb::DataTypeId> all;
     for (const fb::DataTypeDesc& d : fb::data_types())
-        if (fb::canonical_type(d.id) == d.id) all.push_back(d.id);
+        if (fb::canonical_type(d.id) == d.id && d.semantic != fb::Semantic::kRanks)
+            all.push_back(d.id);
     return all;
 }
 

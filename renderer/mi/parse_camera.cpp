@@ -286,8 +286,8 @@ bool Parser::output_shader_call(output::OutputStatement st, const std::vector<To
 }
 
 // One option of an output statement (SPEC.md §3: quality, even, odd, dod, dpi, compress,
-// colorprofile; fbtrace's `infinite`); an unknown word is skipped with a warning, with any
-// numbers after it.
+// colorprofile; fbtrace's `infinite` and `ranks`); an unknown word is skipped with a warning, with
+// any numbers after it.
 bool Parser::output_option(output::OutputStatement& st) {
     const Token k = take();
     const std::string& w = k.text;
@@ -310,6 +310,15 @@ bool Parser::output_option(output::OutputStatement& st) {
         st.dod = true;
     } else if (w == "infinite") {
         st.infinite_depth = true;
+    } else if (w == "ranks") {
+        std::optional<int> r = integer(w);
+        if (!r) return false;
+        if (*r < 1 || *r > fb::kMaxRanks) {
+            diags_.error(loc(k), "ranks must be 1 to " + std::to_string(fb::kMaxRanks) +
+                                     ", found " + std::to_string(*r));
+            return false;
+        }
+        st.ranks = *r;
     } else if (w == "dpi") {
         std::optional<double> dpi = number(w);
         if (!dpi) return false;

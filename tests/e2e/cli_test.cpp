@@ -154,6 +154,8 @@ TEST(Cli, InformationalCommands) {
     // s keeps its keyword, as the seed's synonym of a.
     EXPECT_NE(r.out.find("\ns_16           1    16  rgba    the same as a_16\n"), std::string::npos)
         << r.out;
+    // The Cryptomatte types, beyond mental ray's table.
+    EXPECT_NE(r.out.find("\ncrypto_material 2 x ranks  32  exr only"), std::string::npos) << r.out;
     // The user buffer contents, the compositors' raster motion among them.
     for (const char* content : {"\nalbedo ", "\nraster_motion ", "\nblender_vector "})
         EXPECT_NE(r.out.find(content), std::string::npos) << content << "\n" << r.out;

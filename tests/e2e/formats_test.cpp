@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <map>
 #include <regex>
 #include <set>
 #include <string>
@@ -414,6 +415,183 @@ print(n, err_fixed, err_m, err_back, err_vec)
             labels.insert(l.label);
         EXPECT_TRUE(labels.count("raster_motion") && labels.count("blender_vector"))
             << testing::PrintToString(labels);
+    }
+}
+
+// Cryptomatte (docs/compositing.md): three overlapping triangles with slanted edges, so that
+// pixels hold fractions of up to three objects. Each object has its own material and label,
+// and its material's fb0 constant is 1 in one channel: the `+fb0` filtered average is then,
+// per pixel, the pixel filter's weighted fraction of the samples on each object, computed by
+// the colour path's code, not Cryptomatte's. A decoder written here from the specification
+// (its own MurmurHash3, float conversion and manifest reading) must find those fractions in
+// every layer, with a box filter and with a wide Gaussian whose weights reach the neighbours.
+std::string crypto_scene() {
+    return "options \"o\" samples 2 2 jitter 1\n  frame buffer 0 \"+rgba_fp\"\nend options\n"
+           "camera \"c\"\n"
+           "  output \"crypto_object,crypto_material,crypto_label,+fb0,+rgba_fp\" \"exr\" "
+           "\"crypto.exr\"\n"
+           "  output \"crypto_label\" \"exr\" \"one.exr\" ranks 1\n"
+           "  focal 1 aperture 1 aspect 1 resolution 40 40 clip 0.1 100\nend camera\n"
+           "instance \"ci\" \"c\" end instance\n"
+           "material \"red\" \"mib_illum_lambert\" ( \"diffuse\" 1 0 0, \"fb0\" 1 0 0 0 ) "
+           "end material\n"
+           "material \"green\" \"mib_illum_lambert\" ( \"diffuse\" 0 1 0, \"fb0\" 0 1 0 0 ) "
+           "end material\n"
+           "material \"blue\" \"mib_illum_lambert\" ( \"diffuse\" 0 0 1, \"fb0\" 0 0 1 0 ) "
+           "end material\n"
+           // Labels 2^24 and 2^24 + 1 are one float: their names must still hash apart.
+           "object \"ta\" tag 16777216 group -2 -1.7 -5  1.9 -1.2 -5  -0.3 2.1 -5 "
+           "v 0 v 1 v 2 p 0 1 2 end group end object\n"
+           "object \"tb\" tag 16777217 group -1.1 -2.2 -4.5  2.3 0.4 -4.5  -1.6 1.3 -4.5 "
+           "v 0 v 1 v 2 p 0 1 2 end group end object\n"
+           "object \"tc\" tag 5 group -0.4 -0.6 -4  1.2 -0.1 -4  0.3 1.4 -4 "
+           "v 0 v 1 v 2 p 0 1 2 end group end object\n"
+           "namespace \"set\"\n"
+           "instance \"a\" \"ta\" material \"red\" end instance\n"
+           "end namespace\n"
+           "instance \"b\" \"tb\" material \"green\" end instance\n"
+           "instance \"c\" \"tc\" material \"blue\" end instance\n"
+           "instgroup \"root\" \"ci\" \"set::a\" \"b\" \"c\" end instgroup\n"
+           "render \"root\" \"ci\" \"o\"\n";
+}
+
+TEST(Formats, CryptomatteCoverageIsTheFiltersExactShareOfEachObjectsSamples) {
+    const std::string script = R"(import sys, json, numpy
+import OpenImageIO as oiio
+def mmh3(data, seed=0):  # MurmurHash3_x86_32, from its published description
+    m = 0xffffffff
+    c1, c2 = 0xcc9e2d51, 0x1b873593
+    rotl = lambda x, r: ((x << r) | (x >> (32 - r))) & m
+    h = seed
+    n = len(data) // 4 * 4
+    for i in range(0, n, 4):
+        k = int.from_bytes(data[i:i + 4], 'little')
+        k = rotl(k * c1 & m, 15) * c2 & m
+        h = (rotl(h ^ k, 13) * 5 + 0xe6546b64) & m
+    k = 0
+    for j, b in enumerate(data[n:]):
+        k |= b << (8 * j)
+    if len(data) % 4:
+        h ^= rotl(k * c1 & m, 15) * c2 & m
+    h ^= len(data)
+    h = (h ^ (h >> 16)) * 0x85ebca6b & m
+    h = (h ^ (h >> 13)) * 0xc2b2ae35 & m
+    return h ^ (h >> 16)
+def id_bits(name):  # the specification's uint32_to_float32, as the float's bits
+    h = mmh3(name.encode())
+    e = min(max((h >> 23) & 255, 1), 254)
+    return (h & 0x807fffff) | (e << 23)
+assert mmh3(b'') == 0 and mmh3(b'hello') == 0x248bfa47
+assert mmh3(b'The quick brown fox jumps over the lazy dog') == 0x2e4ff723
+def read(path):
+    inp = oiio.ImageInput.open(path)
+    spec = inp.spec()
+    pixels = inp.read_image(0, 0, 0, spec.nchannels, oiio.FLOAT).reshape(-1, spec.nchannels)
+    return spec, pixels, pixels.view(numpy.uint32)  # ids: their float bits
+def layers(spec, pixels, bits):
+    attrs = {a.name: a.value for a in spec.extra_attribs}
+    names = list(spec.channelnames)
+    out = {}
+    for key, name in attrs.items():
+        if not (key.startswith('cryptomatte/') and key.endswith('/name')):
+            continue
+        k = key.split('/')[1]
+        assert k == ('%08x' % mmh3(name.encode()))[:7], key
+        assert attrs['cryptomatte/%s/hash' % k] == 'MurmurHash3_32'
+        assert attrs['cryptomatte/%s/conversion' % k] == 'uint32_to_float32'
+        manifest = json.loads(attrs['cryptomatte/%s/manifest' % k])
+        for n, hexid in manifest.items():
+            assert int(hexid, 16) == id_bits(n), (n, hexid)
+        ranks = []  # (id channel, coverage channel)
+        for level in range(100):
+            for a, b in (('R', 'G'), ('B', 'A')):
+                ia, ib = '%s%02d.%s' % (name, level, a), '%s%02d.%s' % (name, level, b)
+                if ia in names and ib in names:
+                    ranks.append((names.index(ia), names.index(ib)))
+        decoded = []
+        for p in range(pixels.shape[0]):
+            cov = {}
+            last = 2.0
+            for i, c in ranks:
+                if pixels[p, c] == 0.0:
+                    continue
+                assert pixels[p, c] <= last  # most coverage first
+                last = pixels[p, c]
+                cov[int(bits[p, i])] = float(pixels[p, c])
+            decoded.append(cov)
+        out[name] = (manifest, decoded, len(ranks))
+    return out
+spec, px, bits = read(sys.argv[1])
+got = layers(spec, px, bits)
+names = list(spec.channelnames)
+fb0 = [names.index('fb0.' + c) for c in 'RGB']
+alpha = names.index('A')
+groups = {'CryptoObject': ['set::a', 'b', 'c'], 'CryptoMaterial': ['red', 'green', 'blue'],
+          'CryptoLabel': ['tag 16777216', 'tag 16777217', 'tag 5']}
+assert sorted(got) == sorted(groups), sorted(got)
+worst = 0.0
+mixed = 0
+for layer, members in groups.items():
+    manifest, decoded, nranks = got[layer]
+    assert nranks == 6, nranks
+    for n in members:
+        assert n in manifest, (layer, n, manifest)
+    ids = [id_bits(n) for n in members]
+    assert len(set(ids)) == 3
+    for p, cov in enumerate(decoded):
+        assert set(cov) <= set(ids), (layer, p, cov)
+        for k in range(3):
+            worst = max(worst, abs(cov.get(ids[k], 0.0) - float(px[p, fb0[k]])))
+        worst = max(worst, abs(sum(cov.values()) - float(px[p, alpha])))
+        if len(cov) >= 2:
+            mixed += 1
+# A statement's own ranks: one pair, rank 0 of the same pixels.
+spec1, px1, bits1 = read(sys.argv[2])
+one = layers(spec1, px1, bits1)['CryptoLabel']
+assert one[2] == 1 and sorted(spec1.channelnames) == ['CryptoLabel00.G', 'CryptoLabel00.R']
+for p, cov in enumerate(one[1]):
+    full = got['CryptoLabel'][1][p]
+    if full:
+        top = max(full.items(), key=lambda kv: kv[1])
+        assert cov.get(top[0]) == top[1], (p, cov, full)
+print(worst, mixed)
+)";
+    for (const char* filter : {"", " --filter gauss 3 3"}) {
+        SCOPED_TRACE(filter);
+        test::TempDir dir;
+        test::write_text(dir / "s.mi", crypto_scene());
+        const auto r =
+            test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + filter +
+                                  " --quiet --outdir " + test::shell_quote(dir.path().string())));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const std::string file = (dir / "crypto.exr").string();
+        const auto py = test::run("timeout 120 /usr/bin/python3 -c " + test::shell_quote(script) +
+                                  " " + test::shell_quote(file) + " " +
+                                  test::shell_quote((dir / "one.exr").string()));
+        ASSERT_EQ(py.exit_code, 0) << "OpenImageIO Python (python3-openimageio): " << py.err;
+        double worst = 1;
+        int mixed = 0;
+        ASSERT_EQ(std::sscanf(py.out.c_str(), "%lf %d", &worst, &mixed), 2) << py.out;
+        EXPECT_LT(worst, 1e-6) << py.out;
+        EXPECT_GT(mixed, 50) << py.out;  // pixels where two or more objects share the coverage
+        // exrheader sees the channels and the specification's metadata.
+        const auto hdr = test::run("timeout 60 exrheader " + test::shell_quote(file));
+        ASSERT_EQ(hdr.exit_code, 0) << hdr.err;
+        for (const char* line :
+             {"    CryptoObject00.R, 32-bit floating-point",
+              "    CryptoLabel02.A, 32-bit floating-point",
+              "/name (type string): \"CryptoMaterial\"", "/hash (type string): \"MurmurHash3_32\""})
+            EXPECT_NE(hdr.out.find(line), std::string::npos) << line << "\n" << hdr.out;
+        // fbtrace reads each Cryptomatte back as one layer of all its ranks.
+        std::string error;
+        const auto read = output::exr_format().read_layers(test::read_bytes(file), file, error);
+        ASSERT_TRUE(read) << error;
+        std::map<std::string, int> components;
+        for (const auto& l : *read)
+            components[l.label] = l.image.components();
+        EXPECT_EQ(components["CryptoObject"], 12);
+        EXPECT_EQ(components["CryptoLabel"], 12);
+        EXPECT_EQ(read->front().label, "RGBA");
     }
 }
 

@@ -6,7 +6,9 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
+#include "output/formats/exr.h"
 #include "tests/e2e/e2e_support.h"
 
 namespace fbtrace {
@@ -89,6 +91,36 @@ TEST(Statements, OptionsInAnyOrderAndUnknownWordsKeepTheStatement) {
 // fbtrace's `infinite`: the exr statement writes no-hit depth as +inf, the others keep 0; the
 // hits and every other statement are untouched. The tilted plane, half of it beyond the far
 // clip, misses there.
+// `ranks N` sets a statement's Cryptomatte pairs (1 to 32); elsewhere it warns, and a
+// Cryptomatte type outside exr is refused with the formats that hold it.
+TEST(Statements, RanksSetTheCryptomattePairsAndAreCheckedWhereWritten) {
+    test::TempDir dir;
+    auto r =
+        render_text(dir, tilted_scene("  output \"crypto_object\" \"exr\" ranks 0 \"a.exr\"\n"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find(":8:"), std::string::npos) << r.err;  // the statement's line
+    EXPECT_NE(r.err.find("error: ranks must be 1 to 32, found 0"), std::string::npos) << r.err;
+    r = render_text(dir, tilted_scene("  output \"crypto_label\" \"tt\" \"a.tt\"\n"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("\"tt\" does not accept type \"crypto_label\""), std::string::npos)
+        << r.err;
+    r = render_text(dir, tilted_scene("  output \"rgba\" \"exr\" ranks 3 \"c.exr\"\n"
+                                      "  output \"crypto_object\" \"exr\" ranks 3 \"d.exr\"\n"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("warning: ranks ignored: the statement writes no Cryptomatte type"),
+              std::string::npos)
+        << r.err;
+    std::string error;
+    const auto layers = output::exr_format().read_layers(test::read_bytes(dir / "d.exr"),
+                                                         (dir / "d.exr").string(), error);
+    ASSERT_TRUE(layers) << error;
+    ASSERT_EQ(layers->size(), 1u);
+    EXPECT_EQ(
+        layers->front().channels,
+        (std::vector<std::string>{"CryptoObject00.R", "CryptoObject00.G", "CryptoObject00.B",
+                                  "CryptoObject00.A", "CryptoObject01.R", "CryptoObject01.G"}));
+}
+
 TEST(Statements, InfiniteWritesNoHitDepthAsInfinityInExrOnly) {
     test::TempDir dir;
     const auto r = render_text(dir, tilted_scene("  clip 0.1 6\n"

@@ -104,9 +104,11 @@ TEST(BufferKind, PaddingCopiesForMinusAndBridgesForPlus) {
     EXPECT_EQ(pad_rule(BufferId::kFb5, Interp::kInterpolate, true), PadRule::kMaximum);
 }
 
-TEST(BufferKind, OnlyCoverageKeepsOnePlaneForBothModes) {
+TEST(BufferKind, OnlyCoverageAndCryptomatteKeepOnePlaneForBothModes) {
     for (const BufferKind& k : kBufferKinds)
-        EXPECT_EQ(one_plane_for_both_modes(k.id), k.id == BufferId::kCoverage) << k.name;
+        EXPECT_EQ(one_plane_for_both_modes(k.id),
+                  k.id == BufferId::kCoverage || is_cryptomatte(k.id))
+            << k.name;
     Plan plan;
     plan.request(BufferId::kCoverage, Interp::kLast, Precision::kFloat);
     plan.request(BufferId::kCoverage, Interp::kInterpolate, Precision::kFloat);

@@ -14,6 +14,7 @@
 #include <string_view>
 
 #include "framebuffers/half.h"
+#include "framebuffers/plan.h"
 
 namespace fbtrace::test {
 
@@ -107,7 +108,7 @@ constexpr std::array<float, 10> kFloats = {0.0f,    1.0f,  0.5f,     -3.25f,    
 
 fb::TypedImage sample_image(fb::DataTypeId type, int width, int height, std::uint32_t seed) {
     fb::TypedImage im;
-    im.allocate(type, width, height);
+    im.allocate(type, width, height, 2 * fb::kDefaultRanks);  // the count of Cryptomatte types
     std::uint32_t state = seed * 2654435761u + 12345u;
     const int n = im.components();
     for (int y = 0; y < height; ++y)
