@@ -191,12 +191,18 @@ Rgb8 paint_cryptomatte(const Pixel& p) {
     return {byte_of(rgb[0] / 255), byte_of(rgb[1] / 255), byte_of(rgb[2] / 255)};
 }
 
+// Cryptomatte: the coverage of the pixel's first rank, 0..1 grey.
+Rgb8 paint_rank_coverage(const Pixel& p) {
+    const std::uint8_t v = byte_of(p.value(1));
+    return {v, v, v};
+}
+
 struct VisualDesc {
     Visual visual;
     Rgb8 (*paint)(const Pixel&);
     std::string_view legend;
 };
-constexpr std::array<VisualDesc, 11> kVisuals = {{
+constexpr std::array<VisualDesc, 12> kVisuals = {{
     {Visual::kColour, paint_colour, "clamped, sRGB"},
     {Visual::kGrey, paint_grey, "0..1 grey"},
     {Visual::kDepth, paint_depth, "near light, blue no hit"},
@@ -208,6 +214,7 @@ constexpr std::array<VisualDesc, 11> kVisuals = {{
     {Visual::kRange, paint_range, "stretched"},
     {Visual::kRaster, paint_raster, "hue direction (x y)"},
     {Visual::kCryptomatte, paint_cryptomatte, "id colours x coverage"},
+    {Visual::kRankCoverage, paint_rank_coverage, "rank 0 coverage, grey"},
 }};
 
 constexpr bool visuals_in_order() {

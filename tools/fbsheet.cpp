@@ -164,7 +164,15 @@ std::vector<tools::SheetCell> sheet_cells(const std::vector<fs::path>& files,
             if (loaded[i].layered) cell.title += " " + layer.label;
             cell.detail = std::string(fb::data_type(layer.image.type).name) + ": " +
                           std::string(tools::legend(cell.visual));
-            cells.push_back(std::move(cell));
+            // A Cryptomatte gets a second picture: how much of each pixel its first id holds.
+            const bool ranks = cell.visual == tools::Visual::kCryptomatte;
+            cells.push_back(cell);
+            if (ranks) {
+                cell.visual = tools::Visual::kRankCoverage;
+                cell.detail = std::string(fb::data_type(layer.image.type).name) + ": " +
+                              std::string(tools::legend(cell.visual));
+                cells.push_back(std::move(cell));
+            }
         }
     }
     return cells;

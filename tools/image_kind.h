@@ -25,6 +25,7 @@ enum class Visual : unsigned char {
                    // value = length / longest; none black
     kCryptomatte,  // every rank's id colour (as labels are coloured) times its coverage, summed:
                    // flat colours inside objects, blends where they share a pixel
+    kRankCoverage,  // Cryptomatte: rank 0's coverage as grey (fbsheet's second picture of one)
 };
 
 /// One row of the table.
