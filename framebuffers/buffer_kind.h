@@ -21,10 +21,11 @@ enum class Interp : std::uint8_t { kLast = 0, kInterpolate = 1 };
 
 /// What one component of a buffer is held as, from sample to shader view.
 enum class Element : std::uint8_t {
-    kFloat,     // float32
-    kLabel,     // uint32, never through a float
-    kDeclared,  // user buffers: kLabel when the declared type is a label (tag), else kFloat
-    kRanks,     // Cryptomatte: a uint32 id per sample, float (id, coverage) pairs per pixel
+    kFloat,        // float32
+    kLabel,        // uint32, never through a float
+    kDeclared,     // user buffers: kLabel when the declared type is a label (tag), else kFloat
+    kRanks,        // Cryptomatte: a uint32 id per sample, float (id, coverage) pairs per pixel
+    kDeepRecords,  // deep samples: float records per pixel (labels as their bits), no column
 };
 
 /// How the samples of one pixel become its value (SPEC.md §1). "Coupled" rules take the
@@ -42,6 +43,7 @@ enum class CombineRule : std::uint8_t {
     kMajorityLabel,     // the majority object's label, else the last sample's
     kMajorityCoverage,  // the fraction of the samples on the majority object
     kRankedCoverage,    // Cryptomatte: each id's share of the filter's weights, most first
+    kDeepSurfaces,      // deep samples: the filter's samples merged per visible surface
 };
 
 /// How an unsampled pixel of a `+` plane is bridged from the sampled corners of its lattice
@@ -164,6 +166,15 @@ constexpr std::array<BufferKind, kBufferCount> make_buffer_kinds() {
     rows[index_of(kCryptoLabel)] = {
         kCryptoLabel, "crypto_label", 0,     kRanks, kRankedCoverage, kRankedCoverage, kNearest,
         kLast,        0.0f,           false, 16,     "CryptoLabel",   kRanksText,      true};
+    constexpr std::string_view kDeepText =
+        "deep scanline samples, one per visible surface front to back: the samples of one "
+        "instance at nearby depths merged, Z ZBack their nearest and farthest depth, R G B A "
+        "such that compositing the samples front to back (over) gives the +rgba pixel; id = "
+        "the instance's Cryptomatte id; tag = its label; no hit: no sample";
+    rows[index_of(kDeep)] = {kDeep,         "deep",        0,        Element::kDeepRecords,
+                             kDeepSurfaces, kDeepSurfaces, kNearest, kLast,
+                             0.0f,          false,         17,       "",
+                             kDeepText,     false};
     return rows;
 }
 

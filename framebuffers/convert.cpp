@@ -363,7 +363,7 @@ constexpr std::array<bool, 5> kThree = {false, false, false, true, false};
 constexpr std::array<bool, 5> kOneOrFour = {false, true, false, false, true};
 constexpr std::array<bool, 5> kUv = {false, true, true, false, true};
 
-constexpr std::array<Rule, 13> kRules = {{
+constexpr std::array<Rule, 14> kRules = {{
     {Semantic::kColorAlpha, kAny, false, convert_color},
     {Semantic::kColor, kAny, false, convert_color},
     {Semantic::kRgbe, kAny, false, convert_rgbe},
@@ -377,6 +377,7 @@ constexpr std::array<Rule, 13> kRules = {{
     {Semantic::kBit, kOneOrFour, false, convert_bit},
     {Semantic::kCoverage, kOne, false, convert_copy},
     {Semantic::kRanks, kAny, false, convert_ranks},  // any even count (convert_into checks)
+    {Semantic::kDeep, kAny, false, convert_copy},    // the deep buffer's layout (ditto)
 }};
 
 constexpr bool rules_in_order() {
@@ -464,11 +465,14 @@ bool convert_into(const Plane& source, int width, int height, DataTypeId type,
         return false;
     }
     // Cryptomatte ranks copy a ranked plane of their own layer, however many pairs it holds.
+    // Deep samples copy the deep buffer as it is.
     const bool ranks = desc.semantic == Semantic::kRanks;
+    const bool deep = desc.semantic == Semantic::kDeep;
     const bool readable =
         ranks ? source.buffer == desc.buffer && source.components >= 2 &&
                     source.components % 2 == 0 && source.components <= 2 * kMaxRanks
-              : source.components >= 1 && source.components <= 4 && rule.reads[source.components];
+        : deep ? source.buffer == desc.buffer && source.components == kDeepComponents
+               : source.components >= 1 && source.components <= 4 && rule.reads[source.components];
     if (!readable || source.integer != rule.integer_plane) {
         error = type_text;
         error += " cannot be converted from ";
@@ -477,7 +481,8 @@ bool convert_into(const Plane& source, int width, int height, DataTypeId type,
     }
     const auto values =
         checked_image_size(width, height, static_cast<std::size_t>(source.components));
-    const int out_components = !ranks              ? desc.components
+    const int out_components = deep                ? source.components
+                               : !ranks            ? desc.components
                                : options.ranks > 0 ? std::min(source.components, 2 * options.ranks)
                                                    : source.components;
     const auto out_bytes =
@@ -496,7 +501,7 @@ bool convert_into(const Plane& source, int width, int height, DataTypeId type,
     out.type = desc.id;
     out.width = width;
     out.height = height;
-    out.own_components = ranks ? out_components : 0;
+    out.own_components = ranks || deep ? out_components : 0;
     out.bytes.resize(*out_bytes);
     const Source src{source, width, height};
     // Row blocks in parallel: every row's values depend on the plane alone, so any split gives

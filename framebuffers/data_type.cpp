@@ -43,6 +43,8 @@ constexpr std::array<DataTypeDesc, kDataTypeCount> kTable = {{
      B::kCryptoMaterial, P::kFloat},
     {DataTypeId::kCryptoLabel, "crypto_label", 0, 32, C::kFloat, S::kRanks, B::kCryptoLabel,
      P::kFloat},
+    // fbtrace's deep samples: the deep buffer's layout (plan.h, kDeepComponents).
+    {DataTypeId::kDeep, "deep", 0, 32, C::kFloat, S::kDeep, B::kDeep, P::kFloat},
 }};
 
 constexpr bool table_in_order() {

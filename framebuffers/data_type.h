@@ -29,8 +29,10 @@ enum class BufferId : std::uint8_t {
     kCryptoObject,
     kCryptoMaterial,
     kCryptoLabel,
+    // Deep samples (fbtrace): per pixel up to kDeepSurfaces visible surfaces, front to back.
+    kDeep,
 };
-inline constexpr int kBufferCount = 17;
+inline constexpr int kBufferCount = 18;
 inline constexpr int kUserBufferCount = 8;
 
 inline constexpr int index_of(BufferId b) {
@@ -43,7 +45,7 @@ inline constexpr bool is_user_buffer(BufferId b) {
     return b >= BufferId::kFb0 && b <= BufferId::kFb7;
 }
 inline constexpr bool is_cryptomatte(BufferId b) {
-    return b >= BufferId::kCryptoObject;
+    return b >= BufferId::kCryptoObject && b <= BufferId::kCryptoLabel;
 }
 inline constexpr int user_index(BufferId b) {
     return static_cast<int>(b) - static_cast<int>(BufferId::kFb0);
@@ -77,8 +79,9 @@ enum class DataTypeId : std::uint8_t {
     kCryptoObject,  // fbtrace: Cryptomatte ranks of the placed instances' names
     kCryptoMaterial,
     kCryptoLabel,
+    kDeep,  // fbtrace: OpenEXR deep samples, one per visible surface
 };
-inline constexpr int kDataTypeCount = 26;
+inline constexpr int kDataTypeCount = 27;
 
 /// How one component is stored in a file or converted image.
 enum class ComponentType : std::uint8_t { kU8, kU16, kHalf, kFloat, kU32, kBit };
@@ -101,6 +104,7 @@ enum class Semantic : std::uint8_t {
     kBit,          // 1 where alpha > 0
     kCoverage,     // 0..1
     kRanks,        // Cryptomatte: (id, coverage) pairs, most coverage first; 2 x ranks floats
+    kDeep,         // deep samples: a count, then R G B A Z ZBack id label per surface
 };
 
 /// Precision a buffer must keep so that every output that reads it gets what it asks for.

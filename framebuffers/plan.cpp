@@ -93,6 +93,7 @@ int buffer_components(BufferId b, const UserBufferDecls& user) {
     const BufferKind& kind = buffer_kind(b);
     if (kind.components > 0) return kind.components;
     if (kind.element == Element::kRanks) return 2 * kDefaultRanks;
+    if (kind.element == Element::kDeepRecords) return kDeepComponents;
     // A user buffer keeps every component its declared type has (rgbe, vta: their sources).
     return data_type(user[user_index(b)].type).components;
 }
@@ -101,6 +102,7 @@ bool buffer_is_integer(BufferId b, const UserBufferDecls& user) {
     switch (buffer_kind(b).element) {
         case Element::kFloat:
         case Element::kRanks:
+        case Element::kDeepRecords:
             return false;
         case Element::kLabel:
             return true;
@@ -142,6 +144,7 @@ bool SampleChannels::wants(BufferId b) const {
             return tag;
         case BufferId::kCoverage:
         case BufferId::kCryptoLabel:  // reads the tag column
+        case BufferId::kDeep:         // reads rgba, z, tag and the instance ids
             return false;
         case BufferId::kCryptoObject:
             return instance;
@@ -160,8 +163,10 @@ SampleChannels Plan::channels() const {
     ch.z = planned(BufferId::kZ) || coverage;
     ch.n = planned(BufferId::kN);
     ch.m = planned(BufferId::kM);
-    ch.tag = planned(BufferId::kTag) || coverage || planned(BufferId::kCryptoLabel);
-    ch.instance = planned(BufferId::kCryptoObject);
+    const bool deep = planned(BufferId::kDeep);
+    ch.z = ch.z || deep;
+    ch.tag = planned(BufferId::kTag) || coverage || planned(BufferId::kCryptoLabel) || deep;
+    ch.instance = planned(BufferId::kCryptoObject) || deep;
     ch.material = planned(BufferId::kCryptoMaterial);
     for (int i = 0; i < kUserBufferCount; ++i)
         ch.user[i] = planned(user_buffer(i));

@@ -127,6 +127,11 @@ inline int crypto_layer(BufferId b) {
 /// the most a statement may ask for.
 inline constexpr int kDefaultRanks = 6;
 inline constexpr int kMaxRanks = 32;
+/// The deep buffer: per pixel a count, then up to kDeepSurfaces records of kDeepRecord floats
+/// (R G B A Z ZBack id label; the label as its uint32 bits).
+inline constexpr int kDeepSurfaces = 8;
+inline constexpr int kDeepRecord = 8;
+inline constexpr int kDeepComponents = 1 + kDeepSurfaces * kDeepRecord;
 /// The buffer's keyword ("rgba", "z", ..., "fb7").
 std::string_view buffer_name(BufferId b);
 

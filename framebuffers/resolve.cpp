@@ -350,6 +350,48 @@ void sample_count(const RegionPass& pass, Plane& plane) {
     });
 }
 
+// Calls visit(sample, weight) for every sample that weighs in pixel (x, y) with the weights,
+// order and near-zero fallback of filtered_average; returns the total weight (misses too).
+template <class Visit>
+double filter_samples(const RegionPass& pass, int x, int y, u32 first, u32 count, Visit&& visit,
+                      std::vector<std::pair<u32, double>>& scratch) {
+    const PixelFilter& filter = pass.filter;
+    const PixelGrid& grid = pass.grid;
+    const SampleBlock& block = pass.block;
+    double total = 0.0, total_abs = 0.0;
+    scratch.clear();
+    if (!filter.is_pixel_box()) {
+        const int halo = filter.halo();
+        const float cx = static_cast<float>(x) + 0.5f, cy = static_cast<float>(y) + 0.5f;
+        const int qy0 = std::max(grid.rect.y0, y - halo),
+                  qy1 = std::min(grid.rect.y1, y + halo + 1);
+        const int qx0 = std::max(grid.rect.x0, x - halo),
+                  qx1 = std::min(grid.rect.x1, x + halo + 1);
+        for (int qy = qy0; qy < qy1; ++qy)
+            for (int qx = qx0; qx < qx1; ++qx) {
+                const std::size_t q = grid.index(qx, qy);
+                for (u32 i = grid.begin[q], end = i + grid.count[q]; i < end; ++i) {
+                    const float wyv = filter.weight_1d_y(block.y(i) - cy);
+                    if (wyv == 0.0f) continue;
+                    const float w = filter.weight_1d_x(block.x(i) - cx) * wyv;
+                    if (w == 0.0f) continue;
+                    const double dw = w;
+                    total += dw;
+                    total_abs += std::fabs(dw);
+                    scratch.emplace_back(i, dw);
+                }
+            }
+        if (total > 1e-4 * total_abs && total > 0.0) {
+            for (const auto& [i, w] : scratch)
+                visit(i, w);
+            return total;
+        }
+    }
+    for (u32 i = first; i < first + count; ++i)  // the pixel's own samples, alike
+        visit(i, 1.0);
+    return count;
+}
+
 // Cryptomatte's ranking filter (specification 1.2, "Ranking Pixel Filter"): every sample in the
 // pixel filter's support adds its weight to its id; each id's sum over the sum of all weights
 // (misses included: they have no id) is its coverage. The weights, their order and the
@@ -362,11 +404,7 @@ void ranked_coverage(const RegionPass& pass, Plane& plane) {
         pass.plan.crypto[static_cast<std::size_t>(crypto_layer(plane.buffer))];
     const BufferId column = labels ? BufferId::kTag : plane.buffer;
     const int ranks = plane.components / 2;
-    const PixelFilter& filter = pass.filter;
-    const PixelGrid& grid = pass.grid;
     const SampleBlock& block = pass.block;
-    const bool box = filter.is_pixel_box();
-    const int halo = filter.halo();
     std::vector<ResolveScratch::IdWeight>& ids = pass.scratch.ranked;
     auto add = [&ids](u32 id, double w) {
         for (ResolveScratch::IdWeight& seen : ids)
@@ -380,36 +418,15 @@ void ranked_coverage(const RegionPass& pass, Plane& plane) {
         if (labels) return std::bit_cast<u32>(crypto_id(label_name(id)));
         return id - 1 < names.ids.size() ? std::bit_cast<u32>(names.ids[id - 1]) : 0u;
     };
+    std::vector<std::pair<u32, double>> weights;
     pass.each(plane, [&](int x, int y, u32 first, u32 count, std::size_t offset, u32) {
         ids.clear();
-        double total = 0.0, total_abs = 0.0;
-        if (!box) {
-            const float cx = static_cast<float>(x) + 0.5f, cy = static_cast<float>(y) + 0.5f;
-            const int qy0 = std::max(grid.rect.y0, y - halo),
-                      qy1 = std::min(grid.rect.y1, y + halo + 1);
-            const int qx0 = std::max(grid.rect.x0, x - halo),
-                      qx1 = std::min(grid.rect.x1, x + halo + 1);
-            for (int qy = qy0; qy < qy1; ++qy)
-                for (int qx = qx0; qx < qx1; ++qx) {
-                    const std::size_t q = grid.index(qx, qy);
-                    for (u32 i = grid.begin[q], end = i + grid.count[q]; i < end; ++i) {
-                        const float wyv = filter.weight_1d_y(block.y(i) - cy);
-                        if (wyv == 0.0f) continue;
-                        const float w = filter.weight_1d_x(block.x(i) - cx) * wyv;
-                        if (w == 0.0f) continue;
-                        const double dw = w;
-                        total += dw;
-                        total_abs += std::fabs(dw);
-                        if (const u32 id = block.label(column, i); id != 0) add(id, dw);
-                    }
-                }
-        }
-        if (box || !(total > 1e-4 * total_abs && total > 0.0)) {  // the pixel's own samples
-            ids.clear();
-            total = count;
-            for (u32 i = first; i < first + count; ++i)
-                if (const u32 id = block.label(column, i); id != 0) add(id, 1.0);
-        }
+        const double total = filter_samples(
+            pass, x, y, first, count,
+            [&](u32 i, double w) {
+                if (const u32 id = block.label(column, i); id != 0) add(id, w);
+            },
+            weights);
         // Sample ids to Cryptomatte ids; names that hash alike become one.
         for (ResolveScratch::IdWeight& e : ids)
             e.id = float_bits(e.id);
@@ -434,12 +451,92 @@ void ranked_coverage(const RegionPass& pass, Plane& plane) {
     });
 }
 
+// Deep samples: the pixel's hit samples (with their filter weights) sorted by depth, merged
+// per surface: consecutive samples of one instance whose depths differ by at most a tenth of
+// the depth. Beyond kDeepSurfaces surfaces the two nearest in depth merge. Surface k's share
+// of the pixel, A_k = its weight / the total and C_k = its weighted colour / the total, becomes
+// a deep sample of alpha A_k / T_k and colour C_k / T_k, T_k = 1 - (A_0 + ... + A_k-1): the
+// front-to-back "over" of the samples then gives C_0 + C_1 + ... = the `+rgba` pixel.
+void deep_surfaces(const RegionPass& pass, Plane& plane) {
+    const SampleBlock& block = pass.block;
+    const CryptoNames& names = pass.plan.crypto[0];
+    std::vector<ResolveScratch::DeepHit>& hits = pass.scratch.deep_hits;
+    std::vector<ResolveScratch::DeepGroup>& groups = pass.scratch.deep_groups;
+    std::vector<std::pair<u32, double>> weights;
+    pass.each(plane, [&](int x, int y, u32 first, u32 count, std::size_t offset, u32) {
+        hits.clear();
+        const double total = filter_samples(
+            pass, x, y, first, count,
+            [&](u32 i, double w) {
+                const float z = block.z(i);
+                if (z > 0.0f)
+                    hits.push_back(
+                        {z, block.label(BufferId::kCryptoObject, i), block.tag(i), w, i});
+            },
+            weights);
+        std::stable_sort(hits.begin(), hits.end(), [](const auto& a, const auto& b) {
+            return a.z < b.z || (a.z == b.z && a.id < b.id);
+        });
+        groups.clear();
+        for (const ResolveScratch::DeepHit& h : hits) {
+            const float* c = block.rgba(h.sample);
+            if (groups.empty() || groups.back().id != h.id ||
+                h.z - groups.back().z_back > 0.1f * h.z)
+                groups.push_back({h.z, h.z, h.id, h.label, 0.0, 0.0, {0, 0, 0, 0}});
+            ResolveScratch::DeepGroup& g = groups.back();
+            g.z_back = h.z;
+            g.weight += h.weight;
+            g.heaviest = g.weight;
+            for (int k = 0; k < 4; ++k)
+                g.rgba[k] += h.weight * c[k];
+        }
+        while (groups.size() > static_cast<std::size_t>(kDeepSurfaces)) {
+            std::size_t pick = 0;
+            for (std::size_t k = 1; k + 1 < groups.size(); ++k)
+                if (groups[k + 1].z_front - groups[k].z_back <
+                    groups[pick + 1].z_front - groups[pick].z_back)
+                    pick = k;
+            ResolveScratch::DeepGroup& a = groups[pick];
+            const ResolveScratch::DeepGroup& b = groups[pick + 1];
+            if (b.heaviest > a.heaviest) {  // the merged sample names its heavier instance
+                a.id = b.id;
+                a.label = b.label;
+                a.heaviest = b.heaviest;
+            }
+            a.z_back = std::max(a.z_back, b.z_back);
+            a.weight += b.weight;
+            for (int k = 0; k < 4; ++k)
+                a.rgba[k] += b.rgba[k];
+            groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(pick) + 1);
+        }
+        float* out = &plane.values[offset];
+        std::fill(out, out + plane.components, 0.0f);
+        out[0] = static_cast<float>(groups.size());
+        double transmitted = 1.0;
+        for (std::size_t k = 0; k < groups.size(); ++k) {
+            const ResolveScratch::DeepGroup& g = groups[k];
+            float* r = out + 1 + k * kDeepRecord;
+            const double alpha = g.rgba[3] / total;
+            // A surface behind an opaque front would divide by ~0: keep its share as it is.
+            const double t = transmitted > 1e-9 ? transmitted : 1.0;
+            for (int c = 0; c < 3; ++c)
+                r[c] = static_cast<float>(g.rgba[c] / total / t);
+            r[3] = static_cast<float>(alpha / t);
+            r[4] = g.z_front;
+            r[5] = g.z_back;
+            r[6] = g.id - 1 < names.ids.size() ? names.ids[g.id - 1] : 0.0f;
+            r[7] = std::bit_cast<float>(g.label);
+            transmitted -= alpha;
+        }
+    });
+}
+
 using RuleFn = void (*)(const RegionPass&, Plane&);
 struct RuleStep {
     CombineRule rule;
     RuleFn resolve;
 };
-constexpr std::array<RuleStep, 12> kRuleSteps = {{
+constexpr std::array<RuleStep, 13> kRuleSteps = {{
     {CombineRule::kFilteredAverage, filtered_average},
     {CombineRule::kLastSample, last_sample},
     {CombineRule::kAverageDepth, each_pixel<average_depth>},
@@ -452,6 +549,7 @@ constexpr std::array<RuleStep, 12> kRuleSteps = {{
     {CombineRule::kMajorityLabel, label_majority},
     {CombineRule::kMajorityCoverage, majority_coverage},
     {CombineRule::kRankedCoverage, ranked_coverage},
+    {CombineRule::kDeepSurfaces, deep_surfaces},
 }};
 
 constexpr bool rule_steps_in_order() {

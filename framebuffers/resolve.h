@@ -69,6 +69,20 @@ struct ResolveScratch {
         double weight;
     };
     std::vector<IdWeight> ranked;  // one pixel's ids and their summed filter weights
+    struct DeepHit {
+        float z;
+        std::uint32_t id, label;  // the instance's id column (index + 1), its tag
+        double weight;
+        std::uint32_t sample;  // in the block: its colour
+    };
+    struct DeepGroup {
+        float z_front, z_back;
+        std::uint32_t id, label;
+        double weight, heaviest;  // summed filter weight; the largest single id's share
+        double rgba[4];
+    };
+    std::vector<DeepHit> deep_hits;      // one pixel's hit samples with their weights
+    std::vector<DeepGroup> deep_groups;  // ... merged per surface
 };
 
 /// Applies a plan's rules. Stateless apart from the filter table; one per render.

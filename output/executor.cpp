@@ -270,6 +270,7 @@ static_assert(fb::buffer_kind(fb::BufferId::kCoverage).abi_id == FB_BUFFER_COVER
 static_assert(fb::buffer_kind(fb::BufferId::kCryptoObject).abi_id == FB_BUFFER_CRYPTO_OBJECT);
 static_assert(fb::buffer_kind(fb::BufferId::kCryptoMaterial).abi_id == FB_BUFFER_CRYPTO_MATERIAL);
 static_assert(fb::buffer_kind(fb::BufferId::kCryptoLabel).abi_id == FB_BUFFER_CRYPTO_LABEL);
+static_assert(fb::buffer_kind(fb::BufferId::kDeep).abi_id == FB_BUFFER_DEEP);
 constexpr bool user_abi_ids_match() {
     for (int n = 0; n < fb::kUserBufferCount; ++n)
         if (fb::buffer_kind(fb::user_buffer(n)).abi_id != FB_BUFFER_USER0 + n) return false;

@@ -55,7 +55,10 @@ typedef enum FbBufferKind {
        is the float whose bits are the name's MurmurHash3 (docs/compositing.md). */
     FB_BUFFER_CRYPTO_OBJECT = 14,
     FB_BUFFER_CRYPTO_MATERIAL = 15,
-    FB_BUFFER_CRYPTO_LABEL = 16
+    FB_BUFFER_CRYPTO_LABEL = 16,
+    /* Deep samples (fbtrace): float32 records, read-only: per pixel a count n, then n records of
+       R G B A Z ZBack id label (the label's uint32 bits), front to back (docs/compositing.md). */
+    FB_BUFFER_DEEP = 17
 } FbBufferKind;
 
 /* Component storage of a buffer view. */

@@ -11,9 +11,9 @@ namespace {
 
 // What needs the renderer to light: the types that read lit colour of the rgba buffer ...
 // (alpha, and s, its synonym, come from coverage alone).
-constexpr std::array<fb::Semantic, 4> kLitSemantics = {fb::Semantic::kColorAlpha,
-                                                       fb::Semantic::kColor, fb::Semantic::kRgbe,
-                                                       fb::Semantic::kUvIntensity};
+constexpr std::array<fb::Semantic, 5> kLitSemantics = {
+    fb::Semantic::kColorAlpha, fb::Semantic::kColor, fb::Semantic::kRgbe,
+    fb::Semantic::kUvIntensity, fb::Semantic::kDeep};
 // ... and the user-buffer contents that are lighting terms (SCENE.md "fbN content").
 constexpr std::array<fb::UserContent, 3> kLitContents = {
     fb::UserContent::kDiffuse, fb::UserContent::kSpecular, fb::UserContent::kShadow};
@@ -27,7 +27,7 @@ bool needs_lighting(const TypeItem& item, const fb::UserBufferDecls& user) {
     if (fb::is_user_buffer(item.buffer))
         return contains(kLitContents,
                         user[static_cast<std::size_t>(fb::user_index(item.buffer))].content);
-    return item.buffer == fb::BufferId::kRgba &&
+    return (item.buffer == fb::BufferId::kRgba || item.buffer == fb::BufferId::kDeep) &&
            contains(kLitSemantics, fb::data_type(item.type).semantic);
 }
 

@@ -105,6 +105,15 @@ bool check_file_types(const OutputStatement& s, const FormatDesc& f, std::vector
         diags.error(s.loc, e);
         ok = false;
     }
+    // A deep file is deep throughout: its own statement, without flat items.
+    const auto deep = [](const TypeItem& item) { return item.buffer == fb::BufferId::kDeep; };
+    if (ok && items.size() > 1 && std::any_of(items.begin(), items.end(), deep)) {
+        diags.error(type_loc(s), "type list " + in_quotes(s.type_text) +
+                                     ": \"deep\" is written alone (a deep OpenEXR file holds "
+                                     "deep samples only); give the other types a statement "
+                                     "of their own");
+        return false;
+    }
     if (!ok || f.beside_types.empty()) return ok;
     std::sort(beside.begin(), beside.end());
     if (main_items != 1 || std::adjacent_find(beside.begin(), beside.end()) != beside.end()) {

@@ -137,7 +137,8 @@ bool confine_outputs(std::vector<output::ResolvedStatement>& statements,
 // The names of the Cryptomatte layers the plan has, in the order of the ids the renderer
 // records: instance i is id i + 1, material m is m + 1 (the default material: "default").
 void name_crypto_ids(const World& world, fb::Plan& plan) {
-    if (plan.planned(fb::BufferId::kCryptoObject))
+    // Deep samples carry the instance's Cryptomatte id too.
+    if (plan.planned(fb::BufferId::kCryptoObject) || plan.planned(fb::BufferId::kDeep))
         for (const WorldInstance& inst : world.instances)
             plan.crypto[0].add(inst.name);
     if (plan.planned(fb::BufferId::kCryptoMaterial)) {

@@ -11,7 +11,7 @@ using V = Visual;
 
 // In Semantic order. The value plane is fb::to_plane's: colour always has four channels
 // there (alpha 1 for rgb and rgbe, rgbe decoded), of which `values` names the meaningful ones.
-constexpr std::array<KindDesc, 13> kKinds = {{
+constexpr std::array<KindDesc, 14> kKinds = {{
     {Semantic::kColorAlpha, "colour", "R G B A", "R G B A", V::kColour},
     {Semantic::kColor, "colour", "R G B", "R G B", V::kColour},
     {Semantic::kRgbe, "shared-exponent colour", "R G B E", "R G B", V::kColour},
@@ -26,6 +26,9 @@ constexpr std::array<KindDesc, 13> kKinds = {{
     {Semantic::kCoverage, "coverage", "coverage", "coverage", V::kGrey},
     {Semantic::kRanks, "Cryptomatte ranks", "id0 coverage0 id1 coverage1 ...", "id0 coverage0",
      V::kCryptomatte},
+    // Deep: drawn as its sample count per pixel, stretched.
+    {Semantic::kDeep, "deep samples", "count, then R G B A Z ZBack id tag per sample", "count",
+     V::kRange},
 }};
 
 constexpr bool kinds_in_order() {
@@ -34,6 +37,8 @@ constexpr bool kinds_in_order() {
     return true;
 }
 static_assert(kinds_in_order(), "kKinds must be in Semantic order");
+static_assert(kKinds.size() == static_cast<std::size_t>(Semantic::kDeep) + 1,
+              "kKinds must have a row for every Semantic");
 
 /// User-buffer contents (the layer labels of EXR files) whose values are not colours.
 struct ContentVisual {

@@ -27,9 +27,17 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <climits>
+#include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
+
+#include <unistd.h>
+
+#include <OpenImageIO/deepdata.h>
 
 #include "framebuffers/convert.h"
 #include "framebuffers/half.h"
@@ -254,11 +262,94 @@ void cryptomatte_metadata(const Layer& l, const WriteOptions& options, OIIO::Ima
     spec.attribute(key + "manifest", fb::crypto_manifest(names));
 }
 
+/// A deep scanline file of the deep buffer (plan.h's layout): R G B A Z ZBack id as FLOAT,
+/// tag as UINT, one deep sample per record. Deep OpenEXR compresses with none, rle, zips or zip
+/// (zips unless the statement says).
+bool write_deep_exr(const Layer& l, const WriteOptions& options, ByteSink& sink) {
+    const fb::TypedImage& im = *l.image;
+    const int stride = im.components();
+    if (stride != fb::kDeepComponents) {
+        sink.fail("internal error: a deep image of " + std::to_string(stride) + " components");
+        return false;
+    }
+    const std::string compress = options.compress.empty() ? "zips" : options.compress;
+    if (compress != "none" && compress != "rle" && compress != "zips" && compress != "zip") {
+        sink.fail("a deep exr compresses with none, rle, zips or zip, not \"" + compress + "\"");
+        return false;
+    }
+    const std::vector<std::string> names = exr_channel_names(BufferId::kDeep, im.type, l.content);
+    OIIO::ImageSpec spec(im.width, im.height, static_cast<int>(names.size()),
+                         OIIO::TypeDesc::FLOAT);
+    spec.deep = true;
+    spec.channelnames = names;
+    spec.channelformats.assign(names.size(), OIIO::TypeDesc::FLOAT);
+    spec.channelformats.back() = OIIO::TypeDesc::UINT32;  // tag
+    spec.alpha_channel = 3;
+    spec.z_channel = 4;
+    spec.attribute("compression", oiio_compression(compress));
+    spec.attribute("DateTime", "");
+    spec.attribute(std::string(kMetaPrefix) + "deep", metadata(l, false));
+    OIIO::DeepData deep;
+    deep.init(spec);
+    const auto width = static_cast<std::size_t>(im.width);
+    const auto pixel_at = [&](std::size_t row, std::size_t x) {  // the file's row 0 is the top
+        const std::size_t y = static_cast<std::size_t>(im.height) - 1 - row;
+        return reinterpret_cast<const float*>(im.bytes.data()) + (y * width + x) * stride;
+    };
+    std::vector<unsigned int> counts(width * static_cast<std::size_t>(im.height));
+    for (std::size_t p = 0; p < counts.size(); ++p)
+        counts[p] = static_cast<unsigned int>(pixel_at(p / width, p % width)[0]);
+    deep.set_all_samples(counts);
+    for (std::size_t p = 0; p < counts.size(); ++p) {
+        const float* px = pixel_at(p / width, p % width);
+        for (unsigned int k = 0; k < counts[p]; ++k) {
+            const float* r = px + 1 + k * fb::kDeepRecord;
+            const auto pixel = static_cast<int64_t>(p);
+            const int sample = static_cast<int>(k);
+            for (int c = 0; c < 7; ++c)
+                deep.set_deep_value(pixel, c, sample, r[c]);
+            deep.set_deep_value(pixel, 7, sample, std::bit_cast<std::uint32_t>(r[7]));
+        }
+    }
+    // OpenImageIO 2.4 writes deep OpenEXR to a file only (through an IOProxy it writes no
+    // bytes): a private temporary file, whose bytes then go to the sink like any writer's.
+    std::error_code ec;
+    const std::filesystem::path tmp =
+        std::filesystem::temp_directory_path(ec) /
+        ("fbtrace-deep-" + std::to_string(::getpid()) + "-" +
+         std::to_string(reinterpret_cast<std::uintptr_t>(&deep)) + ".exr");
+    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(kPlugin);
+    bool written =
+        out && out->open(tmp.string(), spec) && out->write_deep_image(deep) && out->close();
+    const std::string why = out ? out->geterror() : OIIO::geterror();
+    out.reset();
+    std::vector<std::uint8_t> bytes;
+    if (written) {
+        std::ifstream in(tmp, std::ios::binary | std::ios::ate);
+        const std::streamoff size = in ? static_cast<std::streamoff>(in.tellg()) : -1;
+        written = size > 0;
+        if (written) {
+            bytes.resize(static_cast<std::size_t>(size));
+            in.seekg(0);
+            written = static_cast<bool>(in.read(reinterpret_cast<char*>(bytes.data()), size));
+        }
+    }
+    std::filesystem::remove(tmp, ec);
+    if (!written || bytes.empty()) {
+        sink.fail("cannot write a deep exr: " + (why.empty() ? tmp.string() : why));
+        return false;
+    }
+    sink.put_bytes(bytes.data(), bytes.size());
+    return sink.ok();
+}
+
 bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink) {
     if (layers.empty() || !layers.front().image) {
         sink.fail("internal error: no layer to write");
         return false;
     }
+    if (layers.front().buffer == BufferId::kDeep)
+        return write_deep_exr(layers.front(), options, sink);
     const int width = layers.front().image->width;
     const int height = layers.front().image->height;
     if (width < 1 || height < 1) {
@@ -330,12 +421,73 @@ bool write_exr(const fb::TypedImage& image, const WriteOptions& options, ByteSin
 
 }  // namespace
 
+/// A deep file as the deep type: per pixel its count and records, channels by name (R G B A Z
+/// from any writer; ZBack, id and tag when there: else Z, 0, 0). At most kDeepSurfaces samples
+/// a pixel.
+std::optional<std::vector<ExrLayer>> read_deep_exr(OIIO::ImageInput& in, const std::string& path,
+                                                   std::string& error) {
+    const OIIO::ImageSpec& spec = in.spec();
+    OIIO::DeepData deep;
+    if (!in.read_native_deep_image(0, 0, deep)) {
+        error = oiio::read_error(path, in.geterror());
+        return std::nullopt;
+    }
+    std::array<int, fb::kDeepRecord> from{};
+    constexpr std::array<const char*, fb::kDeepRecord> kNames = {"R", "G",     "B",  "A",
+                                                                 "Z", "ZBack", "id", "tag"};
+    for (int c = 0; c < fb::kDeepRecord; ++c) {
+        from[static_cast<std::size_t>(c)] = spec.channelindex(kNames[static_cast<std::size_t>(c)]);
+        if (c < 5 && from[static_cast<std::size_t>(c)] < 0) {
+            error = oiio::read_error(path,
+                                     std::string("deep image without a ") + kNames[c] + " channel");
+            return std::nullopt;
+        }
+    }
+    ExrLayer layer;
+    layer.label = "deep";
+    for (int c = 0; c < spec.nchannels; ++c)
+        layer.channels.push_back(spec.channelnames[static_cast<std::size_t>(c)]);
+    layer.convention = spec.get_string_attribute(std::string(kMetaPrefix) + "deep");
+    fb::TypedImage& im = layer.image;
+    im.allocate(DataTypeId::kDeep, spec.width, spec.height, fb::kDeepComponents);
+    auto* values = reinterpret_cast<float*>(im.bytes.data());
+    for (int y = 0; y < spec.height; ++y)
+        for (int x = 0; x < spec.width; ++x) {
+            const int64_t p = static_cast<int64_t>(y) * spec.width + x;
+            const int n = deep.samples(p);
+            if (n > fb::kDeepSurfaces) {
+                error = oiio::read_error(
+                    path, "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") holds " +
+                              std::to_string(n) + " deep samples; fbtrace reads at most " +
+                              std::to_string(fb::kDeepSurfaces));
+                return std::nullopt;
+            }
+            float* out = values + (static_cast<std::size_t>(spec.height - 1 - y) * spec.width +
+                                   static_cast<std::size_t>(x)) *
+                                      fb::kDeepComponents;
+            out[0] = static_cast<float>(n);
+            for (int k = 0; k < n; ++k) {
+                float* r = out + 1 + k * fb::kDeepRecord;
+                for (int c = 0; c < 7; ++c) {
+                    const int ch = from[static_cast<std::size_t>(c)];
+                    r[c] = ch >= 0 ? deep.deep_value(p, ch, k) : c == 5 ? r[4] : 0.0f;
+                }
+                r[7] = std::bit_cast<float>(from[7] >= 0 ? deep.deep_value_uint(p, from[7], k)
+                                                         : std::uint32_t{0});
+            }
+        }
+    std::vector<ExrLayer> layers;
+    layers.push_back(std::move(layer));
+    return layers;
+}
+
 std::optional<std::vector<ExrLayer>> read_exr_layers(std::span<const std::uint8_t> bytes,
                                                      const std::string& path, std::string& error) {
     std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
     std::unique_ptr<OIIO::ImageInput> in = oiio::open_memory(kPlugin, bytes, path, proxy, error);
     if (!in) return std::nullopt;
     const OIIO::ImageSpec& spec = in->spec();
+    if (spec.deep) return read_deep_exr(*in, path, error);
     // Group the channels by prefix, in the order the prefixes first appear; the bare colour
     // channels R G B (A) form one group, a bare A or Y without colour its own.
     std::vector<std::string> order;

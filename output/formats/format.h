@@ -171,7 +171,7 @@ const FormatDesc* find_format(std::string_view keyword);
 const FormatDesc* find_format_by_extension(const std::string& path);
 /// Every type of mental ray's table but the seed's synonyms (s, s_16, s_fp), in the data-type
 /// table's order: the types of formats that take any (map, null; accepts() takes the synonyms
-/// too). fbtrace's Cryptomatte types are not among them: only exr holds them.
+/// too). fbtrace's Cryptomatte and deep types are not among them: only exr holds them.
 std::vector<fb::DataTypeId> every_type();
 /// The default type of a format (the first accepted one).
 fb::DataTypeId default_type(const FormatDesc& f);

@@ -87,6 +87,7 @@ const std::vector<std::string_view>& exr_compress_modes() {
 
 std::vector<std::string> exr_channel_names(fb::BufferId buffer, fb::DataTypeId type,
                                            fb::UserContent content, int components) {
+    if (buffer == fb::BufferId::kDeep) return {"R", "G", "B", "A", "Z", "ZBack", "id", "tag"};
     if (fb::is_cryptomatte(buffer)) {
         const int count = components > 0 ? components : 2 * fb::kDefaultRanks;
         const std::string layer(fb::buffer_kind(buffer).exr_layer);

@@ -175,7 +175,7 @@ std::string multi_type_formats() {
 std::vector<fb::DataTypeId> every_type() {
     std::vector<fb::DataTypeId> all;
     for (const fb::DataTypeDesc& d : fb::data_types())
-        if (fb::canonical_type(d.id) == d.id && d.semantic != fb::Semantic::kRanks)
+        if (fb::canonical_type(d.id) == d.id && d.components > 0)  // not fbtrace's own
             all.push_back(d.id);
     return all;
 }

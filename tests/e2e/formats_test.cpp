@@ -595,6 +595,94 @@ print(worst, mixed)
     }
 }
 
+// Deep EXR (docs/compositing.md): the Cryptomatte scene's deep samples, read by OpenImageIO's
+// deep reader. Flattening them front to back must give the `+rgba` file, each pixel must hold
+// one deep sample per object its samples saw (the objects are flat, so one surface each: as
+// many as the pixel's Cryptomatte ranks), and each sample must name its object by id and
+// label, nearest first.
+TEST(Formats, DeepExrFlattensToTheColourAndHoldsOneSamplePerSurface) {
+    const std::string script = R"(import sys, numpy
+import OpenImageIO as oiio
+deep = oiio.ImageBuf(sys.argv[1])
+assert deep.deep, 'not deep'
+spec = deep.spec()
+names = list(spec.channelnames)
+assert names == ['R', 'G', 'B', 'A', 'Z', 'ZBack', 'id', 'tag'], names
+flat_in = oiio.ImageInput.open(sys.argv[2])
+fspec = flat_in.spec()
+flat = flat_in.read_image(0, 0, 0, fspec.nchannels, oiio.FLOAT).reshape(-1, fspec.nchannels)
+fnames = list(fspec.channelnames)
+rgba = [fnames.index(c) for c in 'RGBA']
+crypto = [(fnames.index('CryptoObject%02d.%s' % (k // 2, 'RB'[k % 2])),
+           fnames.index('CryptoObject%02d.%s' % (k // 2, 'GA'[k % 2]))) for k in range(6)]
+bits = flat.view(numpy.uint32)
+flattened = oiio.ImageBufAlgo.flatten(deep)
+assert not flattened.has_error, flattened.geterror()
+fl = flattened.get_pixels(oiio.FLOAT).reshape(-1, flattened.spec().nchannels)
+flnames = list(flattened.spec().channelnames)
+worst = 0.0
+for c in range(4):
+    worst = max(worst, float(numpy.max(numpy.abs(fl[:, flnames.index('RGBA'[c])] - flat[:, rgba[c]]))))
+dd = deep.deepdata()
+labels = {}
+bad = []
+total = 0
+for p in range(spec.width * spec.height):
+    n = dd.samples(p)
+    total += n >= 2
+    ids = {int(bits[p, i]) for i, c in crypto if flat[p, c] > 0}
+    if n != len(ids):
+        bad.append((p, n, len(ids)))
+    last = 0.0
+    for k in range(n):
+        z, zb = dd.deep_value(p, 4, k), dd.deep_value(p, 5, k)
+        assert 0 < z <= zb and z >= last, (p, k, z, zb, last)
+        last = zb
+        i = numpy.float32(dd.deep_value(p, 6, k)).view(numpy.uint32)
+        assert int(i) in ids, (p, k, int(i), ids)
+        labels.setdefault(int(i), set()).add(dd.deep_value_uint(p, 7, k))
+assert all(len(v) == 1 for v in labels.values()), labels
+print(worst, len(bad), total, sorted(min(v) for v in labels.values()))
+)";
+    for (const char* filter : {"", " --filter gauss 3 3"}) {
+        SCOPED_TRACE(filter);
+        test::TempDir dir;
+        std::string scene = crypto_scene();
+        scene.insert(scene.find("  focal 1"), "  output \"deep\" \"exr\" \"deep.exr\"\n");
+        test::write_text(dir / "s.mi", scene);
+        const auto r =
+            test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + filter +
+                                  " --quiet --outdir " + test::shell_quote(dir.path().string())));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto py = test::run("timeout 120 /usr/bin/python3 -c " + test::shell_quote(script) +
+                                  " " + test::shell_quote((dir / "deep.exr").string()) + " " +
+                                  test::shell_quote((dir / "crypto.exr").string()));
+        ASSERT_EQ(py.exit_code, 0) << "OpenImageIO Python (python3-openimageio): " << py.err;
+        double worst = 1;
+        int bad = -1, total = 0;
+        ASSERT_EQ(std::sscanf(py.out.c_str(), "%lf %d %d", &worst, &bad, &total), 3) << py.out;
+        EXPECT_LT(worst, 1e-5) << py.out;
+        EXPECT_EQ(bad, 0) << py.out;
+        EXPECT_GT(total, 50) << py.out;  // pixels with two surfaces or more
+        EXPECT_NE(py.out.find("[5, 16777216, 16777217]"), std::string::npos) << py.out;
+        const auto hdr =
+            test::run("timeout 60 exrheader " + test::shell_quote((dir / "deep.exr").string()));
+        ASSERT_EQ(hdr.exit_code, 0) << hdr.err;
+        for (const char* line :
+             {"type (type string): \"deepscanline\"", "    ZBack, 32-bit floating-point",
+              "    tag, 32-bit unsigned integer"})
+            EXPECT_NE(hdr.out.find(line), std::string::npos) << line << "\n" << hdr.out;
+        // fbtrace's reader gives the deep samples back as the deep type.
+        std::string error;
+        const std::string path = (dir / "deep.exr").string();
+        const auto read = output::exr_format().read_layers(test::read_bytes(path), path, error);
+        ASSERT_TRUE(read) << error;
+        ASSERT_EQ(read->size(), 1u);
+        EXPECT_EQ(read->front().image.type, fb::DataTypeId::kDeep);
+        EXPECT_EQ(read->front().image.components(), fb::kDeepComponents);
+    }
+}
+
 // A declaration that cannot hold four float components is an error where it is made.
 TEST(Formats, RasterMotionNeedsAFourComponentFloatType) {
     test::TempDir dir;

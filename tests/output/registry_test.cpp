@@ -134,8 +134,8 @@ TEST(Registry, LooksUpKeywordsAndTypes) {
     EXPECT_EQ(find_format("xyz"), nullptr);
     const FormatDesc* null = find_format("null");
     ASSERT_NE(null, nullptr);
-    for (const fb::DataTypeDesc& d : fb::data_types())  // mental ray's types, not Cryptomatte
-        EXPECT_EQ(accepts(*null, d.id), d.semantic != fb::Semantic::kRanks) << d.name;
+    for (const fb::DataTypeDesc& d : fb::data_types())  // mental ray's, not Cryptomatte or deep
+        EXPECT_EQ(accepts(*null, d.id), d.components > 0) << d.name;
     EXPECT_EQ(default_type(*null), T::kRgba);
     EXPECT_EQ(null->read, nullptr);
 }
@@ -216,10 +216,10 @@ TEST(Registry, EveryFormatRoundTripsEveryTypeItAccepts) {
     }
     // rla 7, rlb 2, pic 5, Zpic, alias, rgb 5, jpg, tif 5, tifu 7, iff 5, hdr, ppm, tga 3, bmp,
     // qntpal, qntntsc, ct 4, st 4, vt, wt, zt, nt, mt, tt, bit, ht, map 20 (every type but the
-    // synonyms s, s_16, s_fp), exr 20 (with the three Cryptomatte types), png 5 (picture has no
-    // reader).
+    // synonyms s, s_16, s_fp), exr 21 (with the three Cryptomatte types and deep), png 5 (picture
+    // has no reader).
     EXPECT_EQ(pairs, 7 + 2 + 5 + 1 + 1 + 5 + 1 + 5 + 7 + 5 + 1 + 1 + 3 + 1 + 1 + 1 + 4 + 4 + 8 +
-                         20 + 20 + 5);
+                         20 + 21 + 5);
 }
 
 // An image of a synonym's type (s_16) written by any format that takes it gives the file of
