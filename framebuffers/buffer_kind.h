@@ -174,7 +174,7 @@ constexpr std::array<BufferKind, kBufferCount> make_buffer_kinds() {
     rows[index_of(kDeep)] = {kDeep,         "deep",        0,        Element::kDeepRecords,
                              kDeepSurfaces, kDeepSurfaces, kNearest, kLast,
                              0.0f,          false,         17,       "",
-                             kDeepText,     false};
+                             kDeepText,     true};
     return rows;
 }
 

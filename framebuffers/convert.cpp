@@ -295,15 +295,22 @@ void convert_copy(const Source& src, const ConvertOptions&, TypedImage& out, Row
     copy_rows(src.plane.values, src, out, rows);
 }
 
-// Cryptomatte ranks: the first out.components() floats of each pixel (the most coverage first).
-void convert_ranks(const Source& src, const ConvertOptions&, TypedImage& out, Rows rows) {
+// Cryptomatte ranks: the first r pairs of each pixel (the most coverage first) and, with
+// rank_data, the first r ranks' values, which follow the plane's R pairs.
+void convert_ranks(const Source& src, const ConvertOptions& options, TypedImage& out, Rows rows) {
     const std::size_t in_step = static_cast<std::size_t>(src.components());
     const std::size_t out_step = static_cast<std::size_t>(out.components());
+    const std::size_t per_rank = options.rank_data ? 2 + kRankData : 2;
+    const std::size_t plane_ranks = in_step / per_rank, ranks = out_step / per_rank;
+    const std::size_t pairs = 2 * ranks;
     for (int y = rows.y0; y < rows.y1; ++y)
         for (int x = 0; x < src.width; ++x) {
             const std::size_t pixel = static_cast<std::size_t>(y) * src.width + x;
-            std::memcpy(out.bytes.data() + pixel * out_step * sizeof(float),
-                        src.plane.values.data() + pixel * in_step, out_step * sizeof(float));
+            float* to = reinterpret_cast<float*>(out.bytes.data()) + pixel * out_step;
+            const float* from = src.plane.values.data() + pixel * in_step;
+            std::memcpy(to, from, pairs * sizeof(float));
+            if (options.rank_data)
+                std::memcpy(to + pairs, from + 2 * plane_ranks, kRankData * ranks * sizeof(float));
         }
 }
 
@@ -481,10 +488,12 @@ bool convert_into(const Plane& source, int width, int height, DataTypeId type,
     }
     const auto values =
         checked_image_size(width, height, static_cast<std::size_t>(source.components));
-    const int out_components = deep                ? source.components
-                               : !ranks            ? desc.components
-                               : options.ranks > 0 ? std::min(source.components, 2 * options.ranks)
-                                                   : source.components;
+    const int out_components =
+        deep     ? source.components
+        : !ranks ? desc.components
+        : options.ranks > 0
+            ? std::min(source.components, (options.rank_data ? 2 + kRankData : 2) * options.ranks)
+            : source.components;
     const auto out_bytes =
         checked_image_size(width, height,
                            static_cast<std::size_t>(out_components) *

@@ -23,6 +23,7 @@ struct ConvertOptions {
     bool dither = false;
     bool desaturate = false;
     int ranks = 0;  // Cryptomatte types: the (id, coverage) pairs written; 0: all the plane has
+    bool rank_data = false;  // ... followed by kRankData values per rank (the plane has them)
 
     bool operator==(const ConvertOptions&) const = default;
 };

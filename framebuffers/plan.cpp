@@ -122,12 +122,18 @@ void Plan::request(BufferId b, Interp mode, Precision p) {
     wanted.integer = buffer_is_integer(b, user);
 }
 
-void Plan::request_ranks(BufferId b, int ranks) {
-    BufferPlan& wanted = (*this)[b];
-    const int before = wanted.components;
+void Plan::request_ranks(BufferId b, int ranks, bool data) {
     request(b, Interp::kLast, Precision::kFloat);
-    // The largest ranks any statement asks for: every statement writes them all.
-    wanted.components = std::max(before, 2 * std::clamp(ranks, 1, kMaxRanks));
+    // The largest ranks any statement asks for, with data if any asks: the plane holds the
+    // pairs, then kRankData values per rank.
+    const auto layer = static_cast<std::size_t>(crypto_layer(b));
+    crypto_ranks[layer] = std::max(crypto_ranks[layer], std::clamp(ranks, 1, kMaxRanks));
+    crypto_data[layer] = crypto_data[layer] || data;
+    (*this)[b].components = crypto_ranks[layer] * (2 + (crypto_data[layer] ? kRankData : 0));
+}
+
+int Plan::ranks(BufferId b) const {
+    return planned(b) ? crypto_ranks[static_cast<std::size_t>(crypto_layer(b))] : 0;
 }
 
 bool SampleChannels::wants(BufferId b) const {
@@ -164,7 +170,10 @@ SampleChannels Plan::channels() const {
     ch.n = planned(BufferId::kN);
     ch.m = planned(BufferId::kM);
     const bool deep = planned(BufferId::kDeep);
-    ch.z = ch.z || deep;
+    const bool rank_data = crypto_data[0] || crypto_data[1] || crypto_data[2];
+    ch.z = ch.z || deep || rank_data;
+    ch.n = ch.n || rank_data;
+    ch.m = ch.m || rank_data;
     ch.tag = planned(BufferId::kTag) || coverage || planned(BufferId::kCryptoLabel) || deep;
     ch.instance = planned(BufferId::kCryptoObject) || deep;
     ch.material = planned(BufferId::kCryptoMaterial);

@@ -99,6 +99,10 @@ struct Plan {
     /// for the manifest; the resolve hashes a label's name itself). Filled once the world is
     /// built (render::fill_crypto_names).
     std::array<CryptoNames, 3> crypto;
+    /// Cryptomatte layers by crypto_layer(): the ranks kept (the most any statement asks) and
+    /// whether each rank also keeps its id's depth, normal and motion (`rankdata`).
+    std::array<int, 3> crypto_ranks{};
+    std::array<bool, 3> crypto_data{};
 
     const BufferPlan& operator[](BufferId b) const { return buffers[index_of(b)]; }
     BufferPlan& operator[](BufferId b) { return buffers[index_of(b)]; }
@@ -106,10 +110,11 @@ struct Plan {
 
     /// Marks buffer `b` as wanted in `mode` at (at least) precision `p`.
     void request(BufferId b, Interp mode, Precision p);
-    /// A Cryptomatte layer with (at least) `ranks` (id, coverage) pairs per pixel.
-    void request_ranks(BufferId b, int ranks);
+    /// A Cryptomatte layer with (at least) `ranks` (id, coverage) pairs per pixel, and with
+    /// kRankData values per rank when `data`.
+    void request_ranks(BufferId b, int ranks, bool data = false);
     /// The (id, coverage) pairs per pixel of Cryptomatte layer `b` (0: not planned).
-    int ranks(BufferId b) const { return (*this)[b].components / 2; }
+    int ranks(BufferId b) const;
 
     SampleChannels channels() const;
 };
@@ -129,6 +134,8 @@ inline constexpr int kDefaultRanks = 6;
 inline constexpr int kMaxRanks = 32;
 /// The deep buffer: per pixel a count, then up to kDeepSurfaces records of kDeepRecord floats
 /// (R G B A Z ZBack id label; the label as its uint32 bits).
+/// `rankdata`: after a Cryptomatte plane's pairs, per rank its id's depth, normal and motion.
+inline constexpr int kRankData = 7;
 inline constexpr int kDeepSurfaces = 8;
 inline constexpr int kDeepRecord = 8;
 inline constexpr int kDeepComponents = 1 + kDeepSurfaces * kDeepRecord;

@@ -403,16 +403,25 @@ void ranked_coverage(const RegionPass& pass, Plane& plane) {
     const CryptoNames& names =
         pass.plan.crypto[static_cast<std::size_t>(crypto_layer(plane.buffer))];
     const BufferId column = labels ? BufferId::kTag : plane.buffer;
-    const int ranks = plane.components / 2;
+    const auto layer = static_cast<std::size_t>(crypto_layer(plane.buffer));
+    const bool data = pass.plan.crypto_data[layer];
+    const int ranks = plane.components / (data ? 2 + kRankData : 2);
     const SampleBlock& block = pass.block;
     std::vector<ResolveScratch::IdWeight>& ids = pass.scratch.ranked;
-    auto add = [&ids](u32 id, double w) {
-        for (ResolveScratch::IdWeight& seen : ids)
-            if (seen.id == id) {
-                seen.weight += w;
-                return;
-            }
-        ids.push_back({id, w});
+    auto add = [&](u32 id, double w, u32 sample) {
+        auto it = std::find_if(ids.begin(), ids.end(), [id](const auto& e) { return e.id == id; });
+        if (it == ids.end()) {
+            ids.push_back({id, 0.0, {0, 0, 0, 0, 0, 0, 0}});
+            it = ids.end() - 1;
+        }
+        it->weight += w;
+        if (!data) return;
+        // The id's depth, normal and motion, weighted as its coverage.
+        const float* n = block.n(sample);
+        const float* m = block.m(sample);
+        const double v[7] = {block.z(sample), n[0], n[1], n[2], m[0], m[1], m[2]};
+        for (int k = 0; k < kRankData; ++k)
+            it->data[k] += w * v[k];
     };
     auto float_bits = [&](u32 id) -> u32 {
         if (labels) return std::bit_cast<u32>(crypto_id(label_name(id)));
@@ -424,7 +433,7 @@ void ranked_coverage(const RegionPass& pass, Plane& plane) {
         const double total = filter_samples(
             pass, x, y, first, count,
             [&](u32 i, double w) {
-                if (const u32 id = block.label(column, i); id != 0) add(id, w);
+                if (const u32 id = block.label(column, i); id != 0) add(id, w, i);
             },
             weights);
         // Sample ids to Cryptomatte ids; names that hash alike become one.
@@ -433,10 +442,13 @@ void ranked_coverage(const RegionPass& pass, Plane& plane) {
         std::sort(ids.begin(), ids.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
         std::size_t kept = 0;
         for (std::size_t i = 0; i < ids.size(); ++i) {
-            if (kept > 0 && ids[kept - 1].id == ids[i].id)
+            if (kept > 0 && ids[kept - 1].id == ids[i].id) {
                 ids[kept - 1].weight += ids[i].weight;
-            else
+                for (int k = 0; k < kRankData; ++k)
+                    ids[kept - 1].data[k] += ids[i].data[k];
+            } else {
                 ids[kept++] = ids[i];
+            }
         }
         ids.resize(kept);
         std::stable_sort(ids.begin(), ids.end(),
@@ -447,6 +459,20 @@ void ranked_coverage(const RegionPass& pass, Plane& plane) {
             out[2 * r] = used ? std::bit_cast<float>(ids[static_cast<std::size_t>(r)].id) : 0.0f;
             out[2 * r + 1] =
                 used ? static_cast<float>(ids[static_cast<std::size_t>(r)].weight / total) : 0.0f;
+            if (!data) continue;
+            // After the pairs: rank r's mean depth, unit normal and mean motion (0 if unused).
+            float* d = out + 2 * ranks + kRankData * r;
+            std::fill(d, d + kRankData, 0.0f);
+            if (!used) continue;
+            const ResolveScratch::IdWeight& e = ids[static_cast<std::size_t>(r)];
+            if (std::fabs(e.weight) < 1e-12) continue;
+            d[0] = static_cast<float>(e.data[0] / e.weight);
+            const double len =
+                std::sqrt(e.data[1] * e.data[1] + e.data[2] * e.data[2] + e.data[3] * e.data[3]);
+            for (int k = 0; k < 3; ++k) {
+                d[1 + k] = len > 0.0 ? static_cast<float>(e.data[1 + k] / len) : 0.0f;
+                d[4 + k] = static_cast<float>(e.data[4 + k] / e.weight);
+            }
         }
     });
 }

@@ -67,6 +67,7 @@ struct ResolveScratch {
     struct IdWeight {
         std::uint32_t id;  // a sample's id, then the bits of its Cryptomatte float id
         double weight;
+        double data[7];  // `rankdata`: weighted sums of depth, normal and motion
     };
     std::vector<IdWeight> ranked;  // one pixel's ids and their summed filter weights
     struct DeepHit {

@@ -80,8 +80,10 @@ std::vector<ConversionKey> conversion_keys(const ResolvedStatement& rs,
     std::vector<ConversionKey> keys;
     for (const TypeItem& item : rs.items) {
         fb::ConvertOptions options = conversion_for(*rs.format, item.type, wanted);
-        if (fb::is_cryptomatte(item.buffer))
+        if (fb::is_cryptomatte(item.buffer)) {
             options.ranks = rs.statement.ranks.value_or(fb::kDefaultRanks);
+            options.rank_data = rs.statement.rank_data;
+        }
         keys.push_back(
             {buffers.find(item.buffer, item.mode), fb::canonical_type(item.type), options});
     }
@@ -194,6 +196,7 @@ bool encode_file(const ResolvedStatement& rs, std::span<const fb::TypedImage* co
     options.dpi = st.dpi;
     options.infinite_depth = st.infinite_depth;
     options.crypto = settings.crypto;
+    options.rank_data = st.rank_data;
     ByteSink sink;
     // `null` keeps nothing: its writer runs on a memory sink and no file is created.
     const bool lasting = format.lasting;

@@ -56,8 +56,9 @@ typedef enum FbBufferKind {
     FB_BUFFER_CRYPTO_OBJECT = 14,
     FB_BUFFER_CRYPTO_MATERIAL = 15,
     FB_BUFFER_CRYPTO_LABEL = 16,
-    /* Deep samples (fbtrace): float32 records, read-only: per pixel a count n, then n records of
-       R G B A Z ZBack id label (the label's uint32 bits), front to back (docs/compositing.md). */
+    /* Deep samples (fbtrace): float32 records: per pixel a count n (at most 8), then n records
+       of R G B A Z ZBack id label (the label's uint32 bits), front to back; a shader that
+       changes them keeps that layout (docs/compositing.md). */
     FB_BUFFER_DEEP = 17
 } FbBufferKind;
 

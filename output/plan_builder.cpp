@@ -44,7 +44,8 @@ fb::Plan build_plan(const std::vector<ResolvedStatement>& statements,
         if (s.statement.kind == StatementKind::kShader) plan.lighting = true;
         for (const TypeItem& item : s.items) {
             if (fb::is_cryptomatte(item.buffer))
-                plan.request_ranks(item.buffer, s.statement.ranks.value_or(fb::kDefaultRanks));
+                plan.request_ranks(item.buffer, s.statement.ranks.value_or(fb::kDefaultRanks),
+                                   s.statement.rank_data);
             else
                 plan.request(item.buffer, item.mode, fb::data_type(item.requested).precision);
             if (needs_lighting(item, user)) plan.lighting = true;

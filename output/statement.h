@@ -43,6 +43,7 @@ struct OutputStatement {
     std::optional<bool> premultiplied;  // a framebuffer block's own `premultiplied`
     bool infinite_depth = false;        // `infinite` (fbtrace): no-hit depth as +inf (exr)
     std::optional<int> ranks;           // `ranks N` (fbtrace): Cryptomatte (id, coverage) pairs
+    bool rank_data = false;             // `rankdata` (fbtrace): each rank's depth, normal, motion
     std::string shader;                 // shader statements: declaration or named-shader name
     bool named_shader = false;          // `= "name"` form
     std::vector<Param> params;          // shader statements: the parameter list

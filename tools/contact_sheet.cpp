@@ -100,16 +100,35 @@ struct Pixel {
 
 // Premultiplied colour over a checkerboard of 8-pixel squares, clamped to 0..1, then
 // sRGB-encoded; NaN counts as 0 and +Inf as 1 (fb::sanitize).
-Rgb8 paint_colour(const Pixel& p) {
+// Premultiplied colour over a checkerboard, clamped, sRGB.
+Rgb8 over_checker(const Pixel& p, const std::array<double, 4>& rgba) {
     constexpr int kSquare = 8;
     const double checker = ((p.x / kSquare + p.y / kSquare) & 1) ? 0.30 : 0.12;
-    const double a = std::clamp(double(fb::sanitize(float(p.value(3, 1)))), 0.0, 1.0);
+    const double a = std::clamp(double(fb::sanitize(float(rgba[3]))), 0.0, 1.0);
     std::array<std::uint8_t, 3> out{};
     for (int c = 0; c < 3; ++c) {
-        const double v = std::clamp(double(fb::sanitize(float(p.value(c)))), 0.0, 1.0);
+        const double v =
+            std::clamp(double(fb::sanitize(float(rgba[static_cast<std::size_t>(c)]))), 0.0, 1.0);
         out[static_cast<std::size_t>(c)] = byte_of(srgb(v + (1 - a) * checker));
     }
     return {out[0], out[1], out[2]};
+}
+
+Rgb8 paint_colour(const Pixel& p) {
+    return over_checker(p, {p.value(0), p.value(1), p.value(2), p.value(3, 1)});
+}
+
+// Deep samples flattened front to back (over), then drawn as colour.
+Rgb8 paint_deep(const Pixel& p) {
+    std::array<double, 4> flat{};
+    const int n = std::clamp(static_cast<int>(p.value(0)), 0, fb::kDeepSurfaces);
+    for (int k = 0; k < n; ++k) {
+        const int r = 1 + k * fb::kDeepRecord;
+        const double keep = 1 - flat[3];
+        for (int c = 0; c < 4; ++c)
+            flat[static_cast<std::size_t>(c)] += keep * p.value(r + c);
+    }
+    return over_checker(p, flat);
 }
 
 Rgb8 paint_grey(const Pixel& p) {
@@ -202,7 +221,7 @@ struct VisualDesc {
     Rgb8 (*paint)(const Pixel&);
     std::string_view legend;
 };
-constexpr std::array<VisualDesc, 12> kVisuals = {{
+constexpr std::array<VisualDesc, 13> kVisuals = {{
     {Visual::kColour, paint_colour, "clamped, sRGB"},
     {Visual::kGrey, paint_grey, "0..1 grey"},
     {Visual::kDepth, paint_depth, "near light, blue no hit"},
@@ -215,6 +234,7 @@ constexpr std::array<VisualDesc, 12> kVisuals = {{
     {Visual::kRaster, paint_raster, "hue direction (x y)"},
     {Visual::kCryptomatte, paint_cryptomatte, "id colours x coverage"},
     {Visual::kRankCoverage, paint_rank_coverage, "rank 0 coverage, grey"},
+    {Visual::kDeep, paint_deep, "flattened, sRGB"},
 }};
 
 constexpr bool visuals_in_order() {

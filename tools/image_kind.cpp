@@ -26,9 +26,9 @@ constexpr std::array<KindDesc, 14> kKinds = {{
     {Semantic::kCoverage, "coverage", "coverage", "coverage", V::kGrey},
     {Semantic::kRanks, "Cryptomatte ranks", "id0 coverage0 id1 coverage1 ...", "id0 coverage0",
      V::kCryptomatte},
-    // Deep: drawn as its sample count per pixel, stretched.
+    // Deep: drawn flattened; statistics of its sample count per pixel.
     {Semantic::kDeep, "deep samples", "count, then R G B A Z ZBack id tag per sample", "count",
-     V::kRange},
+     V::kDeep},
 }};
 
 constexpr bool kinds_in_order() {

@@ -12,20 +12,21 @@ namespace fbtrace::tools {
 
 /// How fbsheet draws an image.
 enum class Visual : unsigned char {
-    kColour,       // clamped to 0..1, sRGB-encoded, over a checkerboard where alpha < 1
-    kGrey,         // a fraction (alpha, coverage): the value as grey, no curve
-    kDepth,        // grey ramp between the nearest and farthest hit, near bright; no hit marked
-    kNormal,       // X Y Z * 0.5 + 0.5 as R G B; null vector (no hit) black
-    kMotion,       // colour wheel: hue = direction in X, Y; saturation = length / longest
-    kLabel,        // a distinct colour per label, 0 (no hit) black
-    kBit,          // black and white
-    kUv,           // U V * 0.5 + 0.5 as R G, B 0.5
-    kRange,        // each channel stretched over its finite range (positions, times, counts)
-    kRaster,       // 2D colour wheel of the first two channels (raster motion): hue = direction,
-                   // value = length / longest; none black
-    kCryptomatte,  // every rank's id colour (as labels are coloured) times its coverage, summed:
-                   // flat colours inside objects, blends where they share a pixel
+    kColour,        // clamped to 0..1, sRGB-encoded, over a checkerboard where alpha < 1
+    kGrey,          // a fraction (alpha, coverage): the value as grey, no curve
+    kDepth,         // grey ramp between the nearest and farthest hit, near bright; no hit marked
+    kNormal,        // X Y Z * 0.5 + 0.5 as R G B; null vector (no hit) black
+    kMotion,        // colour wheel: hue = direction in X, Y; saturation = length / longest
+    kLabel,         // a distinct colour per label, 0 (no hit) black
+    kBit,           // black and white
+    kUv,            // U V * 0.5 + 0.5 as R G, B 0.5
+    kRange,         // each channel stretched over its finite range (positions, times, counts)
+    kRaster,        // 2D colour wheel of the first two channels (raster motion): hue = direction,
+                    // value = length / longest; none black
+    kCryptomatte,   // every rank's id colour (as labels are coloured) times its coverage, summed:
+                    // flat colours inside objects, blends where they share a pixel
     kRankCoverage,  // Cryptomatte: rank 0's coverage as grey (fbsheet's second picture of one)
+    kDeep,          // deep samples flattened front to back, drawn as kColour
 };
 
 /// One row of the table.

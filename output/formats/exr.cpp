@@ -178,7 +178,10 @@ std::optional<DataTypeId> group_type(const std::string& prefix, const std::vecto
         s += c.suffix;
     if (s == "RGBA") return half ? DataTypeId::kRgbaH : DataTypeId::kRgbaFp;
     if (s == "RGB") return half ? DataTypeId::kRgbH : DataTypeId::kRgbFp;
-    if (s == "XYZ") return prefix == "motion" ? DataTypeId::kM : DataTypeId::kN;
+    // Motion: ours (motion.X ...), and a Cryptomatte rank's (CryptoObjectRank00.motion.X ...).
+    if (s == "XYZ")
+        return prefix == "motion" || prefix.ends_with(".motion") ? DataTypeId::kM : DataTypeId::kN;
+    if (s == "Z" && ch.size() == 1) return DataTypeId::kZ;  // a Cryptomatte rank's depth
     if (s == "A") return DataTypeId::kAFp;
     if (s == "Y") return half ? DataTypeId::kRgbH : DataTypeId::kRgbFp;  // grey: Y read thrice
     // Raster motion (Nuke's forward and backward u v, Blender's Vector X Y Z W): four floats.
@@ -343,6 +346,29 @@ bool write_deep_exr(const Layer& l, const WriteOptions& options, ByteSink& sink)
     return sink.ok();
 }
 
+constexpr std::string_view kRankDataText =
+    "per rank r of the layer, its id's values, weighted as its coverage: <Layer>Rank<rr>.Z the "
+    "mean depth (as z), .N.X .N.Y .N.Z the mean normal renormalised (world space), .motion.X "
+    ".motion.Y .motion.Z the mean motion over the shutter (world space, as m); unused ranks 0";
+
+/// The channels of one layer: exr_channel_names(), and after a Cryptomatte's pairs, with
+/// `rankdata`, <Layer>Rank00.Z .N.X .N.Y .N.Z .motion.X .motion.Y .motion.Z, Rank01 ...
+std::vector<std::string> layer_channels(const Layer& l, const WriteOptions& options) {
+    const int components = l.image->components();
+    if (!fb::is_cryptomatte(l.buffer) || !options.rank_data)
+        return exr_channel_names(l.buffer, l.image->type, l.content, components);
+    const int ranks = components / (2 + fb::kRankData);
+    std::vector<std::string> names =
+        exr_channel_names(l.buffer, l.image->type, l.content, 2 * ranks);
+    const std::string layer(fb::buffer_kind(l.buffer).exr_layer);
+    for (int r = 0; r < ranks; ++r) {
+        const std::string rank = layer + "Rank" + (r < 10 ? "0" : "") + std::to_string(r) + ".";
+        for (const char* c : {"Z", "N.X", "N.Y", "N.Z", "motion.X", "motion.Y", "motion.Z"})
+            names.push_back(rank + c);
+    }
+    return names;
+}
+
 bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options, ByteSink& sink) {
     if (layers.empty() || !layers.front().image) {
         sink.fail("internal error: no layer to write");
@@ -373,8 +399,7 @@ bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options
             sink.fail("internal error: the layers of one exr file differ in size");
             return false;
         }
-        const std::vector<std::string> names =
-            exr_channel_names(l.buffer, l.image->type, l.content, l.image->components());
+        const std::vector<std::string> names = layer_channels(l, options);
         const OIIO::TypeDesc t = stored_type(l.image->component());
         for (std::size_t c = 0; c < names.size(); ++c) {
             if (names[c] == "A" && l.buffer == BufferId::kRgba) spec.alpha_channel = spec.nchannels;
@@ -390,6 +415,8 @@ bool write_exr_layers(std::span<const Layer> layers, const WriteOptions& options
         key += label_of(prefix_of(l.buffer, l.content), suffix);
         spec.attribute(key, metadata(l, infinite_depth(l, options)));
         if (fb::is_cryptomatte(l.buffer)) cryptomatte_metadata(l, options, spec);
+        if (fb::is_cryptomatte(l.buffer) && options.rank_data)
+            spec.attribute(key + "Rank", std::string(kRankDataText));
     }
     spec.attribute("compression", oiio_compression(options.compress));
     spec.attribute("DateTime", "");

@@ -28,6 +28,7 @@ struct WriteOptions {
     bool infinite_depth = false;  // `infinite`: the z buffer's no-hit 0 written as +inf (exr)
     /// The names and ids of the Cryptomatte layers (fb::Plan::crypto), for the manifests.
     const std::array<fb::CryptoNames, 3>* crypto = nullptr;
+    bool rank_data = false;  // `rankdata`: Cryptomatte images end in kRankData values per rank
 };
 
 /// How a format stores colour against alpha; the executor converts accordingly.

@@ -286,8 +286,8 @@ bool Parser::output_shader_call(output::OutputStatement st, const std::vector<To
 }
 
 // One option of an output statement (SPEC.md §3: quality, even, odd, dod, dpi, compress,
-// colorprofile; fbtrace's `infinite` and `ranks`); an unknown word is skipped with a warning, with
-// any numbers after it.
+// colorprofile; fbtrace's `infinite`, `ranks` and `rankdata`); an unknown word is skipped with a
+// warning, with any numbers after it.
 bool Parser::output_option(output::OutputStatement& st) {
     const Token k = take();
     const std::string& w = k.text;
@@ -310,6 +310,8 @@ bool Parser::output_option(output::OutputStatement& st) {
         st.dod = true;
     } else if (w == "infinite") {
         st.infinite_depth = true;
+    } else if (w == "rankdata") {
+        st.rank_data = true;
     } else if (w == "ranks") {
         std::optional<int> r = integer(w);
         if (!r) return false;

@@ -431,6 +431,7 @@ std::string crypto_scene() {
            "  output \"crypto_object,crypto_material,crypto_label,+fb0,+rgba_fp\" \"exr\" "
            "\"crypto.exr\"\n"
            "  output \"crypto_label\" \"exr\" \"one.exr\" ranks 1\n"
+           "  output \"crypto_object\" \"exr\" ranks 3 rankdata \"data.exr\"\n"
            "  focal 1 aperture 1 aspect 1 resolution 40 40 clip 0.1 100\nend camera\n"
            "instance \"ci\" \"c\" end instance\n"
            "material \"red\" \"mib_illum_lambert\" ( \"diffuse\" 1 0 0, \"fb0\" 1 0 0 0 ) "
@@ -554,6 +555,26 @@ for p, cov in enumerate(one[1]):
     if full:
         top = max(full.items(), key=lambda kv: kv[1])
         assert cov.get(top[0]) == top[1], (p, cov, full)
+# `rankdata`: each rank's depth, normal and motion are its object's (flat, static triangles
+# facing the camera at depths 5, 4.5 and 4).
+spec2, px2, bits2 = read(sys.argv[3])
+names2 = list(spec2.channelnames)
+depth = {id_bits('set::a'): 5.0, id_bits('b'): 4.5, id_bits('c'): 4.0}
+checked = 0
+for p in range(px2.shape[0]):
+    for r in range(3):
+        level, (a, b) = r // 2, (('R', 'G'), ('B', 'A'))[r % 2]
+        i, c = names2.index('CryptoObject%02d.%s' % (level, a)), names2.index('CryptoObject%02d.%s' % (level, b))
+        v = [px2[p, names2.index('CryptoObjectRank%02d.%s' % (r, n))]
+             for n in ('Z', 'N.X', 'N.Y', 'N.Z', 'motion.X', 'motion.Y', 'motion.Z')]
+        if px2[p, c] == 0.0:
+            assert v == [0.0] * 7, (p, r, v)
+            continue
+        want = depth[int(bits2[p, i])]
+        assert abs(v[0] - want) < 1e-5 * want and abs(v[3] - 1) < 1e-6, (p, r, v, want)
+        assert max(abs(x) for x in v[1:3] + v[4:]) < 1e-6, (p, r, v)
+        checked += 1
+assert checked > 700, checked
 print(worst, mixed)
 )";
     for (const char* filter : {"", " --filter gauss 3 3"}) {
@@ -567,7 +588,8 @@ print(worst, mixed)
         const std::string file = (dir / "crypto.exr").string();
         const auto py = test::run("timeout 120 /usr/bin/python3 -c " + test::shell_quote(script) +
                                   " " + test::shell_quote(file) + " " +
-                                  test::shell_quote((dir / "one.exr").string()));
+                                  test::shell_quote((dir / "one.exr").string()) + " " +
+                                  test::shell_quote((dir / "data.exr").string()));
         ASSERT_EQ(py.exit_code, 0) << "OpenImageIO Python (python3-openimageio): " << py.err;
         double worst = 1;
         int mixed = 0;

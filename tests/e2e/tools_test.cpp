@@ -282,17 +282,18 @@ TEST(Tools, FbsheetOfTheDemoFolder) {
     const fs::path sheet = out / "sheet.png";
     const auto r = test::run(tool("fbsheet", q(dir.path()) + " -o " + q(sheet)));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    // 14 files: 4 × 4 cells of 48 pixels (the images' width) plus 6-pixel margins; each row a
+    // 16 files, 22 pictures (cryptomatte.exr holds RGBA and three Cryptomatte layers, each drawn
+    // twice): 5 × 5 cells of 48 pixels (the images' width) plus 6-pixel margins; each row a
     // 32-pixel picture and a 20-pixel caption.
     const auto im = read_png(sheet);
     ASSERT_TRUE(im);
     EXPECT_EQ(im->type, T::kRgb);
-    EXPECT_EQ(im->width, 4 * (48 + 6) + 6);
-    EXPECT_EQ(im->height, 4 * (32 + 20 + 6) + 6);
+    EXPECT_EQ(im->width, 5 * (48 + 6) + 6);
+    EXPECT_EQ(im->height, 5 * (32 + 20 + 6) + 6);
     // An independent reader agrees on the size.
     const auto info = test::run("timeout 60 iinfo " + q(sheet));
     ASSERT_EQ(info.exit_code, 0) << info.err;
-    EXPECT_TRUE(std::regex_search(info.out, std::regex(R"(: +222 x +238, 3 channel)"))) << info.out;
+    EXPECT_TRUE(std::regex_search(info.out, std::regex(R"(: +276 x +296, 3 channel)"))) << info.out;
     // Same input, same bytes.
     const fs::path again = out / "again.png";
     ASSERT_EQ(test::run(tool("fbsheet", q(dir.path()) + " -o " + q(again))).exit_code, 0);

@@ -104,10 +104,10 @@ TEST(BufferKind, PaddingCopiesForMinusAndBridgesForPlus) {
     EXPECT_EQ(pad_rule(BufferId::kFb5, Interp::kInterpolate, true), PadRule::kMaximum);
 }
 
-TEST(BufferKind, OnlyCoverageAndCryptomatteKeepOnePlaneForBothModes) {
+TEST(BufferKind, OnlyCoverageCryptomatteAndDeepKeepOnePlaneForBothModes) {
     for (const BufferKind& k : kBufferKinds)
         EXPECT_EQ(one_plane_for_both_modes(k.id),
-                  k.id == BufferId::kCoverage || is_cryptomatte(k.id))
+                  k.id == BufferId::kCoverage || is_cryptomatte(k.id) || k.id == BufferId::kDeep)
             << k.name;
     Plan plan;
     plan.request(BufferId::kCoverage, Interp::kLast, Precision::kFloat);

@@ -211,6 +211,7 @@ TEST(Map, ReadsTheOtherByteOrderAndEveryType) {
     WriteOptions pyramid;
     pyramid.pyramid = true;
     for (const fb::DataTypeDesc& d : fb::data_types()) {
+        if (d.components == 0) continue;  // fbtrace's Cryptomatte and deep types: exr only
         SCOPED_TRACE(std::string(d.name));
         const fb::TypedImage im = test::sample_image(d.id, 5, 3, 7);
         const Bytes mine = written(map, im, pyramid);

@@ -310,7 +310,7 @@ TEST(Validate, ExrTakesATypeListWithDistinctChannels) {
     EXPECT_EQ(error_of({file("z,vta", "exr", "z.exr")}),
               "a.mi:3:5: error: \"exr\" does not accept type \"vta\" (accepted: rgba_h, rgba_fp, "
               "rgba, rgba_16, rgb_h, rgb_fp, rgb, rgb_16, rgbe, a, a_16, a_fp, z, n, m, tag, "
-              "coverage, crypto_object, crypto_material, crypto_label)\n");
+              "coverage, crypto_object, crypto_material, crypto_label, deep)\n");
 }
 
 // s, s_16, s_fp are a, a_16, a_fp (the seed's synonyms): accepted by every format that accepts

@@ -108,11 +108,30 @@ constexpr std::array<float, 10> kFloats = {0.0f,    1.0f,  0.5f,     -3.25f,    
 
 fb::TypedImage sample_image(fb::DataTypeId type, int width, int height, std::uint32_t seed) {
     fb::TypedImage im;
-    im.allocate(type, width, height, 2 * fb::kDefaultRanks);  // the count of Cryptomatte types
+    // Cryptomatte types: the default ranks; deep: the deep buffer's layout, filled below.
+    im.allocate(type, width, height,
+                type == fb::DataTypeId::kDeep ? fb::kDeepComponents : 2 * fb::kDefaultRanks);
     std::uint32_t state = seed * 2654435761u + 12345u;
     const int n = im.components();
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) {
+            if (type == fb::DataTypeId::kDeep) {  // 0 to 3 surfaces front to back
+                const int surfaces = static_cast<int>(next(state) % 4);
+                im.set_float(x, y, 0, static_cast<float>(surfaces));
+                float z = 1.0f;
+                for (int k = 0; k < surfaces; ++k) {
+                    const int r = 1 + k * fb::kDeepRecord;
+                    for (int c = 0; c < 4; ++c)
+                        im.set_float(x, y, r + c, static_cast<float>(next(state) % 1000) / 1000);
+                    z += static_cast<float>(next(state) % 100) / 10;
+                    im.set_float(x, y, r + 4, z);
+                    z += static_cast<float>(next(state) % 10) / 10;
+                    im.set_float(x, y, r + 5, z);
+                    im.set_float(x, y, r + 6, static_cast<float>(next(state) % 1000));
+                    im.set_uint(x, y, r + 7, next(state));
+                }
+                continue;
+            }
             if (type == fb::DataTypeId::kRgbe) {
                 const std::uint32_t r = next(state);
                 if (r % 7 == 0) continue;  // some black pixels (E = 0)
