@@ -135,37 +135,15 @@ constexpr std::array<BufferKind, kBufferCount> make_buffer_kinds() {
     }
     // Cryptomatte layers: components from the plan (2 x ranks). Object and material ids have
     // sample columns; labels are read from the tag column. One meaning in both modes.
-    rows[index_of(kCryptoObject)] = {kCryptoObject,
-                                     "crypto_object",
-                                     0,
-                                     kRanks,
-                                     kRankedCoverage,
-                                     kRankedCoverage,
-                                     kNearest,
-                                     kLast,
-                                     0.0f,
-                                     true,
-                                     14,
-                                     "CryptoObject",
-                                     kRanksText,
-                                     true};
-    rows[index_of(kCryptoMaterial)] = {kCryptoMaterial,
-                                       "crypto_material",
-                                       0,
-                                       kRanks,
-                                       kRankedCoverage,
-                                       kRankedCoverage,
-                                       kNearest,
-                                       kLast,
-                                       0.0f,
-                                       true,
-                                       15,
-                                       "CryptoMaterial",
-                                       kRanksText,
-                                       true};
-    rows[index_of(kCryptoLabel)] = {
-        kCryptoLabel, "crypto_label", 0,     kRanks, kRankedCoverage, kRankedCoverage, kNearest,
-        kLast,        0.0f,           false, 16,     "CryptoLabel",   kRanksText,      true};
+    const auto crypto_row = [&](BufferId id, std::string_view name, bool sampled, int abi_id,
+                                std::string_view layer) {
+        rows[static_cast<std::size_t>(index_of(id))] = {
+            id,    name, 0,       kRanks, kRankedCoverage, kRankedCoverage, kNearest,
+            kLast, 0.0f, sampled, abi_id, layer,           kRanksText,      true};
+    };
+    crypto_row(kCryptoObject, "crypto_object", true, 14, "CryptoObject");
+    crypto_row(kCryptoMaterial, "crypto_material", true, 15, "CryptoMaterial");
+    crypto_row(kCryptoLabel, "crypto_label", false, 16, "CryptoLabel");
     constexpr std::string_view kDeepText =
         "deep scanline samples, one per visible surface front to back: the samples of one "
         "instance at nearby depths merged, Z ZBack their nearest and farthest depth, R G B A "

@@ -16,6 +16,11 @@
 //   tag              tag                            UINT         fbtrace/tag
 //   coverage         coverage                       FLOAT        fbtrace/coverage
 //   fbN              <content>.R ... or <content>   by type      fbtrace/<content>
+//   crypto_object    CryptoObject00.R G B A, 01 ... FLOAT        fbtrace/CryptoObject and the
+//   (_material,      (Cryptomatte 1.2: id, coverage              Cryptomatte specification's
+//    _label)         pairs; `rankdata`: RankNN.*)                cryptomatte/<key>/name ...
+//   deep             R G B A Z ZBack id, tag        FLOAT, UINT  fbtrace/deep (a deep scanline
+//                                                                file of its own)
 //
 // Pixel types: `_h` and 8-bit types HALF (8-bit values v/255 round-trip exactly), `_fp` and
 // 16-bit types FLOAT (v/65535), labels UINT (exact to 2^32 − 1). Each metadata string reads
