@@ -705,6 +705,78 @@ print(worst, len(bad), total, sorted(min(v) for v in labels.values()))
     }
 }
 
+// Blender's own Cryptomatte node (Debian's blender, 3.4) reads fbtrace's file: with the Image
+// source, each layer's matte of one name is that object's exact coverage, the `+fb0` channel
+// of the same file (docs/compositing.md).
+TEST(Formats, BlendersCryptomatteNodePicksEachObjectsExactCoverage) {
+    if (test::run("command -v blender").exit_code != 0) FB_MISSING("blender (apt blender)");
+    const std::string script = R"(import bpy, sys
+path, layer, name, out = sys.argv[sys.argv.index('--') + 1:]
+scene = bpy.context.scene
+scene.render.engine = 'BLENDER_WORKBENCH'
+scene.render.resolution_x = scene.render.resolution_y = 40
+scene.render.resolution_percentage = 100
+scene.use_nodes = True
+tree = scene.node_tree
+for n in list(tree.nodes):
+    tree.nodes.remove(n)
+crypto = tree.nodes.new('CompositorNodeCryptomatteV2')
+crypto.source = 'IMAGE'
+crypto.image = bpy.data.images.load(path)
+crypto.layer_name = layer
+crypto.matte_id = name
+composite = tree.nodes.new('CompositorNodeComposite')
+tree.links.new(crypto.outputs['Matte'], composite.inputs['Image'])
+scene.render.image_settings.file_format = 'OPEN_EXR'
+scene.render.image_settings.color_depth = '32'
+scene.render.filepath = out
+bpy.ops.render.render(write_still=True)
+)";
+    const std::string compare = R"(import sys
+import OpenImageIO as oiio
+def read(path):
+    i = oiio.ImageInput.open(path)
+    return i.spec(), i.read_image(0, 0, 0, i.spec().nchannels, oiio.FLOAT)
+ms, matte = read(sys.argv[1])
+cs, crypto = read(sys.argv[2])
+want = crypto[:, :, list(cs.channelnames).index('fb0.' + sys.argv[3])]
+got = matte[:, :, list(ms.channelnames).index('R')]
+print(float(abs(got - want).max()), float(want.sum()))
+)";
+    test::TempDir dir;
+    test::write_text(dir / "s.mi", crypto_scene());
+    test::write_text(dir / "matte.py", script);
+    test::write_text(dir / "compare.py", compare);
+    const auto r =
+        test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + " --quiet --outdir " +
+                              test::shell_quote(dir.path().string())));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    struct Pick {
+        const char *layer, *name, *channel;
+    };
+    for (const Pick& pick :
+         {Pick{"CryptoObject", "set::a", "R"}, Pick{"CryptoMaterial", "green", "G"},
+          Pick{"CryptoLabel", "tag 5", "B"}}) {
+        SCOPED_TRACE(pick.name);
+        const std::string out = (dir / (std::string(pick.channel) + ".exr")).string();
+        const auto bl =
+            test::run("timeout 300 blender -b --factory-startup --python " +
+                      test::shell_quote((dir / "matte.py").string()) + " -- " +
+                      test::shell_quote((dir / "crypto.exr").string()) + " " + pick.layer + " " +
+                      test::shell_quote(pick.name) + " " + test::shell_quote(out) + " 2>&1");
+        ASSERT_EQ(bl.exit_code, 0) << bl.out;
+        const auto py = test::run(
+            "timeout 60 /usr/bin/python3 " + test::shell_quote((dir / "compare.py").string()) +
+            " " + test::shell_quote(out) + " " + test::shell_quote((dir / "crypto.exr").string()) +
+            " " + pick.channel);
+        ASSERT_EQ(py.exit_code, 0) << py.err << bl.out;
+        double worst = 1, area = 0;
+        ASSERT_EQ(std::sscanf(py.out.c_str(), "%lf %lf", &worst, &area), 2) << py.out;
+        EXPECT_LT(worst, 1e-6) << py.out;
+        EXPECT_GT(area, 20) << py.out;  // pixels' worth of the object
+    }
+}
+
 // A declaration that cannot hold four float components is an error where it is made.
 TEST(Formats, RasterMotionNeedsAFourComponentFloatType) {
     test::TempDir dir;
