@@ -777,6 +777,68 @@ print(float(abs(got - want).max()), float(want.sum()))
     }
 }
 
+// Blender's Image node lists fbtrace's `blender_vector` channels as its Vector pass, the Speed
+// input of Vector Blur, with the values as written.
+TEST(Formats, BlendersImageNodeReadsTheVectorPass) {
+    if (test::run("command -v blender").exit_code != 0) FB_MISSING("blender (apt blender)");
+    const std::string script = R"(import bpy, sys
+path, out = sys.argv[sys.argv.index('--') + 1:]
+scene = bpy.context.scene
+scene.render.engine = 'BLENDER_WORKBENCH'
+scene.render.resolution_x = scene.render.resolution_y = 40
+scene.render.resolution_percentage = 100
+scene.view_settings.view_transform = 'Standard'
+scene.use_nodes = True
+tree = scene.node_tree
+for n in list(tree.nodes):
+    tree.nodes.remove(n)
+image = tree.nodes.new('CompositorNodeImage')
+image.image = bpy.data.images.load(path)
+print('passes', [o.name for o in image.outputs])
+composite = tree.nodes.new('CompositorNodeComposite')
+composite.use_alpha = True
+tree.links.new(image.outputs['Vector'], composite.inputs['Image'])
+scene.render.image_settings.file_format = 'OPEN_EXR'
+scene.render.image_settings.color_depth = '32'
+scene.render.image_settings.color_mode = 'RGBA'
+scene.render.filepath = out
+bpy.ops.render.render(write_still=True)
+)";
+    const std::string compare = R"(import sys
+import OpenImageIO as oiio
+def read(path):
+    i = oiio.ImageInput.open(path)
+    return list(i.spec().channelnames), i.read_image(0, 0, 0, i.spec().nchannels, oiio.FLOAT)
+bn, blender = read(sys.argv[1])
+fn, ours = read(sys.argv[2])
+print(max(float(abs(blender[:, :, bn.index(a)] - ours[:, :, fn.index('Vector.' + b)]).max())
+          for a, b in zip('RGBA', 'XYZW')), float(abs(ours[:, :, fn.index('Vector.X')]).max()))
+)";
+    test::TempDir dir;
+    test::write_text(dir / "s.mi", moving_square("instance"));
+    test::write_text(dir / "vector.py", script);
+    test::write_text(dir / "compare.py", compare);
+    const auto r =
+        test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + " --quiet --outdir " +
+                              test::shell_quote(dir.path().string())));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string out = (dir / "vector.exr").string();
+    const auto bl = test::run("timeout 300 blender -b --factory-startup --python " +
+                              test::shell_quote((dir / "vector.py").string()) + " -- " +
+                              test::shell_quote((dir / "mv.exr").string()) + " " +
+                              test::shell_quote(out) + " 2>&1");
+    ASSERT_EQ(bl.exit_code, 0) << bl.out;
+    EXPECT_NE(bl.out.find("'Vector'"), std::string::npos) << bl.out;
+    const auto py = test::run(
+        "timeout 60 /usr/bin/python3 " + test::shell_quote((dir / "compare.py").string()) + " " +
+        test::shell_quote(out) + " " + test::shell_quote((dir / "mv.exr").string()));
+    ASSERT_EQ(py.exit_code, 0) << py.err << bl.out;
+    double worst = 1, largest = 0;
+    ASSERT_EQ(std::sscanf(py.out.c_str(), "%lf %lf", &worst, &largest), 2) << py.out;
+    EXPECT_EQ(worst, 0.0) << py.out;
+    EXPECT_NEAR(largest, 4.0, 1e-2) << py.out;  // the square's 4 pixels of motion
+}
+
 // A declaration that cannot hold four float components is an error where it is made.
 TEST(Formats, RasterMotionNeedsAFourComponentFloatType) {
     test::TempDir dir;
