@@ -132,9 +132,6 @@ void Plan::request_ranks(BufferId b, int ranks, bool data) {
     (*this)[b].components = crypto_ranks[layer] * (2 + (crypto_data[layer] ? kRankData : 0));
 }
 
-int Plan::ranks(BufferId b) const {
-    return planned(b) ? crypto_ranks[static_cast<std::size_t>(crypto_layer(b))] : 0;
-}
 
 bool SampleChannels::wants(BufferId b) const {
     switch (b) {

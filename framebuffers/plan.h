@@ -113,8 +113,6 @@ struct Plan {
     /// A Cryptomatte layer with (at least) `ranks` (id, coverage) pairs per pixel, and with
     /// kRankData values per rank when `data`.
     void request_ranks(BufferId b, int ranks, bool data = false);
-    /// The (id, coverage) pairs per pixel of Cryptomatte layer `b` (0: not planned).
-    int ranks(BufferId b) const;
 
     SampleChannels channels() const;
 };

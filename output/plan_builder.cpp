@@ -52,8 +52,12 @@ fb::Plan build_plan(const std::vector<ResolvedStatement>& statements,
         }
         // A shader's own buffers (its declared type list) exist for it too.
         if (s.call)
-            for (const TypeItem& item : s.call->needs)
-                plan.request(item.buffer, item.mode, fb::data_type(item.type).precision);
+            for (const TypeItem& item : s.call->needs) {
+                if (fb::is_cryptomatte(item.buffer))
+                    plan.request_ranks(item.buffer, fb::kDefaultRanks);
+                else
+                    plan.request(item.buffer, item.mode, fb::data_type(item.type).precision);
+            }
     }
     // RGBA always exists (seed); `+` is its default.
     if (!plan.planned(fb::BufferId::kRgba))

@@ -194,12 +194,12 @@ bool check_settings(const OutputStatement& s, const ResolvedStatement& r, int wi
     if (s.infinite_depth && !f.takes_infinite)
         diags.warning(s.loc, "infinite ignored: format " + in_quotes(f.keyword) +
                                  " writes no-hit depth as mental ray does, 0");
-    if (s.ranks && std::none_of(r.items.begin(), r.items.end(), [](const TypeItem& item) {
-            return fb::is_cryptomatte(item.buffer);
-        }))
-        diags.warning(s.loc,
-                      "ranks ignored: the statement writes no Cryptomatte type "
-                      "(crypto_object, crypto_material, crypto_label)");
+    if ((s.ranks || s.rank_data) &&
+        std::none_of(r.items.begin(), r.items.end(),
+                     [](const TypeItem& item) { return fb::is_cryptomatte(item.buffer); }))
+        diags.warning(s.loc, std::string(s.ranks ? "ranks" : "rankdata") +
+                                 " ignored: the statement writes no Cryptomatte type "
+                                 "(crypto_object, crypto_material, crypto_label)");
     if (s.dod)
         diags.warn_once("output:dod", s.loc,
                         "dod ignored: fbtrace writes the whole image, not a data window");

@@ -134,6 +134,7 @@ bool confine_outputs(std::vector<output::ResolvedStatement>& statements,
     }
     return ok;
 }
+
 // The names of the Cryptomatte layers the plan has, in the order of the ids the renderer
 // records: instance i is id i + 1, material m is m + 1 (the default material: "default").
 void name_crypto_ids(const World& world, fb::Plan& plan) {

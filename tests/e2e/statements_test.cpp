@@ -110,6 +110,11 @@ TEST(Statements, RanksSetTheCryptomattePairsAndAreCheckedWhereWritten) {
     EXPECT_NE(r.err.find("warning: ranks ignored: the statement writes no Cryptomatte type"),
               std::string::npos)
         << r.err;
+    r = render_text(dir, tilted_scene("  output \"rgba\" \"exr\" rankdata \"e.exr\"\n"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("warning: rankdata ignored: the statement writes no Cryptomatte type"),
+              std::string::npos)
+        << r.err;
     std::string error;
     const auto layers = output::exr_format().read_layers(test::read_bytes(dir / "d.exr"),
                                                          (dir / "d.exr").string(), error);
