@@ -705,32 +705,50 @@ print(worst, len(bad), total, sorted(min(v) for v in labels.values()))
     }
 }
 
+// Blender, headless, compositing: the script's first line reads its arguments, then it builds
+// nodes into `tree` and ends with kBlenderRender, which writes the Composite node's image.
+constexpr std::string_view kBlenderScene = R"(import bpy, sys
+args = sys.argv[sys.argv.index('--') + 1:]
+scene = bpy.context.scene
+scene.render.engine = 'BLENDER_WORKBENCH'
+scene.render.resolution_x = scene.render.resolution_y = 40
+scene.render.resolution_percentage = 100
+scene.view_settings.view_transform = 'Standard'
+scene.use_nodes = True
+tree = scene.node_tree
+for n in list(tree.nodes):
+    tree.nodes.remove(n)
+composite = tree.nodes.new('CompositorNodeComposite')
+composite.use_alpha = True
+)";
+constexpr std::string_view kBlenderRender = R"(scene.render.image_settings.file_format = 'OPEN_EXR'
+scene.render.image_settings.color_depth = '32'
+scene.render.image_settings.color_mode = 'RGBA'
+scene.render.filepath = out
+bpy.ops.render.render(write_still=True)
+)";
+
+/// Runs `nodes` (between kBlenderScene and kBlenderRender) in Blender with `args`.
+test::RunResult run_blender(const test::TempDir& dir, const std::string& nodes,
+                            const std::string& args) {
+    const fs::path script = dir / "blender.py";
+    test::write_text(script, std::string(kBlenderScene) + nodes + std::string(kBlenderRender));
+    return test::run("timeout 300 blender -b --factory-startup --python " +
+                     test::shell_quote(script.string()) + " -- " + args + " 2>&1");
+}
+
 // Blender's own Cryptomatte node (Debian's blender, 3.4) reads fbtrace's file: with the Image
 // source, each layer's matte of one name is that object's exact coverage, the `+fb0` channel
 // of the same file (docs/compositing.md).
 TEST(Formats, BlendersCryptomatteNodePicksEachObjectsExactCoverage) {
     if (test::run("command -v blender").exit_code != 0) FB_MISSING("blender (apt blender)");
-    const std::string script = R"(import bpy, sys
-path, layer, name, out = sys.argv[sys.argv.index('--') + 1:]
-scene = bpy.context.scene
-scene.render.engine = 'BLENDER_WORKBENCH'
-scene.render.resolution_x = scene.render.resolution_y = 40
-scene.render.resolution_percentage = 100
-scene.use_nodes = True
-tree = scene.node_tree
-for n in list(tree.nodes):
-    tree.nodes.remove(n)
+    const std::string nodes = R"(path, layer, name, out = args
 crypto = tree.nodes.new('CompositorNodeCryptomatteV2')
 crypto.source = 'IMAGE'
 crypto.image = bpy.data.images.load(path)
 crypto.layer_name = layer
 crypto.matte_id = name
-composite = tree.nodes.new('CompositorNodeComposite')
 tree.links.new(crypto.outputs['Matte'], composite.inputs['Image'])
-scene.render.image_settings.file_format = 'OPEN_EXR'
-scene.render.image_settings.color_depth = '32'
-scene.render.filepath = out
-bpy.ops.render.render(write_still=True)
 )";
     const std::string compare = R"(import sys
 import OpenImageIO as oiio
@@ -745,7 +763,6 @@ print(float(abs(got - want).max()), float(want.sum()))
 )";
     test::TempDir dir;
     test::write_text(dir / "s.mi", crypto_scene());
-    test::write_text(dir / "matte.py", script);
     test::write_text(dir / "compare.py", compare);
     const auto r =
         test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + " --quiet --outdir " +
@@ -760,10 +777,9 @@ print(float(abs(got - want).max()), float(want.sum()))
         SCOPED_TRACE(pick.name);
         const std::string out = (dir / (std::string(pick.channel) + ".exr")).string();
         const auto bl =
-            test::run("timeout 300 blender -b --factory-startup --python " +
-                      test::shell_quote((dir / "matte.py").string()) + " -- " +
-                      test::shell_quote((dir / "crypto.exr").string()) + " " + pick.layer + " " +
-                      test::shell_quote(pick.name) + " " + test::shell_quote(out) + " 2>&1");
+            run_blender(dir, nodes,
+                        test::shell_quote((dir / "crypto.exr").string()) + " " + pick.layer + " " +
+                            test::shell_quote(pick.name) + " " + test::shell_quote(out));
         ASSERT_EQ(bl.exit_code, 0) << bl.out;
         const auto py = test::run(
             "timeout 60 /usr/bin/python3 " + test::shell_quote((dir / "compare.py").string()) +
@@ -781,28 +797,11 @@ print(float(abs(got - want).max()), float(want.sum()))
 // input of Vector Blur, with the values as written.
 TEST(Formats, BlendersImageNodeReadsTheVectorPass) {
     if (test::run("command -v blender").exit_code != 0) FB_MISSING("blender (apt blender)");
-    const std::string script = R"(import bpy, sys
-path, out = sys.argv[sys.argv.index('--') + 1:]
-scene = bpy.context.scene
-scene.render.engine = 'BLENDER_WORKBENCH'
-scene.render.resolution_x = scene.render.resolution_y = 40
-scene.render.resolution_percentage = 100
-scene.view_settings.view_transform = 'Standard'
-scene.use_nodes = True
-tree = scene.node_tree
-for n in list(tree.nodes):
-    tree.nodes.remove(n)
+    const std::string nodes = R"(path, out = args
 image = tree.nodes.new('CompositorNodeImage')
 image.image = bpy.data.images.load(path)
 print('passes', [o.name for o in image.outputs])
-composite = tree.nodes.new('CompositorNodeComposite')
-composite.use_alpha = True
 tree.links.new(image.outputs['Vector'], composite.inputs['Image'])
-scene.render.image_settings.file_format = 'OPEN_EXR'
-scene.render.image_settings.color_depth = '32'
-scene.render.image_settings.color_mode = 'RGBA'
-scene.render.filepath = out
-bpy.ops.render.render(write_still=True)
 )";
     const std::string compare = R"(import sys
 import OpenImageIO as oiio
@@ -816,17 +815,14 @@ print(max(float(abs(blender[:, :, bn.index(a)] - ours[:, :, fn.index('Vector.' +
 )";
     test::TempDir dir;
     test::write_text(dir / "s.mi", moving_square("instance"));
-    test::write_text(dir / "vector.py", script);
     test::write_text(dir / "compare.py", compare);
     const auto r =
         test::run(fbtrace_cmd(test::shell_quote((dir / "s.mi").string()) + " --quiet --outdir " +
                               test::shell_quote(dir.path().string())));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string out = (dir / "vector.exr").string();
-    const auto bl = test::run("timeout 300 blender -b --factory-startup --python " +
-                              test::shell_quote((dir / "vector.py").string()) + " -- " +
-                              test::shell_quote((dir / "mv.exr").string()) + " " +
-                              test::shell_quote(out) + " 2>&1");
+    const auto bl = run_blender(
+        dir, nodes, test::shell_quote((dir / "mv.exr").string()) + " " + test::shell_quote(out));
     ASSERT_EQ(bl.exit_code, 0) << bl.out;
     EXPECT_NE(bl.out.find("'Vector'"), std::string::npos) << bl.out;
     const auto py = test::run(
