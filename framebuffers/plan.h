@@ -82,6 +82,9 @@ struct SampleChannels {
     bool instance = false;  // Cryptomatte object ids (index + 1 of Plan::crypto's names)
     bool material = false;  // Cryptomatte material ids
     std::array<bool, kUserBufferCount> user{};
+    /// `fbtrace --keep-samples`: every sample's position and time are recorded too, for the
+    /// samples file (docs/samples-file.md). Never set by a plan.
+    bool kept = false;
 
     /// Whether buffer `b` needs a sample column (rgba always has one: alpha is always known).
     bool wants(BufferId b) const;

@@ -30,6 +30,7 @@ void SampleBlock::grow(std::size_t n) {
     capacity_ = n;
     x_.resize(n);
     y_.resize(n);
+    if (channels_.kept) time_.resize(n);
     for (int b = 0; b < kBufferCount; ++b) {
         if (components_[b] == 0) continue;
         if (labels_of_[b])
@@ -43,14 +44,14 @@ std::size_t SampleBlock::bytes_per_sample(const SampleChannels& channels, const 
     SampleBlock shape;  // columns chosen, nothing reserved
     shape.channels_ = channels;
     shape.choose_columns(plan);
-    std::size_t bytes = 2 * sizeof(float);  // x, y
+    std::size_t bytes = (channels.kept ? 3 : 2) * sizeof(float);  // x, y (and time)
     for (int b = 0; b < kBufferCount; ++b)
         bytes += static_cast<std::size_t>(shape.components_[b]) * 4;  // float or uint32
     return bytes;
 }
 
 std::size_t SampleBlock::capacity_bytes() const {
-    std::size_t bytes = (x_.capacity() + y_.capacity()) * sizeof(float);
+    std::size_t bytes = (x_.capacity() + y_.capacity() + time_.capacity()) * sizeof(float);
     for (int b = 0; b < kBufferCount; ++b)
         bytes +=
             values_[b].capacity() * sizeof(float) + labels_[b].capacity() * sizeof(std::uint32_t);

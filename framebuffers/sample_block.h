@@ -45,6 +45,9 @@ class SampleBlock {
     float& y(std::size_t i) { return y_[i]; }
     float x(std::size_t i) const { return x_[i]; }
     float y(std::size_t i) const { return y_[i]; }
+    /// The sample's time in the shutter interval (only when channels().kept).
+    float& time(std::size_t i) { return time_[i]; }
+    float time(std::size_t i) const { return time_[i]; }
     /// The float components of buffer `b` for sample i.
     float* values(BufferId b, std::size_t i) {
         return &values_[index_of(b)][static_cast<std::size_t>(components_[index_of(b)]) * i];
@@ -88,6 +91,7 @@ class SampleBlock {
     std::size_t size_ = 0;
     std::size_t capacity_ = 0;
     std::vector<float> x_, y_;
+    std::vector<float> time_;  // only when channels_.kept
     // One column per buffer kind with a sample column, indexed by BufferId: float components
     // or one label per sample (buffer_kind.h).
     std::array<std::vector<float>, kBufferCount> values_;

@@ -3,6 +3,8 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -100,39 +102,106 @@ FrameStats FrameRenderer::render(fb::FrameBufferSet& out,
     return render_tiles(all, out, progress);
 }
 
+// The per-thread contexts of one render_tiles() call and its count of finished tiles.
+struct FrameRenderer::TileRun {
+    const FrameRenderer& renderer;
+    fb::SampleChannels channels;
+    std::span<const fb::PixelRect> tiles;
+    fb::FrameBufferSet& out;
+    const std::function<void(int, int)>& progress;
+    tbb::enumerable_thread_specific<Tile> contexts;
+    std::atomic<int> done{0};
+
+    // Renders tile t on this thread; returns its context (the tile's grid and samples).
+    Tile& render(std::size_t t) {
+        Tile& ctx = contexts.local();
+        if (!ctx.configured) {
+            ctx.block.configure(channels, renderer.plan_);
+            ctx.configured = true;
+        }
+        const auto tile_start = std::chrono::steady_clock::now();
+        renderer.render_tile(tiles[t], ctx, &out, nullptr);
+        const double tile_seconds = seconds_since(tile_start);
+        ctx.stats.tile_seconds += tile_seconds;
+        ctx.stats.longest_tile_seconds = std::max(ctx.stats.longest_tile_seconds, tile_seconds);
+        return ctx;
+    }
+    void finished() {
+        const int d = ++done;
+        if (progress) progress(d, static_cast<int>(tiles.size()));
+    }
+};
+
 FrameStats FrameRenderer::render_tiles(std::span<const fb::PixelRect> tiles,
                                        fb::FrameBufferSet& out,
                                        const std::function<void(int, int)>& progress) const {
     const auto start = std::chrono::steady_clock::now();
-    const fb::SampleChannels channels = plan_.channels();
-    tbb::enumerable_thread_specific<Tile> contexts;
-    std::atomic<int> done{0};
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, tiles.size(), 1),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-            Tile& ctx = contexts.local();
-            if (!ctx.configured) {
-                ctx.block.configure(channels, plan_);
-                ctx.configured = true;
-            }
-            for (std::size_t t = r.begin(); t != r.end(); ++t) {
-                const auto tile_start = std::chrono::steady_clock::now();
-                render_tile(tiles[t], ctx, &out, nullptr);
-                const double tile_seconds = seconds_since(tile_start);
-                ctx.stats.tile_seconds += tile_seconds;
-                ctx.stats.longest_tile_seconds =
-                    std::max(ctx.stats.longest_tile_seconds, tile_seconds);
-                const int d = ++done;
-                if (progress) progress(d, static_cast<int>(tiles.size()));
-            }
-        },
-        tbb::simple_partitioner());
+    fb::SampleChannels channels = plan_.channels();
+    channels.kept = recording_ != nullptr;
+    TileRun run{*this, channels, tiles, out, progress, {}, {0}};
+    if (recording_) {
+        render_recorded(run);
+    } else {
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, tiles.size(), 1),
+            [&](const tbb::blocked_range<std::size_t>& r) {
+                for (std::size_t t = r.begin(); t != r.end(); ++t) {
+                    run.render(t);
+                    run.finished();
+                }
+            },
+            tbb::simple_partitioner());
+    }
     FrameStats stats;
-    for (const Tile& ctx : contexts)
+    for (const Tile& ctx : run.contexts)
         stats.merge(ctx.stats);
     stats.tiles = static_cast<int>(tiles.size());
     stats.seconds = seconds_since(start);
     return stats;
+}
+
+// Tiles are handed out in order, rendered and encoded in parallel, and written in order: a
+// bounded number are in flight, so the memory held for samples does not grow with the frame.
+void FrameRenderer::render_recorded(TileRun& run) const {
+    SampleRecording& rec = *recording_;
+    const fb::PixelRect& window = rec.info->window;
+    std::size_t next = 0;
+    const auto live = static_cast<std::size_t>(2 * tbb::this_task_arena::max_concurrency() + 2);
+    struct Encoded {
+        std::vector<std::uint8_t> bytes;
+        std::uint64_t samples = 0;
+    };
+    tbb::parallel_pipeline(
+        live, tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                                  [&](tbb::flow_control& fc) -> std::size_t {
+                                                      if (next == run.tiles.size()) fc.stop();
+                                                      return next++;
+                                                  }) &
+                  tbb::make_filter<std::size_t, Encoded>(
+                      tbb::filter_mode::parallel,
+                      [&](std::size_t t) {
+                          Tile& ctx = run.render(t);
+                          const fb::PixelRect& tile = run.tiles[t];
+                          const fb::PixelRect kept{
+                              std::max(tile.x0, window.x0), std::max(tile.y0, window.y0),
+                              std::min(tile.x1, window.x1), std::min(tile.y1, window.y1)};
+                          Encoded e;
+                          if (kept.empty()) return e;
+                          fb::encode_tile(*rec.info, ctx.grid, ctx.block, kept, e.bytes);
+                          for (int y = kept.y0; y < kept.y1; ++y)
+                              for (int x = kept.x0; x < kept.x1; ++x)
+                                  e.samples += ctx.grid.count[ctx.grid.index(x, y)];
+                          return e;
+                      }) &
+                  tbb::make_filter<Encoded, void>(tbb::filter_mode::serial_in_order,
+                                                  [&](const Encoded& e) {
+                                                      if (!e.bytes.empty() && !rec.failed) {
+                                                          rec.failed = !rec.sink->write(e.bytes);
+                                                          ++rec.tiles;
+                                                          rec.samples += e.samples;
+                                                      }
+                                                      run.finished();
+                                                  }));
 }
 
 std::vector<std::uint32_t> FrameRenderer::sample_counts() const {

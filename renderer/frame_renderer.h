@@ -13,6 +13,7 @@
 #include "framebuffers/frame_buffer_set.h"
 #include "framebuffers/plan.h"
 #include "framebuffers/resolve.h"
+#include "framebuffers/sample_file.h"
 #include "renderer/camera_model.h"
 #include "renderer/ray_tracer.h"
 #include "renderer/sampler.h"
@@ -32,6 +33,16 @@ struct FrameStats {
 
     /// Adds `other`'s counts and times (tiles and seconds are left to the caller).
     void merge(const FrameStats& other);
+};
+
+/// `fbtrace --keep-samples`: where a render writes every tile's samples of the window, in
+/// the tiles' order whatever the threads (docs/samples-file.md).
+struct SampleRecording {
+    fb::SampleSink* sink = nullptr;
+    const fb::SampleFrameInfo* info = nullptr;  // the frame's header: plan and window
+    bool failed = false;                        // the sink refused bytes: the rest is dropped
+    std::uint32_t tiles = 0;                    // tile chunks written
+    std::uint64_t samples = 0;                  // samples in them
 };
 
 class FrameRenderer {
@@ -59,17 +70,27 @@ class FrameRenderer {
     std::vector<std::uint32_t> sample_counts() const;
 
     const SamplerSettings& settings() const { return sampler_.settings(); }
+    /// How far an unsampled pixel takes its values from (the sampler's padding reach).
+    int pad() const { return sampler_.pad(); }
+
+    /// Makes render_tiles() write each tile's samples to `recording` (null: none, the
+    /// default, at no cost). Tiles then finish in order through a bounded pipeline.
+    void record_samples(SampleRecording* recording) { recording_ = recording; }
 
   private:
     struct Tile;
     void render_tile(const fb::PixelRect& tile, Tile& ctx, fb::FrameBufferSet* out,
                      std::vector<std::uint32_t>* counts) const;
+    /// render_tiles() with a recording: the tiles' samples go to it in order.
+    struct TileRun;
+    void render_recorded(TileRun& run) const;
 
     const RayTracer& tracer_;
     const CameraModel& camera_;
     const fb::Plan& plan_;
     fb::Resolver resolver_;
     Sampler sampler_;  // after resolver_: it is given the filter's halo
+    SampleRecording* recording_ = nullptr;
 };
 
 }  // namespace fbtrace::render

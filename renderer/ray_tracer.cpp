@@ -465,12 +465,14 @@ void RayTracer::Impl::trace_packet(const SampleRequest* req, int n, const Camera
 void RayTracer::Impl::write_geometry(const SampleRequest* req, int n, const RTCRayHit16& rh,
                                      const PacketSurface& surface, const CameraModel& camera,
                                      fb::SampleBlock& block) const {
+    const bool kept = block.channels().kept;  // --keep-samples: positions and times too
     for (int i = 0; i < n; ++i) {
         const std::uint32_t slot = req[i].slot;
-        if (need_positions) {
+        if (need_positions || kept) {
             block.x(slot) = req[i].x;
             block.y(slot) = req[i].y;
         }
+        if (kept) block.time(slot) = req[i].time;
         float* rgba = block.rgba(slot);
         rgba[0] = rgba[1] = rgba[2] = 0.0f;
         rgba[3] = surface.hit[i];

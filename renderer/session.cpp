@@ -417,6 +417,39 @@ ExitCode agree(const SessionOptions& options, ExitCode code, Diagnostics& diags)
 }
 
 // run_session's work, without its last resort.
+// The samples file's header of a frame: its plan, its file statements and the window kept.
+fb::SampleFrameInfo sample_frame_info(const Prepared& prepared, const PreparedFrame& f,
+                                      const FrameRenderer& renderer,
+                                      const std::optional<fb::PixelRect>& window) {
+    fb::SampleFrameInfo info;
+    info.name = prepared.scene->renders[f.render_index].camera_instance;
+    info.width = f.width;
+    info.height = f.height;
+    const fb::PixelRect whole{0, 0, f.width, f.height};
+    const fb::PixelRect w = window.value_or(whole);
+    info.window = {std::clamp(w.x0, 0, f.width), std::clamp(w.y0, 0, f.height),
+                   std::clamp(w.x1, 0, f.width), std::clamp(w.y1, 0, f.height)};
+    if (info.window.empty()) info.window = {0, 0, 0, 0};
+    info.pad = renderer.pad();
+    info.min_level = renderer.settings().min_level;
+    info.max_level = renderer.settings().max_level;
+    info.plan = f.plan;
+    for (const output::ResolvedStatement& rs : f.statements) {
+        if (rs.statement.kind != output::StatementKind::kFile) continue;
+        fb::SampleFileStatement s;
+        for (const output::TypeItem& item : rs.items) {
+            if (!s.types.empty()) s.types += ",";
+            s.types += item.mode == fb::Interp::kInterpolate ? "+" : "-";
+            s.types += std::string(fb::buffer_name(item.buffer)) + "=" +
+                       std::string(fb::data_type(item.type).name);
+        }
+        s.format = rs.statement.format;
+        s.file = rs.statement.file;
+        info.statements.push_back(std::move(s));
+    }
+    return info;
+}
+
 ExitCode run_frames(const std::filesystem::path& scene_path, const SessionOptions& options,
                     Diagnostics& diags, SessionReport* report) {
     const auto run_start = Clock::now();
@@ -427,6 +460,10 @@ ExitCode run_frames(const std::filesystem::path& scene_path, const SessionOption
     if (report) report->total_seconds = seconds_since(run_start);
     ExitCode code = agree(options, prepared ? ExitCode::kOk : ExitCode::kBadInput, diags);
     if (code != ExitCode::kOk) return code;
+    if (options.keep_samples && !options.keep_samples->write(fb::encode_file_header())) {
+        diags.error({scene_path.string()}, "the samples file cannot be written");
+        return ExitCode::kFailed;
+    }
 
     for (std::size_t fi = 0; fi < prepared->frames.size(); ++fi) {
         PreparedFrame& f = prepared->frames[fi];
@@ -436,7 +473,7 @@ ExitCode run_frames(const std::filesystem::path& scene_path, const SessionOption
         if (built != ExitCode::kOk) return built;
         const double build_seconds = seconds_since(build_start);
         const CameraModel camera(f.world.camera, f.width, f.height);
-        const FrameRenderer renderer(*tracer, camera, f.plan, f.sampler);
+        FrameRenderer renderer(*tracer, camera, f.plan, f.sampler);
         fb::FrameBufferSet buffers(f.plan, f.width, f.height);
         const int frame = static_cast<int>(fi);
         const auto progress = [&](int done, int total) {
@@ -444,10 +481,30 @@ ExitCode run_frames(const std::filesystem::path& scene_path, const SessionOption
         };
         FrameStats stats;
         if (!exchange) {
+            fb::SampleFrameInfo kept;
+            SampleRecording recording;
+            if (options.keep_samples) {
+                kept = sample_frame_info(*prepared, f, renderer, options.keep_window);
+                recording = {options.keep_samples, &kept};
+                if (kept.window.empty())
+                    diags.warning({scene_path.string()},
+                                  "--keep-samples-window holds no pixel of frame \"" + kept.name +
+                                      "\": the samples file has none of its samples");
+                if (!options.keep_samples->write(fb::encode_frame_header(kept)))
+                    recording.failed = true;
+                renderer.record_samples(&recording);
+            }
             stats = renderer.render(buffers, [&](int done, int total) {
                 output::fault_point(output::FaultStage::kTile);
                 progress(done, total);
             });
+            if (options.keep_samples &&
+                (recording.failed || !options.keep_samples->write(fb::encode_frame_end(
+                                         recording.tiles, recording.samples)))) {
+                diags.error({scene_path.string()},
+                            "the samples file cannot be written (frame \"" + kept.name + "\")");
+                return ExitCode::kFailed;
+            }
         } else {
             const auto render_start = Clock::now();
             FrameWork work(renderer, buffers, progress);

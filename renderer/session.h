@@ -14,6 +14,7 @@
 #include "framebuffers/base/diagnostics.h"
 #include "framebuffers/frame_buffer_set.h"
 #include "framebuffers/plan.h"
+#include "framebuffers/sample_file.h"
 #include "renderer/frame_renderer.h"
 #include "renderer/limits.h"
 #include "renderer/mi/parser.h"
@@ -42,6 +43,11 @@ struct SessionOptions {
     bool keep_buffers = false;
     /// Also measures plain Embree primary-ray throughput on each frame's scene (benchmarks).
     bool measure_raw_embree = false;
+    /// `--keep-samples`: every frame's final samples of `keep_window` (default: the whole
+    /// frame) go to this sink as a samples file (docs/samples-file.md), tile by tile in
+    /// order. Not in a distributed run.
+    fb::SampleSink* keep_samples = nullptr;
+    std::optional<fb::PixelRect> keep_window;
     /// A distributed run (fbtrace-mpi): this rank's side of the tile exchange. Every rank
     /// renders the tiles it is given; rank 0 alone makes folders, runs the output statements
     /// and reports the other ranks' failures. Null: one process renders everything.

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "framebuffers/data_type.h"
+#include "output/byte_sink.h"
 #include "output/formats/format.h"
 #include "renderer/session.h"
 #ifdef FBTRACE_MPI
@@ -42,7 +43,8 @@ constexpr const char* kUsage =
     "usage: fbtrace SCENE.mi [--outdir DIR] [--threads N] [--samples MIN MAX]\n"
     "                        [--contrast R G B A] [--filter NAME W H] [--resolution W H]\n"
     "                        [--include DIR] [--safe] [--max-memory SIZE] [--strict]\n"
-    "                        [--quiet] [--progress] [--stats]\n"
+    "                        [--quiet] [--progress] [--stats] [--keep-samples FILE]\n"
+    "                        [--keep-samples-window X0 Y0 X1 Y1]\n"
     "       fbtrace --list-formats | --list-types | --list-shaders [SCENE.mi] | --version |\n"
     "               --help\n";
 
@@ -71,6 +73,11 @@ constexpr const char* kHelp =
     "  --progress           show a progress bar on stderr even when it is not a terminal\n"
     "  --stats              print the time of each stage (parse, prepare, BVH build, render,\n"
     "                       resolve, output) and the output stage's share of the run\n"
+    "  --keep-samples FILE  also write every final sample of every frame to FILE (relative\n"
+    "                       to the current folder), with the plan that resolved them: the\n"
+    "                       samples file of docs/samples-file.md, which fbview shows\n"
+    "  --keep-samples-window X0 Y0 X1 Y1  keep only the samples of the pixels X0 <= x < X1,\n"
+    "                       Y0 <= y < Y1 (y = 0 is the bottom row)\n"
     "  --list-formats       print the file formats and the data types each accepts\n"
     "  --list-types         print the data types and the user buffer contents\n"
     "  --list-shaders [SCENE.mi]  print the output shaders (with a scene: and those of the\n"
@@ -201,6 +208,7 @@ struct CommandLine {
     bool force_progress = false;
     bool stats = false;
     std::optional<std::uint64_t> max_memory;
+    std::string keep_samples;  // --keep-samples FILE
 };
 
 // The options that print something and end the run where they stand (the options before
@@ -350,7 +358,24 @@ std::string set_stats(std::span<const std::string>, CommandLine& line) {
     return "";
 }
 
-constexpr std::array<CommandOption, 13> kOptions = {{
+std::string read_keep_samples(std::span<const std::string> values, CommandLine& line) {
+    if (values[0].empty()) return "--keep-samples needs a file name";
+    line.keep_samples = values[0];
+    return "";
+}
+
+std::string read_keep_window(std::span<const std::string> values, CommandLine& line) {
+    int v[4] = {};
+    for (int k = 0; k < 4; ++k)
+        if (!parse_int(values[k], v[k]) || v[k] < 0)
+            return "--keep-samples-window needs four non-negative integers X0 Y0 X1 Y1";
+    if (v[2] <= v[0] || v[3] <= v[1])
+        return "--keep-samples-window: X1 must exceed X0 and Y1 must exceed Y0";
+    line.options.keep_window = fbtrace::fb::PixelRect{v[0], v[1], v[2], v[3]};
+    return "";
+}
+
+constexpr std::array<CommandOption, 15> kOptions = {{
     {"--outdir", 1, "--outdir needs a folder", read_outdir},
     {"--threads", 1, "--threads needs a positive integer", read_threads},
     {"--samples", 2, "--samples needs two integers MIN MAX", read_samples},
@@ -364,6 +389,8 @@ constexpr std::array<CommandOption, 13> kOptions = {{
     {"--quiet", 0, "", set_quiet},
     {"--progress", 0, "", set_progress},
     {"--stats", 0, "", set_stats},
+    {"--keep-samples", 1, "--keep-samples needs a file name", read_keep_samples},
+    {"--keep-samples-window", 4, "--keep-samples-window needs X0 Y0 X1 Y1", read_keep_window},
 }};
 
 // Reads the arguments in order into `line`: an exit code when the run ends there (an action
@@ -394,6 +421,8 @@ std::optional<int> read_command_line(const std::vector<std::string>& args, Comma
         }
     }
     if (line.scene.empty()) return usage_error("no scene file given");
+    if (line.options.keep_window && line.keep_samples.empty())
+        return usage_error("--keep-samples-window needs --keep-samples FILE");
     line.options.limits = Limits::for_run(line.options.safe, line.max_memory);
     return std::nullopt;
 }
@@ -433,6 +462,28 @@ void print_stats(const fbtrace::render::SessionReport& report) {
 
 // The run, with what the command line asks for. In a distributed run only rank 0 prints: it
 // reports the other ranks' failures (renderer/tile_exchange.h).
+// --keep-samples: the samples file, written to a temporary name beside it and renamed once
+// the run ends (bad input, or a file that could not be written, leaves none behind).
+struct SampleFile final : fbtrace::fb::SampleSink {
+    fbtrace::output::ByteSink sink;
+    bool write(std::span<const std::uint8_t> bytes) override {
+        sink.put_bytes(bytes);
+        return sink.ok();
+    }
+    ExitCode finish(ExitCode code, const std::string& path, Diagnostics& diags) {
+        if (code == ExitCode::kBadInput || !sink.ok()) {
+            if (!sink.ok()) diags.error({path}, sink.error());
+            sink.abandon();
+            return code == ExitCode::kOk ? ExitCode::kFailed : code;
+        }
+        if (!sink.commit()) {
+            diags.error({path}, sink.error());
+            return ExitCode::kFailed;
+        }
+        return code;
+    }
+};
+
 int run(CommandLine& line) {
     SessionOptions& options = line.options;
     // Asked only once the scene is parsed: a distributed run's rank is known when MPI has
@@ -445,7 +496,20 @@ int run(CommandLine& line) {
 
     Diagnostics diags;
     fbtrace::render::SessionReport report;
-    const ExitCode code = fbtrace::render::run_session(line.scene, options, diags, &report);
+    SampleFile samples;
+    if (!line.keep_samples.empty()) {
+        if (options.exchange)
+            return usage_error(
+                "--keep-samples cannot be used in a distributed run (mpirun): "
+                "render the scene in one process");
+        if (!samples.sink.open_file(line.keep_samples)) {
+            std::cerr << "fbtrace: error: " << samples.sink.error() << "\n";
+            return static_cast<int>(ExitCode::kFailed);
+        }
+        options.keep_samples = &samples;
+    }
+    ExitCode code = fbtrace::render::run_session(line.scene, options, diags, &report);
+    if (options.keep_samples) code = samples.finish(code, line.keep_samples, diags);
     if (options.exchange && options.exchange->failed_alone()) {
         // The other ranks cannot learn this failure: this rank says it, and the run ends.
         // One write: mpirun prints its own notice of the abort as it comes, and would split a
