@@ -723,6 +723,43 @@ void PixelGrid::reset(const PixelRect& r, bool with_cells) {
     if (with_cells) cell.assign(n, LatticeCell{});
 }
 
+namespace {
+
+// Sets scratch's zone to `zone` and marks its pixels that hold samples; returns the part of
+// the zone the grid covers.
+PixelRect mark_sampled(const PixelGrid& grid, const PixelRect& zone, ResolveScratch& scratch) {
+    scratch.zone_rect = zone;
+    const int zw = zone.width();
+    scratch.sampled.assign(static_cast<std::size_t>(zw) * zone.height(), 0);
+    const PixelRect inner{std::max(zone.x0, grid.rect.x0), std::max(zone.y0, grid.rect.y0),
+                          std::min(zone.x1, grid.rect.x1), std::min(zone.y1, grid.rect.y1)};
+    for (int y = inner.y0; y < inner.y1; ++y)
+        for (int x = inner.x0; x < inner.x1; ++x)
+            if (grid.count[grid.index(x, y)] > 0)
+                scratch.sampled[static_cast<std::size_t>(y - zone.y0) * zw + (x - zone.x0)] = 1;
+    return inner;
+}
+
+}  // namespace
+
+PadSource pad_source(const PixelGrid& grid, const PixelRect& tile, int pad, int width, int height,
+                     int x, int y) {
+    PadSource source;
+    if (grid.count[grid.index(x, y)] > 0 || pad == 0) return source;
+    ResolveScratch scratch;
+    mark_sampled(grid, expand(tile, pad, width, height), scratch);
+    const NearestPixel nearest = nearest_sampled(scratch, x, y);
+    source.nearest_x = nearest.x;
+    source.nearest_y = nearest.y;
+    if (!nearest.found()) return source;
+    const Corners corners = sampled_corners(scratch, x, y, grid.cell[grid.index(x, y)]);
+    for (int k = 0; k < corners.count; ++k)
+        source.corners[static_cast<std::size_t>(k)] = {corners.corner[k].x, corners.corner[k].y,
+                                                       corners.corner[k].weight};
+    source.corner_count = corners.count;
+    return source;
+}
+
 Resolver::Resolver(const Plan& plan) : plan_(plan), filter_(plan.filter) {}
 
 void Resolver::resolve(const PixelGrid& grid, const SampleBlock& block, const PixelRect& tile,
@@ -737,15 +774,8 @@ void Resolver::resolve(const PixelGrid& grid, const SampleBlock& block, const Pi
     if (scratch.zone.width() != zone.width() || scratch.zone.height() != zone.height() ||
         scratch.zone.planes().size() != out.planes().size())
         scratch.zone = FrameBufferSet(plan_, zone.width(), zone.height());
-    scratch.zone_rect = zone;
     const int zw = zone.width();
-    scratch.sampled.assign(static_cast<std::size_t>(zw) * zone.height(), 0);
-    const PixelRect inner{std::max(zone.x0, grid.rect.x0), std::max(zone.y0, grid.rect.y0),
-                          std::min(zone.x1, grid.rect.x1), std::min(zone.y1, grid.rect.y1)};
-    for (int y = inner.y0; y < inner.y1; ++y)
-        for (int x = inner.x0; x < inner.x1; ++x)
-            if (grid.count[grid.index(x, y)] > 0)
-                scratch.sampled[static_cast<std::size_t>(y - zone.y0) * zw + (x - zone.x0)] = 1;
+    const PixelRect inner = mark_sampled(grid, zone, scratch);
     resolve_region(grid, block, inner, {&scratch.zone, zone.x0, zone.y0}, scratch);
     for (int y = tile.y0; y < tile.y1; ++y) {
         for (int x = tile.x0; x < tile.x1; ++x) {

@@ -3,6 +3,7 @@
 // and padding of unsampled pixels.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -85,6 +86,23 @@ struct ResolveScratch {
     std::vector<DeepHit> deep_hits;      // one pixel's hit samples with their weights
     std::vector<DeepGroup> deep_groups;  // ... merged per surface
 };
+
+/// Where an unsampled pixel's values come from (fbview shows it): `-` planes copy the nearest
+/// sampled pixel; `+` planes bridge from the sampled corners of its lattice cell, by these
+/// weights (before a plane's own exclusions; none: they copy the nearest too).
+struct PadSource {
+    int nearest_x = -1, nearest_y = -1;  // -1: the pixel is sampled, or nothing is near
+    struct Corner {
+        int x = 0, y = 0;
+        double weight = 0;
+    };
+    std::array<Corner, 4> corners{};
+    int corner_count = 0;
+};
+/// The pad source of pixel (x, y) of `tile` (rendered with padding reach `pad` in a
+/// `width` × `height` image), as Resolver::resolve() finds it.
+PadSource pad_source(const PixelGrid& grid, const PixelRect& tile, int pad, int width, int height,
+                     int x, int y);
 
 /// Applies a plan's rules. Stateless apart from the filter table; one per render.
 class Resolver {

@@ -60,6 +60,20 @@ target_link_libraries(fbinfo PRIVATE fbtrace_tool_kit fbtrace_warnings)
 add_executable(fbsheet fbsheet.cpp)
 target_link_libraries(fbsheet PRIVATE fbtrace_tool_kit fbtrace_warnings)
 
+# fbview: one self-contained HTML page of a render's files and samples. The page template is
+# compiled in; zlib deflates the embedded arrays (the browser inflates them natively).
+find_package(ZLIB REQUIRED)
+add_custom_command(
+    OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fbview_template.cpp
+    COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/fbview/page.html
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fbview_template.cpp
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/fbview/embed.cmake
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fbview/page.html
+            ${CMAKE_CURRENT_SOURCE_DIR}/fbview/embed.cmake
+    COMMENT "Embedding the fbview page template")
+add_executable(fbview fbview.cpp view_page.cpp ${CMAKE_CURRENT_BINARY_DIR}/fbview_template.cpp)
+target_link_libraries(fbview PRIVATE fbtrace_tool_kit ZLIB::ZLIB fbtrace_warnings)
+
 # fbbench --startup: the start of a trivial C program, the baseline beside which it times the
 # tools' start-up (tools/bench_startup.cpp).
 target_sources(fbbench PRIVATE bench_startup.cpp)
@@ -67,4 +81,4 @@ add_executable(fbbench-true bench_true.c)
 add_dependencies(fbbench fbbench-true)
 
 include(GNUInstallDirs)
-install(TARGETS fbtrace fbconvert fbdiff fbinfo fbsheet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS fbtrace fbconvert fbdiff fbinfo fbsheet fbview RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
