@@ -35,6 +35,7 @@ file(GLOB OUT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/output/*_test.
 file(GLOB REN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/*_test.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/renderer/mi/*_test.cpp)
 file(GLOB E2E_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
+file(GLOB BROWSER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/browser/*_test.cpp)
 file(GLOB HARD_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hard/*_test.cpp)
 
 add_library(fbtrace_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
@@ -94,6 +95,13 @@ if(E2E_TESTS)
     add_dependencies(fbtrace_e2e_tests fbtrace fbconvert fbdiff fbinfo fbsheet fbbench)
     target_compile_definitions(fbtrace_e2e_tests PRIVATE
         FBTRACE_SAMPLES_DIR="${FBTRACE_SAMPLES_DIR}")
+endif()
+# The pixel inspector in headless Chromium (issue 17): label browser; each test skips, saying
+# why, without chromium, unless FBTRACE_REQUIRE_ALL=1.
+if(BROWSER_TESTS)
+    fbtrace_test(fbtrace_browser_tests "fbtrace_renderer;fbtrace_golden;fbtrace_test_support"
+                 browser ${BROWSER_TESTS})
+    add_dependencies(fbtrace_browser_tests fbtrace fbview)
 endif()
 # Fault tests (docs/reliability.md, "Faults"): build/fbtrace killed, stopped and limited as a
 # child process; label faults.

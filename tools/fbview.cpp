@@ -19,7 +19,8 @@ using namespace fbtrace;
 namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
-    "usage: fbview DIR|FILE... [--samples FILE.fbs] -o PAGE.html [--title TEXT]\n";
+    "usage: fbview DIR|FILE... [--samples FILE.fbs] -o PAGE.html [--title TEXT]\n"
+    "              [--command TEXT]\n";
 
 constexpr const char* kHelp =
     "Writes one HTML page that shows every image of a render: each drawn as fbsheet draws it,\n"
@@ -34,6 +35,7 @@ constexpr const char* kHelp =
     "  --samples FILE   the samples file (fbtrace --keep-samples FILE)\n"
     "  -o PAGE.html     the page to write (required)\n"
     "  --title TEXT     the page's title (default: the folder's name)\n"
+    "  --command TEXT   a line shown beside the title: how the render was made\n"
     "Exit codes: 0 written, 1 the page could not be written, 2 bad usage or a bad input file.\n";
 
 struct Request {
@@ -47,19 +49,17 @@ struct Request {
 std::optional<int> read_args(int argc, char** argv, Request& r) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        r.command += (i > 1 ? " " : "") + a;
-        auto value = [&](std::string& into) {
-            if (i + 1 >= argc) return false;
-            into = argv[++i];
-            r.command += " " + into;
-            return true;
-        };
-        if (a == "-o") {
-            if (!value(r.page)) break;
-        } else if (a == "--samples") {
-            if (!value(r.samples)) break;
-        } else if (a == "--title") {
-            if (!value(r.title)) break;
+        std::string* value = a == "-o"          ? &r.page
+                             : a == "--samples" ? &r.samples
+                             : a == "--title"   ? &r.title
+                             : a == "--command" ? &r.command
+                                                : nullptr;
+        if (value) {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "fbview: error: %s needs a value\n%s", a.c_str(), kUsage);
+                return 2;
+            }
+            *value = argv[++i];
         } else if (a == "--help" || a == "-h") {
             std::printf("%s%s", kUsage, kHelp);
             return 0;
@@ -76,7 +76,6 @@ std::optional<int> read_args(int argc, char** argv, Request& r) {
                      kUsage);
         return 2;
     }
-    r.command = "fbview " + r.command;
     return std::nullopt;
 }
 

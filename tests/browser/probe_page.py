@@ -115,6 +115,8 @@ def parse_args(argv):
     p.add_argument("--shot-fragment", metavar="FRAG")
     p.add_argument("--window", nargs=2, type=int, metavar=("W", "H"),
                    default=(1400, 900))
+    p.add_argument("--flat", action="store_true",
+                   help="write OUT as KEY<TAB>VALUE lines (for readers without JSON)")
     p.add_argument("--chromium", default=cdp.DEFAULT_CHROMIUM)
     p.add_argument("--timeout", type=float, default=30.0,
                    help="seconds for start, load and fbviewReady (30)")
@@ -251,11 +253,47 @@ def run(args, probes):
                 "console_errors": b.console_errors(), "title": title}
 
 
-def write_json(path, data):
+def flat_lines(data):
+    """OUT as KEY<TAB>VALUE lines: `request`, `console_error`, and per probe k
+    `k.pos.x`, `k.hash`, `k.no_samples`, `k.file.NAME.value|stored`, `k.rule.RULE`,
+    `k.sample.J.index|excluded|weight|classes|column.COL`, `k.padding.nearest|corners|text`."""
+    def clean(v):
+        return " ".join(str(v).split())
+    out = [f"title\t{clean(data['title'])}"]
+    out += [f"request\t{clean(u)}" for u in data["requests"]]
+    out += [f"console_error\t{clean(m)}" for m in data["console_errors"]]
+    for k, p in enumerate(data["probes"]):
+        r = p["result"]
+        for key, v in r["pos"].items():
+            out.append(f"{k}.pos.{key}\t{clean(v)}")
+        out.append(f"{k}.hash\t{clean(r['hash'])}")
+        out.append(f"{k}.no_samples\t{str(r['no_samples_visible']).lower()}")
+        for name, cell in r["probe"].items():
+            out.append(f"{k}.file.{name}.value\t{clean(cell['value'])}")
+            out.append(f"{k}.file.{name}.stored\t{clean(cell['stored'])}")
+        for rule, v in r["rules"].items():
+            out.append(f"{k}.rule.{rule}\t{clean(v)}")
+        for j, sm in enumerate(r["samples"]):
+            out.append(f"{k}.sample.{j}.index\t{clean(sm['index'])}")
+            out.append(f"{k}.sample.{j}.excluded\t{clean(sm['excluded'])}")
+            out.append(f"{k}.sample.{j}.classes\t{clean(' '.join(sm['classes']))}")
+            if sm["weight"] is not None:
+                out.append(f"{k}.sample.{j}.weight\t{clean(sm['weight'])}")
+            for col, v in sm["columns"].items():
+                out.append(f"{k}.sample.{j}.column.{col}\t{clean(v)}")
+        for key, v in r["padding"].items():
+            out.append(f"{k}.padding.{key}\t{clean(v)}")
+    return "\n".join(out) + "\n"
+
+
+def write_json(path, data, flat=False):
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        json.dump(data, f, indent=1)
-        f.write("\n")
+        if flat:
+            f.write(flat_lines(data))
+        else:
+            json.dump(data, f, indent=1)
+            f.write("\n")
     os.replace(tmp, path)
 
 
@@ -273,7 +311,7 @@ def main(argv=None):
     except (cdp.BrowserError, cdp.CDPError, ProbeError) as e:
         print(f"probe_page: {type(e).__name__}: {e}", file=sys.stderr)
         return 3
-    write_json(args.out, out)
+    write_json(args.out, out, args.flat)
     return 0
 
 
