@@ -171,7 +171,25 @@ bool read_plan(Reader& r, Plan& plan) {
         for (std::uint32_t k = 0; k < names && r.ok(); ++k)
             plan.crypto[layer].add(r.text());
     }
-    return r.ok();
+    if (!r.ok()) return false;
+    // Every buffer's shape must be the one its kind and the user buffers give: the resolve
+    // relies on planes and sample columns agreeing.
+    for (const BufferKind& kind : kBufferKinds) {
+        const BufferPlan& b = plan[kind.id];
+        if (!b.planned()) {
+            if (b.components != 0 || b.integer) return r.fail("a bad buffer plan");
+            continue;
+        }
+        int components = buffer_components(kind.id, plan.user);
+        if (kind.element == Element::kRanks) {
+            const auto layer = static_cast<std::size_t>(crypto_layer(kind.id));
+            components = plan.crypto_ranks[layer] * (2 + (plan.crypto_data[layer] ? kRankData : 0));
+        }
+        if (components <= 0 || b.components != components ||
+            b.integer != buffer_is_integer(kind.id, plan.user))
+            return r.fail("a buffer plan that does not match its buffer's type");
+    }
+    return true;
 }
 
 }  // namespace
@@ -332,7 +350,7 @@ bool read_frame_header(Reader& r, SampleFrame& f) {
     SampleChannels channels = info.plan.channels();
     channels.kept = true;
     f.block.configure(channels, info.plan);
-    f.grid.reset({0, 0, info.width, info.height}, true);
+    f.grid.reset(info.window, true);
     return r.ok();
 }
 

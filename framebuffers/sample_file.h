@@ -74,8 +74,8 @@ void encode_tile(const SampleFrameInfo& info, const PixelGrid& grid, const Sampl
 /// The chunk that ends a frame: how many tiles and samples it held (a check for readers).
 std::vector<std::uint8_t> encode_frame_end(std::uint32_t tiles, std::uint64_t samples);
 
-/// A frame read back: every pixel of the image in `grid` (those outside the window hold no
-/// samples), the samples in `block`, and the tiles in the order they were written.
+/// A frame read back: the window's pixels in `grid` (its rect is the window), the samples in
+/// `block`, and the tiles in the order they were written.
 struct SampleFrame {
     SampleFrameInfo info;
     std::vector<SampleColumn> columns;

@@ -94,8 +94,9 @@ constexpr const char* kHelp =
     "(docs/distributed.md).\n"
     "\n"
     "Companion tools (each with --help): fbinfo [-p] FILE... (what a file holds, statistics),\n"
-    "fbsheet FILE|DIR... -o SHEET.png (a contact sheet of the buffers), fbconvert IN OUT\n"
-    "[FORMAT [TYPE]], fbdiff A B [--threshold T].\n";
+    "fbsheet FILE|DIR... -o SHEET.png (a contact sheet of the buffers), fbview DIR -o PAGE.html\n"
+    "(a page with a pixel probe and, with --keep-samples, every rule's samples), fbconvert IN\n"
+    "OUT [FORMAT [TYPE]], fbdiff A B [--threshold T].\n";
 
 int usage_error(const std::string& message) {
     std::cerr << "fbtrace: error: " << message << "\n" << kUsage;

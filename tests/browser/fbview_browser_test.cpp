@@ -159,13 +159,15 @@ TEST(Browser, TheProbeShowsEachFilesExactValueAndTheSamplesEachRuleCombined) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
 
     // Pixels (y from the bottom): 0 the coverage tie, 1 half card half nothing, 2 nothing,
-    // 3 reached by the arrow keys, 4 an unsampled pixel of the coarse frame.
+    // 3 reached by the arrow keys, 4 an unsampled pixel of the coarse frame, 5 the near card's
+    // corner under a filter 3 pixels wide.
     const Flat flat = probe(dir, page,
                             "[" + probe_json("cam_i", 16, 4, "fragment") + "," +
                                 probe_json("cam_i", 10, 8, "fragment") + "," +
                                 probe_json("cam_i", 10, 20, "fragment") + "," +
                                 probe_json("cam_i", 13, 6, "keys") + "," +
-                                probe_json("coarse_i", 6, 6, "fragment") + "]");
+                                probe_json("coarse_i", 6, 6, "fragment") + "," +
+                                probe_json("wide_i", 16, 8, "fragment") + "]");
     ASSERT_FALSE(flat.empty());
     expect_offline(flat, page);
     const std::vector<std::pair<int, int>> pixels = {{16, 4}, {10, 8}, {10, 20}, {13, 6}};
@@ -241,6 +243,28 @@ TEST(Browser, TheProbeShowsEachFilesExactValueAndTheSamplesEachRuleCombined) {
         weights += std::strtod(w[2].c_str(), nullptr);
     }
     EXPECT_NEAR(weights, 1.0, 1e-6);
+
+    // The wide filter: the pixel's own 4 samples and its neighbours' in the support, each with
+    // its weight; the weighted mean of their colours is the file's +rgba.
+    expect_file_values(flat, 5, out / "wide_rgba_plus.ct", 16, 8);
+    int own = 0, support = 0;
+    double sum_w = 0, sum_r = 0;
+    for (int j = 0;; ++j) {
+        const std::string s = "5.sample." + std::to_string(j);
+        if (!flat.count(s + ".index")) break;
+        const bool outside = at(flat, s + ".classes").find("support") != std::string::npos;
+        (outside ? support : own) += 1;
+        const double w = std::strtod(at(flat, s + ".weight").c_str(), nullptr);
+        sum_w += w;
+        sum_r += w * std::strtod(words(at(flat, s + ".column.rgba"))[0].c_str(), nullptr);
+    }
+    EXPECT_EQ(own, 4);
+    // A Gaussian 3 pixels wide reaches 1.5 pixels from the centre: the 3 x 3 pixels around it.
+    EXPECT_EQ(support, 3 * 3 * 4 - 4);
+    const float red =
+        std::strtof(words(at(flat, "5.file.wide_rgba_plus.ct.value"))[0].c_str(), nullptr);
+    EXPECT_NEAR(sum_r / sum_w, red, 1e-6);
+    EXPECT_EQ(at(flat, "5.rule.+rgba"), at(flat, "5.file.wide_rgba_plus.ct.value"));
 }
 
 // The committed page of docs/interpolation.md: current, under 2 MB, offline, and with every

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "framebuffers/sample_file.h"
@@ -126,11 +127,12 @@ TEST(KeepSamples, AWindowKeepsOnlyItsPixelsAndItsInteriorResolvesAgain) {
     const Kept kept = render_kept(test::source_dir() / "scenes/demo.mi", options);
     ASSERT_EQ(kept.frames.size(), 1u);
     const fb::SampleFrame& f = kept.frames[0];
-    for (int y = 0; y < f.info.height; ++y)
-        for (int x = 0; x < f.info.width; ++x)
-            if (!options.keep_window->contains(x, y)) {
-                ASSERT_EQ(f.grid.count[f.grid.index(x, y)], 0u) << x << " " << y;
-            }
+    // The grid is the window's (its memory grows with the window), and so are the tiles.
+    const fb::PixelRect& g = f.grid.rect;
+    const fb::PixelRect& w = *options.keep_window;
+    EXPECT_EQ(std::tie(g.x0, g.y0, g.x1, g.y1), std::tie(w.x0, w.y0, w.x1, w.y1));
+    for (const fb::PixelRect& t : f.tiles)
+        EXPECT_TRUE(w.contains(t.x0, t.y0) && w.contains(t.x1 - 1, t.y1 - 1));
     EXPECT_GT(f.samples, 0u);
     EXPECT_LT(f.samples, kept.report.frames[0].stats.final_samples);
     // Pixels whose filter support and padding stay inside the window are exact.
