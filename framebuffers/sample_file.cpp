@@ -138,7 +138,10 @@ bool read_plan(Reader& r, Plan& plan) {
     plan.filter.height = r.f32();
     if (filter > static_cast<std::uint8_t>(FilterKind::kLanczos)) return r.fail("unknown filter");
     plan.filter.kind = static_cast<FilterKind>(filter);
-    if (!(plan.filter.width > 0 && plan.filter.height > 0)) return r.fail("bad filter width");
+    // The widths a scene or --filter may give (renderer/limits.h: 256 pixels).
+    if (!(plan.filter.width > 0 && plan.filter.height > 0 && plan.filter.width <= 256 &&
+          plan.filter.height <= 256))
+        return r.fail("a filter width outside 0..256 pixels");
     if (r.u32() != kBufferCount) return r.fail("a different number of buffer kinds");
     for (BufferPlan& b : plan.buffers) {
         const std::uint8_t modes = r.u8();
@@ -381,6 +384,9 @@ bool read_tile(Reader& r, SampleFrame& f) {
             if (f.grid.count[p] != 0) continue;
             LatticeCell& cell = f.grid.cell[p];
             cell.x0 = r.i32(), cell.y0 = r.i32(), cell.x1 = r.i32(), cell.y1 = r.i32();
+            if (cell.x0 < 0 || cell.x0 > cell.x1 || cell.x1 > f.info.width || cell.y0 < 0 ||
+                cell.y0 > cell.y1 || cell.y1 > f.info.height)
+                return r.fail("a lattice cell outside the image");
         }
     SampleBlock& block = f.block;
     for (int y = rect.y0; y < rect.y1 && r.ok(); ++y)

@@ -190,7 +190,7 @@ set(FB_FUZZ_ENV "FBTRACE_SHARED_DIR=${FBTRACE_SAMPLES_DIR}/..")
 add_test(NAME fuzz.build COMMAND ${FB_FUZZ_TOOL} --build)
 set_tests_properties(fuzz.build PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_targets
                      SKIP_RETURN_CODE 77 TIMEOUT 1800 RESOURCE_LOCK fuzz)
-foreach(target mi shader_params obj image mi_header)
+foreach(target mi shader_params obj image mi_header samples)
     add_test(NAME fuzz.${target} COMMAND ${FB_FUZZ_TOOL} --no-build ${target} 10)
     set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_targets
                          SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK fuzz

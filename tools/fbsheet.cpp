@@ -35,24 +35,13 @@ constexpr const char* kHelp =
     "  --columns N     cells per row (default: a near-square grid)\n"
     "  --size W        cell width in pixels, 32-4096 (default: the widest image, at most 320)\n";
 
-/// The first bytes of a file (enough for every format's signature).
-std::vector<std::uint8_t> head_of(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::vector<std::uint8_t> head(64);
-    in.read(reinterpret_cast<char*>(head.data()), std::streamsize(head.size()));
-    head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
-    return head;
-}
-
 /// The image files of `dir` (formats fbtrace reads, by content or extension), sorted by name.
 bool folder_images(const fs::path& dir, std::vector<fs::path>& out) {
     std::error_code ec;
     std::vector<fs::path> found;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
         if (!it->is_regular_file(ec)) continue;
-        const output::FormatDesc* f =
-            output::detect_format(head_of(it->path()), it->path().string());
-        if (f && f->read) found.push_back(it->path());
+        if (tools::is_readable_image(it->path())) found.push_back(it->path());
     }
     if (ec) {
         std::fprintf(stderr, "fbsheet: error: %s: cannot list: %s\n", dir.string().c_str(),

@@ -79,15 +79,6 @@ std::optional<int> read_args(int argc, char** argv, Request& r) {
     return std::nullopt;
 }
 
-/// The first bytes of a file (enough for every format's signature).
-std::vector<std::uint8_t> head_of(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::vector<std::uint8_t> head(64);
-    in.read(reinterpret_cast<char*>(head.data()), std::streamsize(head.size()));
-    head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
-    return head;
-}
-
 // The image files of the inputs (a folder: those fbtrace reads, sorted by name) with their
 // names on the page; a folder's .fbs files go to `samples`.
 bool list_inputs(const Request& r, std::vector<std::pair<fs::path, std::string>>& images,
@@ -105,9 +96,7 @@ bool list_inputs(const Request& r, std::vector<std::pair<fs::path, std::string>>
                 samples.push_back(it->path());
                 continue;
             }
-            const output::FormatDesc* f =
-                output::detect_format(head_of(it->path()), it->path().string());
-            if (f && f->read) found.push_back(it->path());
+            if (tools::is_readable_image(it->path())) found.push_back(it->path());
         }
         if (ec) {
             std::fprintf(stderr, "fbview: error: %s: cannot list: %s\n", in.c_str(),

@@ -142,4 +142,13 @@ std::optional<fb::DataTypeId> best_type(const output::FormatDesc& format, fb::Da
     return best_keeping ? best_keeping : most_precise;
 }
 
+bool is_readable_image(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<std::uint8_t> head(64);  // enough for every format's signature
+    in.read(reinterpret_cast<char*>(head.data()), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+    const output::FormatDesc* f = output::detect_format(head, path.string());
+    return f && f->read;
+}
+
 }  // namespace fbtrace::tools

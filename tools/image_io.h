@@ -37,6 +37,10 @@ std::optional<LoadedFile> load_file(const std::filesystem::path& path, std::stri
 /// returns nullopt with `error` = "path: …".
 std::optional<LoadedImage> load_image(const std::filesystem::path& path, std::string& error);
 
+/// Whether fbtrace reads `path` as an image: a format of the registry with a reader, found by
+/// the file's first bytes, else by its extension (the folder listings of fbsheet and fbview).
+bool is_readable_image(const std::filesystem::path& path);
+
 /// The format named by `path`'s extension (case-insensitive: the registry's look-up), or nullptr.
 const output::FormatDesc* format_for_path(const std::filesystem::path& path);
 

@@ -31,5 +31,6 @@ fbtrace_fuzz_target(shader_params shader_params_fuzz.cpp fbtrace_renderer)
 fbtrace_fuzz_target(obj obj_fuzz.cpp fbtrace_renderer)
 fbtrace_fuzz_target(image image_fuzz.cpp fbtrace_output)
 fbtrace_fuzz_target(mi_header mi_header_fuzz.cpp fbtrace_output)
+fbtrace_fuzz_target(samples samples_fuzz.cpp fbtrace_framebuffers)
 add_custom_target(fuzz_targets DEPENDS fuzz_mi fuzz_shader_params fuzz_obj fuzz_image
-                  fuzz_mi_header)
+                  fuzz_mi_header fuzz_samples)

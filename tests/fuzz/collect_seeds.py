@@ -70,7 +70,9 @@ def main():
             ".qntntsc", ".map"} | mi_kinds
     for image in files(image_roots, ours):
         save(out, "image", b"\0" + image.read_bytes())
-    for target in ["mi", "shader_params", "obj", "image", "mi_header"]:
+    # samples: no samples file is kept in the repository but the committed seeds
+    # (tests/fuzz/regressions/samples), which every run adds itself.
+    for target in ["mi", "shader_params", "obj", "image", "mi_header", "samples"]:
         n = len(list((out / target).glob("*"))) if (out / target).is_dir() else 0
         print(f"seeds {target}: {n}")
 
