@@ -132,7 +132,6 @@ void Plan::request_ranks(BufferId b, int ranks, bool data) {
     (*this)[b].components = crypto_ranks[layer] * (2 + (crypto_data[layer] ? kRankData : 0));
 }
 
-
 bool SampleChannels::wants(BufferId b) const {
     switch (b) {
         case BufferId::kRgba:

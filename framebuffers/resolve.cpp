@@ -742,22 +742,31 @@ PixelRect mark_sampled(const PixelGrid& grid, const PixelRect& zone, ResolveScra
 
 }  // namespace
 
-PadSource pad_source(const PixelGrid& grid, const PixelRect& tile, int pad, int width, int height,
-                     int x, int y) {
-    PadSource source;
-    if (grid.count[grid.index(x, y)] > 0 || pad == 0) return source;
+std::vector<PadSource> pad_sources(const PixelGrid& grid, const PixelRect& tile, int pad, int width,
+                                   int height) {
+    std::vector<PadSource> sources(static_cast<std::size_t>(tile.width()) *
+                                   static_cast<std::size_t>(tile.height()));
+    if (pad == 0) return sources;
     ResolveScratch scratch;
     mark_sampled(grid, expand(tile, pad, width, height), scratch);
-    const NearestPixel nearest = nearest_sampled(scratch, x, y);
-    source.nearest_x = nearest.x;
-    source.nearest_y = nearest.y;
-    if (!nearest.found()) return source;
-    const Corners corners = sampled_corners(scratch, x, y, grid.cell[grid.index(x, y)]);
-    for (int k = 0; k < corners.count; ++k)
-        source.corners[static_cast<std::size_t>(k)] = {corners.corner[k].x, corners.corner[k].y,
-                                                       corners.corner[k].weight};
-    source.corner_count = corners.count;
-    return source;
+    for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x) {
+            const std::size_t p = grid.index(x, y);
+            if (grid.count[p] > 0) continue;
+            PadSource& source = sources[static_cast<std::size_t>(y - tile.y0) *
+                                            static_cast<std::size_t>(tile.width()) +
+                                        static_cast<std::size_t>(x - tile.x0)];
+            const NearestPixel nearest = nearest_sampled(scratch, x, y);
+            source.nearest_x = nearest.x;
+            source.nearest_y = nearest.y;
+            if (!nearest.found()) continue;
+            const Corners corners = sampled_corners(scratch, x, y, grid.cell[p]);
+            for (int k = 0; k < corners.count; ++k)
+                source.corners[static_cast<std::size_t>(k)] = {
+                    corners.corner[k].x, corners.corner[k].y, corners.corner[k].weight};
+            source.corner_count = corners.count;
+        }
+    return sources;
 }
 
 Resolver::Resolver(const Plan& plan) : plan_(plan), filter_(plan.filter) {}

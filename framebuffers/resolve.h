@@ -99,10 +99,11 @@ struct PadSource {
     std::array<Corner, 4> corners{};
     int corner_count = 0;
 };
-/// The pad source of pixel (x, y) of `tile` (rendered with padding reach `pad` in a
-/// `width` × `height` image), as Resolver::resolve() finds it.
-PadSource pad_source(const PixelGrid& grid, const PixelRect& tile, int pad, int width, int height,
-                     int x, int y);
+/// The pad source of every pixel of `tile` (rendered with padding reach `pad` in a `width` ×
+/// `height` image; rows from tile.y0, x fastest), as Resolver::resolve() finds it; sampled
+/// pixels get none.
+std::vector<PadSource> pad_sources(const PixelGrid& grid, const PixelRect& tile, int pad, int width,
+                                   int height);
 
 /// Applies a plan's rules. Stateless apart from the filter table; one per render.
 class Resolver {

@@ -254,10 +254,9 @@ std::vector<std::uint8_t> encode_frame_header(const SampleFrameInfo& info) {
     return out;
 }
 
-void encode_tile(const SampleFrameInfo& info, const PixelGrid& grid, const SampleBlock& block,
-                 const PixelRect& rect, std::vector<std::uint8_t>& out) {
+void encode_tile(const PixelGrid& grid, const SampleBlock& block, const PixelRect& rect,
+                 std::vector<std::uint8_t>& out) {
     if (rect.empty()) return;
-    const std::vector<SampleColumn> columns = sample_columns(info.plan);
     Writer w{out};
     const std::size_t chunk = w.begin_chunk(kTileTag);
     w.rect(rect);
@@ -285,13 +284,16 @@ void encode_tile(const SampleFrameInfo& info, const PixelGrid& grid, const Sampl
                 w.f32(block.x(i));
                 w.f32(block.y(i));
                 w.f32(block.time(i));
-                for (const SampleColumn& c : columns) {
-                    if (c.integer) {
-                        w.u32(block.label(c.buffer, i));
+                // The block's columns are sample_columns(info.plan): it was configured so.
+                for (const BufferKind& kind : kBufferKinds) {
+                    const int components = block.components(kind.id);
+                    if (components == 0) continue;
+                    if (block.holds_labels(kind.id)) {
+                        w.u32(block.label(kind.id, i));
                         continue;
                     }
-                    const float* v = block.values(c.buffer, i);
-                    for (int j = 0; j < c.components; ++j)
+                    const float* v = block.values(kind.id, i);
+                    for (int j = 0; j < components; ++j)
                         w.f32(v[j]);
                 }
             }
@@ -393,6 +395,8 @@ bool read_tile(Reader& r, SampleFrame& f) {
         for (int x = rect.x0; x < rect.x1 && r.ok(); ++x) {
             const std::size_t p = f.grid.index(x, y);
             const std::uint32_t n = f.grid.count[p];
+            if (block.size() + n > std::numeric_limits<std::uint32_t>::max())
+                return r.fail("more samples than a frame can index");
             const std::size_t first = block.append(n);
             f.grid.begin[p] = static_cast<std::uint32_t>(first);
             for (std::size_t i = first; i < first + n; ++i) {
@@ -415,8 +419,6 @@ bool read_tile(Reader& r, SampleFrame& f) {
                 }
             }
         }
-    if (block.size() > std::numeric_limits<std::uint32_t>::max())
-        return r.fail("more samples than a frame can index");
     f.samples += samples;
     f.tiles.push_back(rect);
     return r.ok();

@@ -445,25 +445,34 @@ std::string samples_json(const fb::SampleFrame& frame) {
             quote(name) + ":" +
             (c.integer ? array(ints[c.buffer], "u32") : array(floats[c.buffer], "f32")));
     }
-    // Unsampled pixels: where their `-` and `+` values come from.
-    std::vector<std::int32_t> nearest;
-    std::vector<float> corners;
-    for (int y = w.y0; y < w.y1; ++y)
-        for (int x = w.x0; x < w.x1; ++x) {
-            fb::PadSource source;
-            for (const fb::PixelRect& t : frame.tiles)
-                if (t.contains(x, y))
-                    source = fb::pad_source(grid, t, info.pad, info.width, info.height, x, y);
-            nearest.push_back(source.nearest_x);
-            nearest.push_back(source.nearest_y);
-            for (int k = 0; k < 4; ++k) {
-                const fb::PadSource::Corner& c = source.corners[static_cast<std::size_t>(k)];
-                const bool used = k < source.corner_count;
-                corners.push_back(used ? static_cast<float>(c.x) : 0.0f);
-                corners.push_back(used ? static_cast<float>(c.y) : 0.0f);
-                corners.push_back(used ? static_cast<float>(c.weight) : 0.0f);
+    // Unsampled pixels: where their `-` and `+` values come from, found tile by tile as the
+    // resolve found them.
+    const std::size_t window_pixels =
+        static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height());
+    std::vector<std::int32_t> nearest(2 * window_pixels, -1);
+    std::vector<float> corners(12 * window_pixels, 0.0f);
+    for (const fb::PixelRect& t : frame.tiles) {
+        const std::vector<fb::PadSource> sources =
+            fb::pad_sources(grid, t, info.pad, info.width, info.height);
+        for (int y = t.y0; y < t.y1; ++y)
+            for (int x = t.x0; x < t.x1; ++x) {
+                const fb::PadSource& source = sources[static_cast<std::size_t>(y - t.y0) *
+                                                          static_cast<std::size_t>(t.width()) +
+                                                      static_cast<std::size_t>(x - t.x0)];
+                const std::size_t p =
+                    static_cast<std::size_t>(y - w.y0) * static_cast<std::size_t>(w.width()) +
+                    static_cast<std::size_t>(x - w.x0);
+                nearest[2 * p] = source.nearest_x;
+                nearest[2 * p + 1] = source.nearest_y;
+                for (int k = 0; k < source.corner_count; ++k) {
+                    const fb::PadSource::Corner& c = source.corners[static_cast<std::size_t>(k)];
+                    float* out = &corners[12 * p + 3 * static_cast<std::size_t>(k)];
+                    out[0] = static_cast<float>(c.x);
+                    out[1] = static_cast<float>(c.y);
+                    out[2] = static_cast<float>(c.weight);
+                }
             }
-        }
+    }
     // A filter wider than a pixel: each pixel's support, with the weights the resolve uses.
     const fb::PixelFilter filter(info.plan.filter);
     std::string support = "null";
