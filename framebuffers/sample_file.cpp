@@ -254,9 +254,9 @@ std::vector<std::uint8_t> encode_frame_header(const SampleFrameInfo& info) {
     return out;
 }
 
-void encode_tile(const PixelGrid& grid, const SampleBlock& block, const PixelRect& rect,
-                 std::vector<std::uint8_t>& out) {
-    if (rect.empty()) return;
+std::uint32_t encode_tile(const PixelGrid& grid, const SampleBlock& block, const PixelRect& rect,
+                          std::vector<std::uint8_t>& out) {
+    if (rect.empty()) return 0;
     Writer w{out};
     const std::size_t chunk = w.begin_chunk(kTileTag);
     w.rect(rect);
@@ -299,6 +299,7 @@ void encode_tile(const PixelGrid& grid, const SampleBlock& block, const PixelRec
             }
         }
     w.end_chunk(chunk);
+    return samples;
 }
 
 std::vector<std::uint8_t> encode_frame_end(std::uint32_t tiles, std::uint64_t samples) {

@@ -69,9 +69,10 @@ std::vector<std::uint8_t> encode_frame_header(const SampleFrameInfo& info);
 /// Appends the chunk of one tile's pixels `rect` (a tile clipped to the window; nothing when
 /// empty): each pixel's count (and lattice cell when it has none), then its samples in the
 /// sampler's order. `grid` and `block` are the tile's, the block configured with the frame's
-/// plan and channels().kept (its columns are then sample_columns() of that plan).
-void encode_tile(const PixelGrid& grid, const SampleBlock& block, const PixelRect& rect,
-                 std::vector<std::uint8_t>& out);
+/// plan and channels().kept (its columns are then sample_columns() of that plan). Returns the
+/// samples it wrote.
+std::uint32_t encode_tile(const PixelGrid& grid, const SampleBlock& block, const PixelRect& rect,
+                          std::vector<std::uint8_t>& out);
 /// The chunk that ends a frame: how many tiles and samples it held (a check for readers).
 std::vector<std::uint8_t> encode_frame_end(std::uint32_t tiles, std::uint64_t samples);
 

@@ -187,10 +187,7 @@ void FrameRenderer::render_recorded(TileRun& run) const {
                               std::min(tile.x1, window.x1), std::min(tile.y1, window.y1)};
                           Encoded e;
                           if (kept.empty()) return e;
-                          fb::encode_tile(ctx.grid, ctx.block, kept, e.bytes);
-                          for (int y = kept.y0; y < kept.y1; ++y)
-                              for (int x = kept.x0; x < kept.x1; ++x)
-                                  e.samples += ctx.grid.count[ctx.grid.index(x, y)];
+                          e.samples = fb::encode_tile(ctx.grid, ctx.block, kept, e.bytes);
                           return e;
                       }) &
                   tbb::make_filter<Encoded, void>(tbb::filter_mode::serial_in_order,
