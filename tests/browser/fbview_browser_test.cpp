@@ -135,7 +135,9 @@ Flat probe(const test::TempDir& dir, const fs::path& page, const std::string& pr
     const auto r = test::run(
         "python3 " + test::shell_quote((browser_dir() / "probe_page.py").string()) + " " +
         test::shell_quote(page.string()) + " " + test::shell_quote((dir / "probes.json").string()) +
-        " " + test::shell_quote((dir / "out.txt").string()) + " --flat " + extra);
+        " " + test::shell_quote((dir / "out.txt").string()) +
+        // Generous waits: the suite runs tests side by side on two cores.
+        " --flat --timeout 120 --probe-timeout 60 " + extra);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return r.exit_code == 0 ? read_flat(dir / "out.txt") : Flat{};
 }
