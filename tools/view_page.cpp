@@ -313,11 +313,11 @@ std::optional<std::vector<std::string>> file_json(const ViewFile& vf, const Plac
 
 // ---- samples ----
 
-// The buffers whose `-` and `+` rules the page shows, when the samples hold their column.
+// The buffers whose `-` and `+` rules the page shows (when the samples hold their column):
+// those the buffer-kind table gives a sample column and two different rules.
 bool has_both_rules(fb::BufferId b) {
-    using fb::BufferId;
-    return b == BufferId::kRgba || b == BufferId::kZ || b == BufferId::kN || b == BufferId::kM ||
-           b == BufferId::kTag || fb::is_user_buffer(b);
+    const fb::BufferKind& kind = fb::buffer_kind(b);
+    return kind.sampled && kind.minus != kind.plus;
 }
 
 std::string buffer_channels(fb::BufferId b, const fb::Plan& plan, int components) {
