@@ -7,6 +7,8 @@
 #include <cstring>
 #include <map>
 
+#include "framebuffers/base/json.h"
+
 namespace fbtrace::fb {
 namespace {
 
@@ -18,24 +20,6 @@ std::string hex8(std::uint32_t v) {
     char text[9];
     std::snprintf(text, sizeof text, "%08x", v);
     return text;
-}
-
-void json_string(std::string& out, std::string_view s) {
-    out += '"';
-    for (const char ch : s) {
-        const auto c = static_cast<unsigned char>(ch);
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += ch;
-        } else if (c < 0x20) {
-            char esc[7];
-            std::snprintf(esc, sizeof esc, "\\u%04x", c);
-            out += esc;
-        } else {
-            out += ch;  // UTF-8 passes through as it is
-        }
-    }
-    out += '"';
 }
 
 }  // namespace
@@ -117,9 +101,9 @@ std::string crypto_manifest(const CryptoNames& names) {
     std::string out = "{";
     for (const auto& [name, id] : sorted) {
         if (out.size() > 1) out += ',';
-        json_string(out, name);
+        append_json_string(out, name);
         out += ':';
-        json_string(out, hex8(std::bit_cast<std::uint32_t>(id)));
+        append_json_string(out, hex8(std::bit_cast<std::uint32_t>(id)));
     }
     out += '}';
     return out;

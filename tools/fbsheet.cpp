@@ -123,23 +123,6 @@ bool input_files(const std::vector<std::string>& inputs, std::vector<fs::path>& 
     return ok;
 }
 
-// Reads every file, reporting each bad one; false if any was bad.
-bool load_files(const std::vector<fs::path>& files, std::vector<tools::LoadedFile>& loaded) {
-    bool ok = true;
-    loaded.reserve(files.size());
-    for (const fs::path& f : files) {
-        std::string error;
-        std::optional<tools::LoadedFile> file = tools::load_file(f, error);
-        if (!file) {
-            std::fprintf(stderr, "fbsheet: error: %s\n", error.c_str());
-            ok = false;
-            continue;
-        }
-        loaded.push_back(std::move(*file));
-    }
-    return ok;
-}
-
 // One captioned cell per image (per layer of a multi-buffer file).
 std::vector<tools::SheetCell> sheet_cells(const std::vector<fs::path>& files,
                                           const std::vector<tools::LoadedFile>& loaded) {
@@ -176,7 +159,7 @@ int main(int argc, char** argv) {
     const bool listed = input_files(request.inputs, files);
     // Read everything first: one bad file means no sheet, and every bad file is named.
     std::vector<tools::LoadedFile> loaded;
-    const bool read = load_files(files, loaded);
+    const bool read = tools::load_files(files, "fbsheet", loaded);
     if (!listed || !read) return 2;
     std::string error;
     const std::optional<tools::Canvas> sheet =

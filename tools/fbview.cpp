@@ -129,18 +129,15 @@ int main(int argc, char** argv) {
     if (r.samples.empty() && found_samples.size() == 1) r.samples = found_samples[0].string();
 
     // Read everything first: one bad file means no page, and every bad file is named.
-    bool ok = true;
+    std::vector<fs::path> paths;
+    for (const auto& image : images)
+        paths.push_back(image.first);
+    std::vector<tools::LoadedFile> loaded;
+    bool ok = tools::load_files(paths, "fbview", loaded);
     std::vector<tools::ViewFile> files;
-    for (const auto& [path, name] : images) {
-        std::string error;
-        std::optional<tools::LoadedFile> file = tools::load_file(path, error);
-        if (!file) {
-            std::fprintf(stderr, "fbview: error: %s\n", error.c_str());
-            ok = false;
-            continue;
-        }
-        files.push_back({name, std::move(*file)});
-    }
+    if (ok)  // then one per image, in order
+        for (std::size_t i = 0; i < loaded.size(); ++i)
+            files.push_back({images[i].second, std::move(loaded[i])});
     std::vector<fb::SampleFrame> frames;
     if (!r.samples.empty()) {
         std::string error;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -140,6 +141,24 @@ std::optional<fb::DataTypeId> best_type(const output::FormatDesc& format, fb::Da
         if (better(most_precise, false)) most_precise = t;
     }
     return best_keeping ? best_keeping : most_precise;
+}
+
+bool load_files(std::span<const std::filesystem::path> paths, std::string_view tool,
+                std::vector<LoadedFile>& out) {
+    bool ok = true;
+    out.reserve(out.size() + paths.size());
+    for (const std::filesystem::path& p : paths) {
+        std::string error;
+        std::optional<LoadedFile> file = load_file(p, error);
+        if (!file) {
+            std::fprintf(stderr, "%.*s: error: %s\n", static_cast<int>(tool.size()), tool.data(),
+                         error.c_str());
+            ok = false;
+            continue;
+        }
+        out.push_back(std::move(*file));
+    }
+    return ok;
 }
 
 bool is_readable_image(const std::filesystem::path& path) {

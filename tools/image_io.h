@@ -5,7 +5,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "framebuffers/typed_image.h"
@@ -32,6 +34,11 @@ struct LoadedFile {
 /// Reads every image of `path` (format by content, else by extension). On failure returns
 /// nullopt with `error` = "path: …".
 std::optional<LoadedFile> load_file(const std::filesystem::path& path, std::string& error);
+
+/// Reads every file of `paths` into `out`, in order, printing "TOOL: error: path: …" for each
+/// one that cannot be read; false if any could not (the others are still read and kept).
+bool load_files(std::span<const std::filesystem::path> paths, std::string_view tool,
+                std::vector<LoadedFile>& out);
 
 /// Reads `path` with the format its content (or else its extension) names. On failure
 /// returns nullopt with `error` = "path: …".

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "framebuffers/base/json.h"
 #include "framebuffers/convert.h"
 #include "framebuffers/pixel_filter.h"
 #include "output/byte_sink.h"
@@ -27,23 +28,11 @@ constexpr std::string_view kDataLine = "<!--FBVIEW_DATA-->";
 
 // ---- JSON pieces ----
 
-// A JSON string; '<' is escaped so that no "</script>" can end the page's data early.
+// A JSON string that can stand inside the page's <script> element.
 std::string quote(std::string_view s) {
-    std::string out = "\"";
-    for (const char c : s) {
-        const auto u = static_cast<unsigned char>(c);
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += c;
-        } else if (u < 0x20 || c == '<') {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", u);
-            out += buf;
-        } else {
-            out += c;
-        }
-    }
-    return out + "\"";
+    std::string out;
+    append_json_string(out, s, true);
+    return out;
 }
 
 std::string number(double v) {
